@@ -1,0 +1,1 @@
+"""Spline families behind one `Curve` interface (filled in by the curves work)."""
