@@ -1,0 +1,157 @@
+"""The hotkey table: every binding of issue 5 is there, unique, dispatches to the right verb."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import pytest
+
+from viewer import hotkeys
+from viewer.clock import Clock
+from viewer.hotkeys import HOTKEYS, dispatch, help_lines, help_rows, lookup, markdown_table
+from viewer.options import ViewOptions
+
+# Issue 5's list, as (key, shift): each must be bound.
+ISSUE_KEYS = [
+    *((str(n), False) for n in range(1, 7)),
+    ("TAB", False), ("A", False), ("T", False), ("E", False), ("SPACE", False),
+    ("LEFT", False), ("RIGHT", False), ("LEFT", True), ("RIGHT", True),
+    ("UP", False), ("DOWN", False), ("LEFT_BRACKET", False), ("RIGHT_BRACKET", False),
+    ("L", False), ("P", False), ("K", False), ("D", False), ("G", False), ("HOME", False),
+    ("R", False), ("S", False), ("ESCAPE", False), ("Q", False), ("H", False), ("F1", False),
+]  # fmt: skip
+
+
+@dataclass
+class Recorder:
+    """A Controls that records which verbs the actions called."""
+
+    clock: Clock = field(default_factory=lambda: Clock(60.0, 30.0, now=lambda: 0.0))
+    options: ViewOptions = field(default_factory=ViewOptions)
+    calls: list[tuple[str, object]] = field(default_factory=list)
+
+    def set_family(self, family: str) -> None:
+        self.calls.append(("set_family", family))
+
+    def cycle_family(self, step: int) -> None:
+        self.calls.append(("cycle_family", step))
+
+    def cycle_alpha(self) -> None:
+        self.calls.append(("cycle_alpha", None))
+
+    def cycle_timing(self) -> None:
+        self.calls.append(("cycle_timing", None))
+
+    def cycle_easing(self, step: int) -> None:
+        self.calls.append(("cycle_easing", step))
+
+    def cycle_loop(self) -> None:
+        self.calls.append(("cycle_loop", None))
+
+    def jump_key(self, step: int) -> None:
+        self.calls.append(("jump_key", step))
+
+    def frame_all(self) -> None:
+        self.calls.append(("frame_all", None))
+
+    def reload(self) -> None:
+        self.calls.append(("reload", None))
+
+    def screenshot(self) -> None:
+        self.calls.append(("screenshot", None))
+
+    def quit(self) -> None:
+        self.calls.append(("quit", None))
+
+
+@pytest.mark.parametrize(("key", "shift"), ISSUE_KEYS)
+def test_every_key_the_issue_lists_is_bound(key: str, shift: bool) -> None:
+    hotkey = lookup(key, shift)
+    assert hotkey is not None and hotkey.shift == shift
+
+
+def test_bindings_are_unique_and_named_as_glfw_names_them() -> None:
+    glfw = pytest.importorskip("glfw")
+    pairs = [(h.key, h.shift) for h in HOTKEYS]
+    assert len(pairs) == len(set(pairs))
+    for h in HOTKEYS:
+        assert isinstance(getattr(glfw, f"KEY_{h.key}"), int), h.key
+
+
+def test_family_keys_follow_the_contract_order() -> None:
+    curves = pytest.importorskip("anim.curves")
+    if not hasattr(curves, "FAMILIES"):
+        pytest.skip("anim.curves.FAMILIES not there yet")
+    assert tuple(f for _, f, _ in hotkeys.FAMILY_KEYS) == curves.FAMILIES
+    rec = Recorder()
+    for n, family in enumerate(curves.FAMILIES, start=1):
+        assert dispatch(rec, str(n))
+        assert rec.calls[-1] == ("set_family", family)
+
+
+def test_actions_reach_the_right_verbs() -> None:
+    rec = Recorder()
+    expect = {
+        ("TAB", False): ("cycle_family", 1), ("TAB", True): ("cycle_family", -1),
+        ("A", False): ("cycle_alpha", None), ("T", False): ("cycle_timing", None),
+        ("E", False): ("cycle_easing", 1), ("E", True): ("cycle_easing", -1),
+        ("L", False): ("cycle_loop", None), ("UP", False): ("jump_key", 1),
+        ("DOWN", False): ("jump_key", -1), ("HOME", False): ("frame_all", None),
+        ("R", False): ("reload", None), ("S", False): ("screenshot", None),
+        ("ESCAPE", False): ("quit", None), ("Q", False): ("quit", None),
+    }  # fmt: skip
+    for (key, shift), call in expect.items():
+        assert dispatch(rec, key, shift)
+        assert rec.calls[-1] == call, key
+
+
+def test_clock_and_option_keys_change_state() -> None:
+    rec = Recorder()
+    clock, opts = rec.clock, rec.options
+    dispatch(rec, "SPACE")
+    assert not clock.playing
+    dispatch(rec, "RIGHT")
+    dispatch(rec, "RIGHT", repeat=True)
+    assert clock.frame == 2
+    dispatch(rec, "LEFT")
+    assert clock.frame == 1
+    dispatch(rec, "RIGHT", shift=True)
+    assert clock.t == clock.duration
+    dispatch(rec, "LEFT", shift=True)
+    assert clock.t == 0.0
+    dispatch(rec, "RIGHT_BRACKET")
+    assert clock.speed == 2.0
+    dispatch(rec, "LEFT_BRACKET")
+    dispatch(rec, "LEFT_BRACKET")
+    assert clock.speed == 0.5
+    for key, attr in (("P", "show_polygon"), ("D", "show_spacing"), ("G", "show_graph")):
+        before = getattr(opts, attr)
+        dispatch(rec, key)
+        assert getattr(opts, attr) is (not before)
+    dispatch(rec, "K")
+    assert opts.tick_mode == "parameter"
+    dispatch(rec, "K")
+    assert opts.tick_mode == "arclength"
+    dispatch(rec, "H")
+    assert opts.show_help
+    dispatch(rec, "F1")
+    assert not opts.show_help
+
+
+def test_repeats_only_reach_repeatable_keys_and_unbound_keys_are_ignored() -> None:
+    rec = Recorder()
+    assert not dispatch(rec, "P", repeat=True)
+    assert rec.options.show_polygon
+    assert not dispatch(rec, "Z")
+    assert dispatch(rec, "Q", shift=True)  # no Shift+Q binding: falls back to Q
+    assert rec.calls == [("quit", None)]
+
+
+def test_help_and_readme_show_every_binding() -> None:
+    text = "\n".join(help_lines())
+    table = markdown_table()
+    for h in HOTKEYS:
+        assert h.shown in text and h.description in text
+        assert h.shown in table
+    assert "Shift+←" in text and "F1" in text and "wheel" in table
+    assert len(help_rows()) == len(help_lines())

@@ -1,0 +1,277 @@
+"""The one table of hotkeys: key → action → description.
+
+The window dispatches key presses through `lookup()`, the help overlay (H / F1) shows
+`help_lines()`, and the README's table is `markdown_table()` — all three read HOTKEYS,
+so they cannot drift apart. Keys are named as GLFW names them without the `KEY_`
+prefix ("1", "TAB", "LEFT_BRACKET"), which keeps this module free of GL imports.
+Actions are plain functions of the viewer's `Controls` (the window's session object).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from viewer.clock import Clock
+    from viewer.options import ViewOptions
+
+FAMILY_KEYS: tuple[tuple[str, str, str], ...] = (
+    ("1", "linear", "linear"),
+    ("2", "hermite", "Hermite"),
+    ("3", "catmull-rom", "Catmull-Rom"),
+    ("4", "bezier", "Bézier"),
+    ("5", "bspline", "B-spline"),
+    ("6", "nurbs", "NURBS"),
+)
+"""(key, family name in anim.curves.FAMILIES, display name), in the issue's order."""
+
+
+class Controls(Protocol):
+    """What an action may touch: the clock, the view options and the session's verbs."""
+
+    clock: Clock
+    options: ViewOptions
+
+    def set_family(self, family: str) -> None: ...
+    def cycle_family(self, step: int) -> None: ...
+    def cycle_alpha(self) -> None: ...
+    def cycle_timing(self) -> None: ...
+    def cycle_easing(self, step: int) -> None: ...
+    def cycle_loop(self) -> None: ...
+    def jump_key(self, step: int) -> None: ...
+    def frame_all(self) -> None: ...
+    def reload(self) -> None: ...
+    def screenshot(self) -> None: ...
+    def quit(self) -> None: ...
+
+
+Action = Callable[[Controls], None]
+
+
+@dataclass(frozen=True)
+class Hotkey:
+    """One binding. `shift` bindings need Shift; `repeat` ones also fire on key repeat."""
+
+    key: str
+    action: Action
+    description: str
+    shift: bool = False
+    repeat: bool = False
+    label: str = ""
+
+    @property
+    def shown(self) -> str:
+        """The key as a person reads it, e.g. "Shift+←"."""
+        name = self.label or _LABELS.get(self.key, self.key)
+        return f"Shift+{name}" if self.shift else name
+
+
+_LABELS = {
+    "TAB": "Tab", "SPACE": "Space", "LEFT": "←", "RIGHT": "→", "UP": "↑", "DOWN": "↓",
+    "LEFT_BRACKET": "[", "RIGHT_BRACKET": "]", "HOME": "Home", "ESCAPE": "Esc",
+}  # fmt: skip
+
+
+# -- actions -----------------------------------------------------------------------
+def _family(family: str) -> Action:
+    def choose_family(c: Controls) -> None:
+        c.set_family(family)
+
+    choose_family.__name__ = f"family_{family}"
+    return choose_family
+
+
+def next_family(c: Controls) -> None:
+    """Tab: the next spline family, wrapping around."""
+    c.cycle_family(+1)
+
+
+def previous_family(c: Controls) -> None:
+    """Shift+Tab: the previous spline family."""
+    c.cycle_family(-1)
+
+
+def cycle_alpha(c: Controls) -> None:
+    c.cycle_alpha()
+
+
+def cycle_timing(c: Controls) -> None:
+    c.cycle_timing()
+
+
+def next_easing(c: Controls) -> None:
+    c.cycle_easing(+1)
+
+
+def previous_easing(c: Controls) -> None:
+    c.cycle_easing(-1)
+
+
+def play_pause(c: Controls) -> None:
+    c.clock.toggle()
+
+
+def frame_back(c: Controls) -> None:
+    c.clock.step(-1)
+
+
+def frame_forward(c: Controls) -> None:
+    c.clock.step(+1)
+
+
+def to_start(c: Controls) -> None:
+    c.clock.to_start()
+
+
+def to_end(c: Controls) -> None:
+    c.clock.to_end()
+
+
+def next_key(c: Controls) -> None:
+    c.jump_key(+1)
+
+
+def previous_key(c: Controls) -> None:
+    c.jump_key(-1)
+
+
+def slower(c: Controls) -> None:
+    c.clock.slower()
+
+
+def faster(c: Controls) -> None:
+    c.clock.faster()
+
+
+def cycle_loop(c: Controls) -> None:
+    c.cycle_loop()
+
+
+def toggle_polygon(c: Controls) -> None:
+    c.options.show_polygon = not c.options.show_polygon
+
+
+def toggle_tick_mode(c: Controls) -> None:
+    """K: ticks at equal arc length ↔ at equal parameter u (shows that u is not distance)."""
+    c.options.tick_mode = "parameter" if c.options.tick_mode == "arclength" else "arclength"
+
+
+def toggle_spacing(c: Controls) -> None:
+    c.options.show_spacing = not c.options.show_spacing
+
+
+def toggle_graph(c: Controls) -> None:
+    c.options.show_graph = not c.options.show_graph
+
+
+def toggle_hud(c: Controls) -> None:
+    c.options.show_hud = not c.options.show_hud
+
+
+def toggle_help(c: Controls) -> None:
+    c.options.show_help = not c.options.show_help
+
+
+def frame_all(c: Controls) -> None:
+    c.frame_all()
+
+
+def reload(c: Controls) -> None:
+    c.reload()
+
+
+def screenshot(c: Controls) -> None:
+    c.screenshot()
+
+
+def quit_viewer(c: Controls) -> None:
+    c.quit()
+
+
+HOTKEYS: tuple[Hotkey, ...] = (
+    *(Hotkey(k, _family(f), f"{shown} spline") for k, f, shown in FAMILY_KEYS),
+    Hotkey("TAB", next_family, "next spline family"),
+    Hotkey("TAB", previous_family, "previous spline family", shift=True),
+    Hotkey("A", cycle_alpha, "Catmull-Rom alpha: uniform / centripetal / chordal"),
+    Hotkey("T", cycle_timing, "timing: keys / arc length / parametric"),
+    Hotkey("E", next_easing, "next easing"),
+    Hotkey("E", previous_easing, "previous easing", shift=True),
+    Hotkey("SPACE", play_pause, "play / pause"),
+    Hotkey("LEFT", frame_back, "one frame back", repeat=True),
+    Hotkey("RIGHT", frame_forward, "one frame forward", repeat=True),
+    Hotkey("LEFT", to_start, "to the start", shift=True),
+    Hotkey("RIGHT", to_end, "to the end", shift=True),
+    Hotkey("UP", next_key, "next key", repeat=True),
+    Hotkey("DOWN", previous_key, "previous key", repeat=True),
+    Hotkey("LEFT_BRACKET", slower, "slower playback (halve speed)", repeat=True),
+    Hotkey("RIGHT_BRACKET", faster, "faster playback (double speed)", repeat=True),
+    Hotkey("L", cycle_loop, "loop mode: once / loop / ping-pong"),
+    Hotkey("P", toggle_polygon, "control polygon on / off"),
+    Hotkey("K", toggle_tick_mode, "ticks at equal arc length ↔ equal u"),
+    Hotkey("D", toggle_spacing, "spacing dots (the inbetweens) on / off"),
+    Hotkey("G", toggle_graph, "distance-time graph s(t) on / off"),
+    Hotkey("I", toggle_hud, "HUD text on / off"),
+    Hotkey("HOME", frame_all, "frame everything"),
+    Hotkey("R", reload, "reload the scene file"),
+    Hotkey("S", screenshot, "screenshot to PNG (path printed)"),
+    Hotkey("H", toggle_help, "this help"),
+    Hotkey("F1", toggle_help, "this help"),
+    Hotkey("ESCAPE", quit_viewer, "quit"),
+    Hotkey("Q", quit_viewer, "quit"),
+)
+
+MOUSE: tuple[tuple[str, str], ...] = (
+    ("left drag", "orbit around the target"),
+    ("right / middle drag", "pan"),
+    ("wheel", "zoom"),
+)
+
+_TABLE: dict[tuple[str, bool], Hotkey] = {(h.key, h.shift): h for h in HOTKEYS}
+
+
+def lookup(key: str, shift: bool = False, repeat: bool = False) -> Hotkey | None:
+    """The binding for a key press; with Shift and no Shift binding, the plain one.
+
+    Key repeats only reach bindings marked `repeat` (stepping, speed), so holding `P`
+    does not flicker the polygon.
+    """
+    hotkey = _TABLE.get((key, shift)) or (_TABLE.get((key, False)) if shift else None)
+    if hotkey is None or (repeat and not hotkey.repeat):
+        return None
+    return hotkey
+
+
+def dispatch(controls: Controls, key: str, shift: bool = False, repeat: bool = False) -> bool:
+    """Run the action bound to a key on `controls`; False if the key is not bound."""
+    hotkey = lookup(key, shift, repeat)
+    if hotkey is None:
+        return False
+    hotkey.action(controls)
+    return True
+
+
+def help_rows() -> list[tuple[str, str]]:
+    """(keys, description) rows, shared descriptions merged: ViewOptions.help_lines."""
+    rows: list[tuple[str, str]] = []
+    for h in HOTKEYS:
+        if rows and rows[-1][1] == h.description:
+            rows[-1] = (f"{rows[-1][0]} / {h.shown}", h.description)
+        else:
+            rows.append((h.shown, h.description))
+    return rows + list(MOUSE)
+
+
+def help_lines() -> list[str]:
+    """The help overlay's text, one binding per line, keys left-aligned in a column."""
+    rows = help_rows()
+    width = max(len(k) for k, _ in rows)
+    return [f"{k.ljust(width)}  {d}" for k, d in rows]
+
+
+def markdown_table() -> str:
+    """The README's hotkey table (Markdown)."""
+    lines = ["| key | action |", "|---|---|"]
+    lines += [f"| `{k}` | {d} |" for k, d in help_rows()]
+    return "\n".join(lines)
