@@ -1,0 +1,456 @@
+"""Capture pipeline and sinks, driven by a stand-in frame source (no GL needed).
+
+Outputs are checked by decoding them with independent readers (Pillow for PNG/GIF,
+PyAV/FFmpeg's H.264 decoder for MP4) and comparing with the frames that went in.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import av
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from numpy.typing import NDArray
+from PIL import Image
+
+from anim.errors import AnimError
+from viewer.capture import CaptureInterrupted, Progress, capture, check_frames
+from viewer.writers import (
+    CaptureError,
+    GifSink,
+    Mp4Sink,
+    PngSequenceSink,
+    frame_filename,
+    gif_delays_cs,
+    open_sink,
+    output_kind,
+    publish,
+    temp_path,
+)
+
+W, H = 96, 64
+PALETTE = np.array(
+    [[20, 24, 30], [230, 80, 40], [40, 200, 90], [250, 250, 250], [60, 90, 220]], np.uint8
+)
+
+
+def fake_frame(n: int, size: tuple[int, int] = (W, H)) -> NDArray[np.uint8]:
+    """A frame that depends only on n: a moving block, and n written in binary on row 0."""
+    w, h = size
+    img = np.empty((h, w, 3), np.uint8)
+    img[:] = PALETTE[0]
+    x = (5 * n) % (w - 16)
+    img[h // 3 : h // 3 + 16, x : x + 16] = PALETTE[1 + n % 3]
+    bits = (n >> np.arange(16)) & 1
+    img[0, :16] = np.where(bits[:, None] == 1, PALETTE[3], PALETTE[4])
+    return img
+
+
+class FakeSource:
+    """FrameSource stand-in; optionally raises at one frame or checks a path stays absent."""
+
+    def __init__(
+        self,
+        size: tuple[int, int] = (W, H),
+        fail_at: int | None = None,
+        absent: Path | None = None,
+    ) -> None:
+        self.size = size
+        self.fail_at = fail_at
+        self.absent = absent
+        self.rendered: list[int] = []
+
+    def render_into(self, n: int, out: NDArray[np.uint8]) -> None:
+        if n == self.fail_at:
+            raise RuntimeError(f"source failed at frame {n}")
+        if self.absent is not None:
+            assert not self.absent.exists(), "output visible before it is complete"
+        np.copyto(out, fake_frame(n, self.size))
+        self.rendered.append(n)
+
+
+def leftovers(folder: Path) -> list[str]:
+    """Temporary files left in a folder (there must never be any after a capture)."""
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".part"))
+
+
+def decode_mp4(path: Path) -> tuple[list[NDArray[np.uint8]], dict[str, object]]:
+    """All frames (RGB) decoded by FFmpeg's H.264 decoder, and the stream's properties."""
+    with av.open(str(path)) as container:
+        stream = container.streams.video[0]
+        frames = [
+            np.asarray(f.to_ndarray(format="rgb24"), np.uint8) for f in container.decode(stream)
+        ]
+        info: dict[str, object] = {
+            "codec": stream.codec_context.name,
+            "pix_fmt": stream.codec_context.pix_fmt,
+            "rate": stream.average_rate,
+            "format": container.format.name,
+        }
+        return frames, info
+
+
+def gif_frames(path: Path) -> tuple[list[NDArray[np.uint8]], list[int]]:
+    frames, durations = [], []
+    with Image.open(path) as im:
+        for i in range(getattr(im, "n_frames", 1)):
+            im.seek(i)
+            frames.append(np.asarray(im.convert("RGB")))
+            durations.append(im.info["duration"])
+    return frames, durations
+
+
+# --------------------------------------------------------------------------- paths
+
+
+@pytest.mark.parametrize(
+    ("name", "kind"),
+    [("out", "png"), ("frames/", "png"), ("a.gif", "gif"), ("A.GIF", "gif"), ("b.mp4", "mp4")],
+)
+def test_output_kind(tmp_path: Path, name: str, kind: str) -> None:
+    assert output_kind(tmp_path / name) == kind
+
+
+@pytest.mark.parametrize("name", ["clip.avi", "frame.png", "movie.mkv"])
+def test_unknown_extension_is_one_clear_error(tmp_path: Path, name: str) -> None:
+    with pytest.raises(CaptureError, match=r"unknown extension.*folder.*gif.*mp4"):
+        output_kind(tmp_path / name)
+    assert issubclass(CaptureError, AnimError)
+
+
+def test_existing_folder_with_dot_is_png(tmp_path: Path) -> None:
+    (tmp_path / "v1.0").mkdir()
+    assert output_kind(tmp_path / "v1.0") == "png"
+
+
+def test_check_frames() -> None:
+    assert check_frames(range(3, 9), 10) == range(3, 9)
+    for bad in (range(5, 5), range(-1, 3), range(0, 11), range(0, 10, 2)):
+        with pytest.raises(CaptureError):
+            check_frames(bad, 10)
+
+
+# --------------------------------------------------------------------------- GIF timing
+
+
+@given(
+    fps=st.floats(1.0, 120.0),
+    start=st.integers(0, 5000),
+    count=st.integers(1, 400),
+)
+def test_gif_delays_track_real_time(fps: float, start: int, count: int) -> None:
+    delays = gif_delays_cs(count, fps, start)
+    assert len(delays) == count
+    assert min(delays) >= 1
+    # The running sum stays within half a centisecond of the true elapsed time.
+    elapsed = np.cumsum(delays)
+    true = (np.arange(start + 1, start + count + 1) - start) * 100.0 / fps
+    offset = round(start * 100.0 / fps) - start * 100.0 / fps
+    if fps <= 100:  # above 100 fps the 1 cs minimum makes GIF slower than real time
+        assert np.all(np.abs(elapsed - true + offset) <= 0.5 + 1e-9)
+
+
+# --------------------------------------------------------------------------- round trips
+
+
+def test_png_sequence_round_trip_exact(tmp_path: Path) -> None:
+    out = tmp_path / "seq"
+    frames = range(7, 19)
+    sink = open_sink(out, frames, (W, H), 30.0)
+    assert isinstance(sink, PngSequenceSink)
+    result = capture(FakeSource(), sink, frames)
+    assert result.frames_written == 12 and (result.first, result.last) == (7, 18)
+    assert not result.interrupted and result.published
+    names = sorted(p.name for p in out.iterdir())
+    assert names == [frame_filename(n) for n in frames]
+    assert frame_filename(7) == "frame_00007.png"
+    for n in frames:
+        with Image.open(out / frame_filename(n)) as im:
+            assert im.mode == "RGB" and im.size == (W, H)
+            np.testing.assert_array_equal(np.asarray(im), fake_frame(n))
+
+
+def test_gif_round_trip(tmp_path: Path) -> None:
+    out = tmp_path / "clip.gif"
+    frames = range(3, 33)
+    fps = 30.0
+    sink = open_sink(out, frames, (W, H), fps)
+    assert isinstance(sink, GifSink)
+    capture(FakeSource(absent=out), sink, frames)
+    decoded, durations = gif_frames(out)
+    assert len(decoded) == len(frames)
+    assert decoded[0].shape == (H, W, 3)
+    # Few colours in, so the palette is exact: every frame decodes to what went in,
+    # including the partial (changed-rectangle) frames composited over the previous one.
+    for n, img in zip(frames, decoded, strict=True):
+        np.testing.assert_array_equal(img, fake_frame(n))
+    assert sum(durations) == pytest.approx(1000.0 * len(frames) / fps, abs=10)
+    with Image.open(out) as im:
+        assert im.info.get("loop") == 0
+    assert leftovers(tmp_path) == []
+
+
+def test_gif_many_colours_stays_close(tmp_path: Path) -> None:
+    rng = np.random.default_rng(1)
+    base = rng.integers(0, 256, (H, W, 3), dtype=np.uint8)
+    base = np.sort(base, axis=1)  # a smooth-ish, many-colour picture
+    sink = GifSink(tmp_path / "c.gif", (W, H), 10.0)
+    sink.write(0, base)
+    sink.write(1, base[::-1].copy())
+    assert sink.close()
+    decoded, _ = gif_frames(tmp_path / "c.gif")
+    assert len(decoded) == 2
+    for got, want in zip(decoded, [base, base[::-1]], strict=True):
+        assert np.abs(got.astype(int) - want.astype(int)).mean() < 12
+
+
+def test_mp4_round_trip(tmp_path: Path) -> None:
+    out = tmp_path / "clip.mp4"
+    size = (128, 72)
+    frames = range(0, 45)
+    sink = open_sink(out, frames, size, 30.0)
+    assert isinstance(sink, Mp4Sink)
+    capture(FakeSource(size=size, absent=out), sink, frames)
+    decoded, info = decode_mp4(out)
+    assert len(decoded) == len(frames)
+    assert decoded[0].shape == (72, 128, 3)
+    assert info["codec"] == "h264"
+    assert info["pix_fmt"] == "yuv420p"
+    assert info["rate"] == 30
+    assert "mp4" in str(info["format"])
+    # Lossy, but close to the source, and in the right order (the block moves 5 px/frame).
+    for n, img in zip(frames, decoded, strict=True):
+        want = fake_frame(n, size).astype(int)
+        assert np.abs(img.astype(int) - want).mean() < 6, n
+    assert leftovers(tmp_path) == []
+
+
+def test_mp4_needs_even_size(tmp_path: Path) -> None:
+    with pytest.raises(CaptureError, match=r"even width and height.*--size 96x64"):
+        open_sink(tmp_path / "x.mp4", range(3), (97, 65), 30.0)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_mp4_fractional_fps(tmp_path: Path) -> None:
+    out = tmp_path / "ntsc.mp4"
+    sink = open_sink(out, range(10), (64, 48), 30000 / 1001)
+    capture(FakeSource(size=(64, 48)), sink, range(10))
+    decoded, info = decode_mp4(out)
+    assert len(decoded) == 10
+    assert float(info["rate"]) == pytest.approx(30000 / 1001, rel=1e-6)  # type: ignore[arg-type]
+
+
+# --------------------------------------------------------------------------- safety
+
+
+@pytest.mark.parametrize("name", ["a.gif", "a.mp4"])
+def test_existing_file_is_not_overwritten(tmp_path: Path, name: str) -> None:
+    out = tmp_path / name
+    out.write_bytes(b"precious")
+    with pytest.raises(CaptureError, match=r"already exists.*--overwrite"):
+        open_sink(out, range(4), (W, H), 30.0)
+    assert out.read_bytes() == b"precious"
+    sink = open_sink(out, range(4), (W, H), 30.0, overwrite=True)
+    capture(FakeSource(), sink, range(4))
+    assert out.read_bytes() != b"precious"
+    assert leftovers(tmp_path) == []
+
+
+def test_png_refuses_only_clashing_frames(tmp_path: Path) -> None:
+    out = tmp_path / "seq"
+    capture(FakeSource(), open_sink(out, range(0, 5), (W, H), 30.0), range(0, 5))
+    before = (out / frame_filename(4)).read_bytes()
+    with pytest.raises(CaptureError, match=r"frame_00004\.png.*already exist"):
+        open_sink(out, range(4, 8), (W, H), 30.0)
+    assert (out / frame_filename(4)).read_bytes() == before
+    assert not (out / frame_filename(5)).exists()
+    # A disjoint range may go into the same folder (how a render farm splits a job).
+    capture(FakeSource(), open_sink(out, range(5, 8), (W, H), 30.0), range(5, 8))
+    assert sorted(p.name for p in out.iterdir()) == [frame_filename(n) for n in range(8)]
+
+
+def test_png_folder_that_is_a_file(tmp_path: Path) -> None:
+    (tmp_path / "seq").write_text("not a folder")
+    with pytest.raises(CaptureError, match="is a file"):
+        open_sink(tmp_path / "seq", range(2), (W, H), 30.0)
+
+
+def test_missing_parent_folder(tmp_path: Path) -> None:
+    with pytest.raises(CaptureError, match="does not exist"):
+        open_sink(tmp_path / "no" / "such" / "a.gif", range(2), (W, H), 30.0)
+
+
+def test_publish_loses_no_race(tmp_path: Path) -> None:
+    out = tmp_path / "race.mp4"
+    sink = open_sink(out, range(3), (64, 48), 30.0)
+    for n in range(3):
+        sink.write(n, fake_frame(n, (64, 48)))
+    out.write_bytes(b"someone else's")  # appears while we were rendering
+    with pytest.raises(CaptureError, match="appeared while rendering"):
+        sink.close()
+    assert out.read_bytes() == b"someone else's"
+    assert leftovers(tmp_path) == []
+
+
+def test_publish_replaces_with_overwrite(tmp_path: Path) -> None:
+    final, tmp = tmp_path / "f.bin", temp_path(tmp_path / "f.bin")
+    final.write_bytes(b"old")
+    tmp.write_bytes(b"new")
+    publish(tmp, final, overwrite=True)
+    assert final.read_bytes() == b"new" and not tmp.exists()
+
+
+@pytest.mark.parametrize("name", ["fail.gif", "fail.mp4"])
+def test_failure_mid_capture_leaves_nothing(tmp_path: Path, name: str) -> None:
+    out = tmp_path / name
+    sink = open_sink(out, range(20), (64, 48), 30.0)
+    with pytest.raises(RuntimeError, match="failed at frame 9"):
+        capture(FakeSource(size=(64, 48), fail_at=9), sink, range(20))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failure_mid_png_capture_keeps_only_complete_frames(tmp_path: Path) -> None:
+    out = tmp_path / "seq"
+    with pytest.raises(RuntimeError):
+        capture(FakeSource(fail_at=6), open_sink(out, range(10), (W, H), 30.0), range(10))
+    assert sorted(p.name for p in out.iterdir()) == [frame_filename(n) for n in range(6)]
+
+
+class BrokenSink:
+    """A sink whose encoder fails on the third frame."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.frames_written = 0
+        self.aborted = False
+
+    def write(self, index: int, frame: NDArray[np.uint8]) -> None:
+        if self.frames_written == 2:
+            raise OSError("disk full")
+        self.frames_written += 1
+
+    def close(self) -> bool:
+        raise AssertionError("a failed capture must not be published")
+
+    def abort(self) -> None:
+        self.aborted = True
+
+
+def test_writer_error_reaches_the_caller(tmp_path: Path) -> None:
+    sink = BrokenSink(tmp_path / "x")
+    source = FakeSource()
+    with pytest.raises(OSError, match="disk full"):
+        capture(source, sink, range(1000), queue_depth=2)
+    assert sink.aborted
+    assert len(source.rendered) < 50  # the capture stopped soon after the failure
+
+
+# --------------------------------------------------------------------------- progress
+
+
+def test_progress_quiet_without_terminal() -> None:
+    import io
+
+    stream = io.StringIO()
+    bar = Progress(10, stream=stream)
+    bar.update(5, force=True)
+    bar.finish()
+    assert stream.getvalue() == ""
+    bar = Progress(10, stream=stream, enabled=True)
+    bar.update(10)
+    bar.finish()
+    assert "10/10" in stream.getvalue() and stream.getvalue().endswith("\n")
+
+
+# --------------------------------------------------------------------------- Ctrl-C
+
+SCRIPT = textwrap.dedent(
+    """
+    import sys, time
+    import numpy as np
+    from viewer.capture import CaptureInterrupted, capture
+    from viewer.writers import open_sink
+
+    out, total = sys.argv[1], int(sys.argv[2])
+    W, H = 64, 48
+
+    class Slow:
+        size = (W, H)
+        def render_into(self, n, buf):
+            time.sleep(0.004)
+            buf[:] = 30
+            buf[10:20, n % (W - 10):n % (W - 10) + 10] = (250, 120, 0)
+            if n == 3:
+                print("rendering", flush=True)
+
+    try:
+        capture(Slow(), open_sink(out, range(total), (W, H), 30.0), range(total))
+    except CaptureInterrupted as stop:
+        print("interrupted:", stop.result.frames_written, stop.result.last, file=sys.stderr)
+        sys.exit(130)
+    print("finished", file=sys.stderr)
+    """
+)
+
+
+def interrupt_capture(tmp_path: Path, out: Path, total: int) -> tuple[int, str]:
+    """Start a capture in a subprocess, wait until it renders, send it SIGINT."""
+    script = tmp_path / "slow_capture.py"
+    script.write_text(SCRIPT)
+    proc = subprocess.Popen(
+        [sys.executable, str(script), str(out), str(total)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "rendering"
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    return proc.returncode, err
+
+
+@pytest.mark.parametrize("name", ["cut.mp4", "cut.gif"])
+def test_ctrl_c_leaves_a_playable_shorter_video(tmp_path: Path, name: str) -> None:
+    out = tmp_path / name
+    total = 100_000
+    code, err = interrupt_capture(tmp_path, out, total)
+    assert code == 130, err
+    words = err.split()
+    assert words[0] == "interrupted:"
+    written, last = int(words[1]), int(words[2])
+    assert 0 < written < total and last == written - 1
+    if name.endswith(".mp4"):
+        decoded, _ = decode_mp4(out)
+    else:
+        decoded, _ = gif_frames(out)
+    assert len(decoded) == written
+    assert decoded[-1].shape == (48, 64, 3)
+    assert leftovers(tmp_path) == []
+
+
+def test_ctrl_c_png_keeps_only_complete_frames(tmp_path: Path) -> None:
+    out = tmp_path / "seq"
+    code, err = interrupt_capture(tmp_path, out, 100_000)
+    assert code == 130, err
+    written = int(err.split()[1])
+    names = sorted(os.listdir(out))
+    assert names == [frame_filename(n) for n in range(written)]
+    for name in names[-3:]:
+        with Image.open(out / name) as im:
+            im.load()
+            assert im.size == (64, 48)
+
+
+def test_capture_interrupted_is_a_keyboard_interrupt() -> None:
+    assert issubclass(CaptureInterrupted, KeyboardInterrupt)

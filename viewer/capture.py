@@ -1,0 +1,305 @@
+"""Capture a range of frames to a sink, overlapping rendering with encoding.
+
+The main thread renders frame n into one of a few preallocated buffers and queues it;
+a writer thread converts and encodes (PNG zlib, GIF quantisation, swscale + x264 all
+run in C with the GIL released). The queue is bounded, so memory stays flat however
+long the capture is. Ctrl-C stops rendering, lets the writer finish every frame
+already rendered, and publishes a complete, shorter output (`CaptureInterrupted`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import queue
+import signal
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol, TextIO
+
+import numpy as np
+from numpy.typing import NDArray
+
+from viewer.writers import CaptureError, FrameSink, open_sink
+
+if TYPE_CHECKING:
+    from anim.scene import Scene
+
+__all__ = [
+    "CaptureError",
+    "CaptureInterrupted",
+    "CaptureResult",
+    "FrameSource",
+    "Progress",
+    "capture",
+    "check_frames",
+    "render_to",
+]
+
+
+class FrameSource(Protocol):
+    """Anything that can render frame n into a caller's (H, W, 3) uint8 buffer."""
+
+    size: tuple[int, int]
+
+    def render_into(self, n: int, out: NDArray[np.uint8]) -> None:
+        """Fill ``out`` with frame ``n`` (top row first)."""
+
+
+@dataclass(frozen=True)
+class CaptureResult:
+    """What a capture produced: where, how many frames, which, and whether it was cut short."""
+
+    path: Path
+    frames_written: int
+    first: int | None
+    last: int | None
+    requested: range
+    interrupted: bool
+    published: bool
+    seconds: float
+
+    def summary(self) -> str:
+        """One line for the terminal."""
+        if self.frames_written == 0:
+            return f"no frames written; {str(self.path)!r} not created"
+        span = f"frames {self.first}-{self.last}"
+        rate = self.frames_written / self.seconds if self.seconds > 0 else float("inf")
+        text = f"wrote {self.frames_written} frames ({span}) to {str(self.path)!r}"
+        return f"{text} in {self.seconds:.1f} s ({rate:.1f} fps)"
+
+
+class CaptureInterrupted(KeyboardInterrupt):
+    """Ctrl-C during capture; the complete frames so far were published (see ``result``)."""
+
+    def __init__(self, result: CaptureResult) -> None:
+        super().__init__(result.summary())
+        self.result = result
+
+
+def check_frames(frames: range, frame_count: int) -> range:
+    """Validate a frame range against the scene: step 1, non-empty, within [0, frame_count)."""
+    if frames.step != 1:
+        raise CaptureError(f"frame range must be consecutive (step 1), got step {frames.step}")
+    if len(frames) == 0:
+        raise CaptureError(
+            f"frame range {frames.start}:{frames.stop} is empty; give A:B with A < B "
+            f"inside 0:{frame_count}"
+        )
+    if frames.start < 0 or frames.stop > frame_count:
+        raise CaptureError(
+            f"frame range {frames.start}:{frames.stop} is outside the scene's frames "
+            f"0:{frame_count} (0 <= A < B <= {frame_count})"
+        )
+    return frames
+
+
+# --------------------------------------------------------------------------- progress
+
+
+class Progress:
+    """A one-line progress bar on a terminal (stderr); silent when not a TTY."""
+
+    def __init__(self, total: int, stream: TextIO | None = None, enabled: bool | None = None):
+        self.stream = stream if stream is not None else sys.stderr
+        if enabled is None:
+            enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.enabled = enabled
+        self.total = total
+        self._start = time.perf_counter()
+        self._last = 0.0
+
+    def update(self, done: int, force: bool = False) -> None:
+        """Redraw at most ~10 times a second."""
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not force and now - self._last < 0.1 and done < self.total:
+            return
+        self._last = now
+        elapsed = now - self._start
+        fps = done / elapsed if elapsed > 0 else 0.0
+        eta = (self.total - done) / fps if fps > 0 else 0.0
+        width = 30
+        filled = int(width * done / self.total) if self.total else width
+        bar = "#" * filled + "." * (width - filled)
+        self.stream.write(f"\r[{bar}] {done}/{self.total}  {fps:5.1f} fps  ETA {eta:4.0f} s ")
+        self.stream.flush()
+
+    def finish(self) -> None:
+        """End the bar's line."""
+        if self.enabled:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+# --------------------------------------------------------------------------- pipeline
+
+
+class _Writer(threading.Thread):
+    """Drains the work queue into the sink and hands buffers back to the pool."""
+
+    def __init__(self, sink: FrameSink, work: queue.Queue[Any], pool: queue.Queue[Any]):
+        super().__init__(name="inbetween-capture-writer", daemon=True)
+        self.sink = sink
+        self.work = work
+        self.pool = pool
+        self.error: BaseException | None = None
+        self.written: list[int] = []
+
+    def run(self) -> None:
+        while True:
+            item = self.work.get()
+            if item is None:
+                return
+            index, buf = item
+            if self.error is None:
+                try:
+                    self.sink.write(index, buf)
+                    self.written.append(index)
+                except BaseException as exc:  # reported by the main thread
+                    self.error = exc
+            self.pool.put(buf)
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Hold off Ctrl-C while finishing the file, so the finish cannot be cut in half."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def capture(
+    source: FrameSource,
+    sink: FrameSink,
+    frames: range,
+    progress: Progress | None = None,
+    queue_depth: int = 3,
+) -> CaptureResult:
+    """Render ``frames`` from ``source`` into ``sink``; raises CaptureInterrupted on Ctrl-C.
+
+    Buffers: ``queue_depth + 2`` frames in flight at most (one rendering, the queued
+    ones, one being written), all allocated up front.
+    """
+    width, height = source.size
+    pool: queue.Queue[NDArray[np.uint8]] = queue.Queue()
+    for _ in range(queue_depth + 2):
+        pool.put(np.empty((height, width, 3), np.uint8))
+    work: queue.Queue[tuple[int, NDArray[np.uint8]] | None] = queue.Queue(maxsize=queue_depth)
+    writer = _Writer(sink, work, pool)
+    start = time.perf_counter()
+    interrupted = False
+    writer.start()
+    try:
+        try:
+            for n in frames:
+                buf = pool.get()
+                if writer.error is not None:
+                    break
+                source.render_into(n, buf)
+                work.put((n, buf))
+                if progress is not None:
+                    progress.update(len(writer.written))
+        except KeyboardInterrupt:
+            interrupted = True
+        with _sigint_ignored():
+            work.put(None)
+            writer.join()
+            if writer.error is not None:
+                raise writer.error
+            if progress is not None:
+                progress.update(len(writer.written), force=True)
+                progress.finish()
+            published = sink.close()
+    except BaseException:
+        with _sigint_ignored():
+            if writer.is_alive():  # let it finish what is queued, so nothing writes after abort
+                work.put(None)
+                writer.join()
+            sink.abort()
+        raise
+    written = writer.written
+    result = CaptureResult(
+        path=sink.path,
+        frames_written=len(written),
+        first=written[0] if written else None,
+        last=written[-1] if written else None,
+        requested=frames,
+        interrupted=interrupted,
+        published=published,
+        seconds=time.perf_counter() - start,
+    )
+    if interrupted:
+        raise CaptureInterrupted(result)
+    return result
+
+
+def render_to(
+    scene: Scene,
+    out: str | os.PathLike[str],
+    frames: range | tuple[int, int] | None = None,
+    size: tuple[int, int] = (1280, 720),
+    samples: int = 4,
+    overwrite: bool = False,
+    progress: bool | None = None,
+    fps: float | None = None,
+    **encoder: Any,
+) -> int:
+    """Render ``frames`` (default: all) of ``scene`` offscreen into ``out``; frames written.
+
+    ``out`` is a folder (PNG sequence), ``*.gif`` or ``*.mp4``. Every check (size, range,
+    existing output, extension) happens before the first frame is rendered. ``progress``
+    None shows a bar only when stderr is a terminal. On Ctrl-C the frames finished so far
+    are published and CaptureInterrupted (a KeyboardInterrupt) is raised.
+    """
+    return capture_scene(scene, out, frames, size, samples, overwrite, progress, fps, **encoder)[
+        0
+    ].frames_written
+
+
+def capture_scene(
+    scene: Scene,
+    out: str | os.PathLike[str],
+    frames: range | tuple[int, int] | None = None,
+    size: tuple[int, int] = (1280, 720),
+    samples: int = 4,
+    overwrite: bool = False,
+    progress: bool | None = None,
+    fps: float | None = None,
+    **encoder: Any,
+) -> tuple[CaptureResult, int]:
+    """Like ``render_to`` but returns the full CaptureResult and the MSAA samples used."""
+    from viewer.offscreen import OffscreenRenderer, check_size
+
+    width, height = check_size(size)
+    rate = float(scene.fps if fps is None else fps)
+    if not np.isfinite(rate) or rate <= 0:
+        raise CaptureError(f"fps must be a positive number, got {fps!r}")
+    frame_count = round(scene.duration * rate)
+    if frames is None:
+        wanted = range(frame_count)
+    elif isinstance(frames, range):
+        wanted = frames
+    else:
+        wanted = range(int(frames[0]), int(frames[1]))
+    check_frames(wanted, frame_count)
+    sink = open_sink(out, wanted, (width, height), rate, overwrite=overwrite, **encoder)
+    try:
+        renderer = OffscreenRenderer(scene, (width, height), samples=samples, fps=rate)
+    except BaseException:
+        sink.abort()
+        raise
+    with renderer:
+        bar = Progress(len(wanted), enabled=progress)
+        result = capture(renderer, sink, wanted, bar)
+        return result, renderer.samples
