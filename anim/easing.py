@@ -1,0 +1,758 @@
+"""Easing: named distance-time functions s(t) on [0, 1], with s(0) = 0 and s(1) = 1 exactly.
+
+An easing is the animator's speed control: clock time (normalised to [0, 1]) in, fraction
+of the distance travelled out. Every easing is a plain vectorised function of `t` and its
+parameters (manim's rate_functions style) registered in `EASINGS` together with its exact
+derivative (for speed read-outs), its default parameters, a validator and a flag saying
+whether it is monotone or overshoots/turns back (back, elastic, bounce).
+
+Formulas: Penner's set as on easings.net (quad ... circ, back, elastic, bounce; in/out/in-out),
+Parent's sine with a constant-speed middle and constant acceleration (Computer Animation,
+ch. 3), CSS cubic-bezier solved to full double precision.
+
+Two documented departures from Penner's originals, both so curves stay continuous:
+`expo-*` is renormalised, (2^(10t) − 1)/1023 instead of 2^(10t − 10) (differs by < 1e-3);
+`elastic-*` keeps Penner's formula, whose end values are off by up to 2^-10·amplitude, and
+pins s(0) = 0 and s(1) = 1 as Penner's code does.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, overload
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from anim.errors import EasingError
+
+FloatArray = NDArray[np.float64]
+EaseFunc = Callable[..., FloatArray]
+Validator = Callable[[Mapping[str, float]], None]
+
+__all__ = [
+    "EASINGS",
+    "Easing",
+    "ease",
+    "ease_derivative",
+    "easing_names",
+    "get_easing",
+    "get_easing_derivative",
+    "is_monotone",
+]
+
+
+@dataclass(frozen=True)
+class Easing:
+    """One registered easing: value function, exact derivative, defaults and a monotone flag.
+
+    `func(t, **params)` and `derivative(t, **params)` take an array t already clamped to
+    [0, 1]; `monotone` is the flag for the default parameters (`is_monotone` evaluates it for
+    given parameters, which matters for cubic-bezier and back).
+    """
+
+    name: str
+    func: EaseFunc
+    monotone: bool
+    params: dict[str, float] = field(default_factory=dict)
+    derivative: EaseFunc | None = None
+    validate: Validator | None = None
+    monotone_for: Callable[[Mapping[str, float]], bool] | None = None
+    description: str = ""
+
+
+# --------------------------------------------------------------------------- basic shapes
+
+
+def linear(t: FloatArray) -> FloatArray:
+    """s = t: constant speed."""
+    return t.copy()
+
+
+def _d_linear(t: FloatArray) -> FloatArray:
+    return np.ones_like(t)
+
+
+def smoothstep(t: FloatArray) -> FloatArray:
+    """s = 3t² − 2t³: zero speed at both ends."""
+    return t * t * (3.0 - 2.0 * t)
+
+
+def _d_smoothstep(t: FloatArray) -> FloatArray:
+    return 6.0 * t * (1.0 - t)
+
+
+def sine(t: FloatArray) -> FloatArray:
+    """s = (1 − cos πt)/2 = (sin(πt − π/2) + 1)/2: the lecture's sine ease-in/ease-out."""
+    return 0.5 * (1.0 - np.cos(np.pi * t))
+
+
+def _d_sine(t: FloatArray) -> FloatArray:
+    return 0.5 * np.pi * np.sin(np.pi * t)
+
+
+def sine_in(t: FloatArray) -> FloatArray:
+    """s = 1 − cos(πt/2): ease in only (Penner sine-in)."""
+    return 1.0 - np.cos(0.5 * np.pi * t)
+
+
+def _d_sine_in(t: FloatArray) -> FloatArray:
+    return 0.5 * np.pi * np.sin(0.5 * np.pi * t)
+
+
+def sine_out(t: FloatArray) -> FloatArray:
+    """s = sin(πt/2): ease out only (Penner sine-out)."""
+    return np.sin(0.5 * np.pi * t)
+
+
+def _d_sine_out(t: FloatArray) -> FloatArray:
+    return 0.5 * np.pi * np.cos(0.5 * np.pi * t)
+
+
+# --------------------------------------------------------------------------- Parent's two
+
+
+def _check_pair(name: str, a_name: str, b_name: str) -> Validator:
+    """Validator for Parent's (a, b) with 0 < a ≤ b < 1."""
+
+    def check(p: Mapping[str, float]) -> None:
+        a, b = p[a_name], p[b_name]
+        if not (0.0 < a <= b < 1.0):
+            raise EasingError(
+                f"easing {name!r}: need 0 < {a_name} <= {b_name} < 1, got "
+                f"{a_name}={a!r}, {b_name}={b!r}"
+            )
+
+    return check
+
+
+def sine_constant(t: FloatArray, k1: float = 0.25, k2: float = 0.75) -> FloatArray:
+    """Parent's sine ease-in on [0, k1], constant speed on [k1, k2], sine ease-out after."""
+    f = 2.0 * k1 / np.pi + (k2 - k1) + 2.0 * (1.0 - k2) / np.pi
+    ts = np.minimum(t, k1)
+    te = np.maximum(t, k2)
+    s_in = k1 * (2.0 / np.pi) * (np.sin(np.pi * ts / (2.0 * k1) - np.pi / 2.0) + 1.0)
+    s_mid = 2.0 * k1 / np.pi + t - k1
+    s_out = (
+        2.0 * k1 / np.pi
+        + (k2 - k1)
+        + (1.0 - k2) * (2.0 / np.pi) * np.sin(np.pi * (te - k2) / (2.0 * (1.0 - k2)))
+    )
+    return np.where(t < k1, s_in, np.where(t < k2, s_mid, s_out)) / f
+
+
+def _d_sine_constant(t: FloatArray, k1: float = 0.25, k2: float = 0.75) -> FloatArray:
+    f = 2.0 * k1 / np.pi + (k2 - k1) + 2.0 * (1.0 - k2) / np.pi
+    ts = np.minimum(t, k1)
+    te = np.maximum(t, k2)
+    v_in = np.sin(np.pi * ts / (2.0 * k1))
+    v_out = np.cos(np.pi * (te - k2) / (2.0 * (1.0 - k2)))
+    return np.where(t < k1, v_in, np.where(t < k2, 1.0, v_out)) / f
+
+
+def parabolic(t: FloatArray, t1: float = 0.25, t2: float = 0.75) -> FloatArray:
+    """Parent's constant acceleration on [0, t1], constant speed, constant deceleration."""
+    v0 = 2.0 / (1.0 + t2 - t1)
+    s_acc = v0 * t * t / (2.0 * t1)
+    s_mid = v0 * t1 / 2.0 + v0 * (t - t1)
+    d = t - t2
+    s_dec = v0 * t1 / 2.0 + v0 * (t2 - t1) + v0 * d - v0 * d * d / (2.0 * (1.0 - t2))
+    return np.where(t <= t1, s_acc, np.where(t <= t2, s_mid, s_dec))
+
+
+def _d_parabolic(t: FloatArray, t1: float = 0.25, t2: float = 0.75) -> FloatArray:
+    v0 = 2.0 / (1.0 + t2 - t1)
+    return np.where(t <= t1, v0 * t / t1, np.where(t <= t2, v0, v0 * (1.0 - t) / (1.0 - t2)))
+
+
+# --------------------------------------------------------------------------- CSS cubic-bezier
+
+
+def _check_bezier(p: Mapping[str, float]) -> None:
+    for k in ("x1", "x2"):
+        if not 0.0 <= p[k] <= 1.0:
+            raise EasingError(
+                f"easing 'cubic-bezier': {k}={p[k]!r} is outside [0, 1]; CSS requires the "
+                "x coordinates of both handles in [0, 1] (y1, y2 may be any finite number)"
+            )
+
+
+def _bez(t: FloatArray, a: float, b: float) -> FloatArray:
+    """1-D cubic Bézier with control values 0, a, b, 1."""
+    mt = 1.0 - t
+    return 3.0 * mt * mt * t * a + 3.0 * mt * t * t * b + t * t * t
+
+
+def _dbez(t: FloatArray, a: float, b: float) -> FloatArray:
+    mt = 1.0 - t
+    return 3.0 * mt * mt * a + 6.0 * mt * t * (b - a) + 3.0 * t * t * (1.0 - b)
+
+
+def _ddbez(t: FloatArray, a: float, b: float) -> FloatArray:
+    return 6.0 * (1.0 - t) * (b - 2.0 * a) + 6.0 * t * (1.0 - 2.0 * b + a)
+
+
+def _bezier_solve(x: FloatArray, x1: float, x2: float) -> FloatArray:
+    """Bézier parameter τ with X(τ) = x, to full double precision.
+
+    Newton from τ = x, safeguarded by a bracket [lo, hi] that every evaluation shrinks;
+    a step leaving the bracket (flat X', e.g. x1 = 1, x2 = 0) becomes a bisection. Runs
+    until the bracket or the step is at the rounding level — not the 1e-6/1e-7 tolerances
+    browsers use.
+    """
+    tau = x.copy()
+    lo = np.zeros_like(x)
+    hi = np.ones_like(x)
+    active = np.ones(x.shape, dtype=bool)
+    for _ in range(200):
+        idx = np.nonzero(active)[0]
+        if idx.size == 0:
+            break
+        tt, xx = tau[idx], x[idx]
+        f = _bez(tt, x1, x2) - xx
+        below = f < 0.0
+        lo_i = np.where(below, tt, lo[idx])
+        hi_i = np.where(below, hi[idx], tt)
+        d = _dbez(tt, x1, x2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = tt - f / d
+        ok = np.isfinite(newton) & (newton > lo_i) & (newton < hi_i)
+        nxt = np.where(ok, newton, 0.5 * (lo_i + hi_i))
+        done = (f == 0.0) | (np.abs(nxt - tt) <= 2e-16) | (hi_i - lo_i <= 4e-16)
+        tau[idx] = np.where(f == 0.0, tt, nxt)
+        lo[idx], hi[idx] = lo_i, hi_i
+        active[idx[done]] = False
+    return tau
+
+
+def cubic_bezier(
+    t: FloatArray, x1: float = 0.25, y1: float = 0.1, x2: float = 0.25, y2: float = 1.0
+) -> FloatArray:
+    """CSS cubic-bezier(x1, y1, x2, y2): y at the Bézier parameter whose x equals t."""
+    return _bez(_bezier_solve(t, x1, x2), y1, y2)
+
+
+def _d_cubic_bezier(
+    t: FloatArray, x1: float = 0.25, y1: float = 0.1, x2: float = 0.25, y2: float = 1.0
+) -> FloatArray:
+    """dy/dx = Y'(τ)/X'(τ); where X' = 0 exactly, the limit Y''/X'' (L'Hôpital)."""
+    tau = _bezier_solve(t, x1, x2)
+    dx, dy = _dbez(tau, x1, x2), _dbez(tau, y1, y2)
+    ddx, ddy = _ddbez(tau, x1, x2), _ddbez(tau, y1, y2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        first = dy / dx
+        second = np.where(dy == 0.0, ddy / ddx, np.copysign(np.inf, dy))
+    return np.where(dx != 0.0, first, second)
+
+
+def _bezier_monotone(p: Mapping[str, float]) -> bool:
+    """Y(τ) non-decreasing on [0, 1]: the quadratic Y'(τ) is ≥ 0 at the ends and the vertex."""
+    y1, y2 = p["y1"], p["y2"]
+    a, b, c = y1, y2 - y1, 1.0 - y2  # Bernstein coefficients of Y'/3
+    cand = [0.0, 1.0]
+    denom = a - 2.0 * b + c
+    if denom != 0.0:
+        v = (a - b) / denom
+        if 0.0 < v < 1.0:
+            cand.append(v)
+    vals = _dbez(np.array(cand), y1, y2)
+    return bool(np.all(vals >= -1e-15))
+
+
+# --------------------------------------------------------------------------- Penner set
+
+
+def _power_in(n: int) -> tuple[EaseFunc, EaseFunc]:
+    def f(t: FloatArray) -> FloatArray:
+        return t**n
+
+    def d(t: FloatArray) -> FloatArray:
+        return n * t ** (n - 1)
+
+    return f, d
+
+
+def _power_out(n: int) -> tuple[EaseFunc, EaseFunc]:
+    def f(t: FloatArray) -> FloatArray:
+        return 1.0 - (1.0 - t) ** n
+
+    def d(t: FloatArray) -> FloatArray:
+        return n * (1.0 - t) ** (n - 1)
+
+    return f, d
+
+
+def _power_in_out(n: int) -> tuple[EaseFunc, EaseFunc]:
+    c = 2.0 ** (n - 1)
+
+    def f(t: FloatArray) -> FloatArray:
+        return np.where(t < 0.5, c * t**n, 1.0 - (2.0 - 2.0 * t) ** n / 2.0)
+
+    def d(t: FloatArray) -> FloatArray:
+        return np.where(t < 0.5, n * c * t ** (n - 1), n * (2.0 - 2.0 * t) ** (n - 1))
+
+    return f, d
+
+
+_EXPO_K = 10.0 * math.log(2.0)
+_EXPO_N = 2.0**10 - 1.0
+
+
+def expo_in(t: FloatArray) -> FloatArray:
+    """(2^(10t) − 1)/1023: Penner's expo renormalised so it is continuous at both ends."""
+    return np.expm1(_EXPO_K * t) / _EXPO_N
+
+
+def _d_expo_in(t: FloatArray) -> FloatArray:
+    return _EXPO_K * np.exp(_EXPO_K * t) / _EXPO_N
+
+
+def expo_out(t: FloatArray) -> FloatArray:
+    """1 − expo_in(1 − t)."""
+    return 1.0 - expo_in(1.0 - t)
+
+
+def _d_expo_out(t: FloatArray) -> FloatArray:
+    return _d_expo_in(1.0 - t)
+
+
+def expo_in_out(t: FloatArray) -> FloatArray:
+    """expo_in on the first half, expo_out on the second, each squeezed to half the time."""
+    return np.where(t < 0.5, expo_in(2.0 * t) / 2.0, (1.0 + expo_out(2.0 * t - 1.0)) / 2.0)
+
+
+def _d_expo_in_out(t: FloatArray) -> FloatArray:
+    return np.where(t < 0.5, _d_expo_in(2.0 * t), _d_expo_out(2.0 * t - 1.0))
+
+
+def circ_in(t: FloatArray) -> FloatArray:
+    """1 − √(1 − t²): a quarter circle; speed is infinite at t = 1."""
+    return 1.0 - np.sqrt(np.maximum(1.0 - t * t, 0.0))
+
+
+def _d_circ_in(t: FloatArray) -> FloatArray:
+    r = np.sqrt(np.maximum(1.0 - t * t, 0.0))
+    with np.errstate(divide="ignore"):
+        return np.where(r > 0.0, t / np.where(r > 0.0, r, 1.0), np.inf)
+
+
+def circ_out(t: FloatArray) -> FloatArray:
+    """√(1 − (t − 1)²): speed is infinite at t = 0."""
+    return 1.0 - circ_in(1.0 - t)
+
+
+def _d_circ_out(t: FloatArray) -> FloatArray:
+    return _d_circ_in(1.0 - t)
+
+
+def circ_in_out(t: FloatArray) -> FloatArray:
+    """circ_in then circ_out, each over half the time (infinite speed at t = 1/2)."""
+    return np.where(t < 0.5, circ_in(2.0 * t) / 2.0, (1.0 + circ_out(2.0 * t - 1.0)) / 2.0)
+
+
+def _d_circ_in_out(t: FloatArray) -> FloatArray:
+    return np.where(t < 0.5, _d_circ_in(2.0 * t), _d_circ_out(2.0 * t - 1.0))
+
+
+def _check_overshoot(name: str) -> Validator:
+    def check(p: Mapping[str, float]) -> None:
+        if p["overshoot"] < 0.0:
+            raise EasingError(
+                f"easing {name!r}: overshoot={p['overshoot']!r} must be >= 0 "
+                "(0 gives a plain cubic, Penner's default is 1.70158)"
+            )
+
+    return check
+
+
+def back_in(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+    """(c+1)t³ − c t²: pulls back below 0 before going (Penner back-in, c = overshoot)."""
+    return (overshoot + 1.0) * t**3 - overshoot * t * t
+
+
+def _d_back_in(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+    return 3.0 * (overshoot + 1.0) * t * t - 2.0 * overshoot * t
+
+
+def back_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+    """1 − back_in(1 − t): overshoots past 1, then settles."""
+    return 1.0 - back_in(1.0 - t, overshoot)
+
+
+def _d_back_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+    return _d_back_in(1.0 - t, overshoot)
+
+
+def back_in_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+    """Penner back-in-out: both halves with overshoot·1.525, as in his code."""
+    c = overshoot * 1.525
+    return np.where(t < 0.5, back_in(2.0 * t, c) / 2.0, (1.0 + back_out(2.0 * t - 1.0, c)) / 2.0)
+
+
+def _d_back_in_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+    c = overshoot * 1.525
+    return np.where(t < 0.5, _d_back_in(2.0 * t, c), _d_back_out(2.0 * t - 1.0, c))
+
+
+def _check_elastic(name: str) -> Validator:
+    def check(p: Mapping[str, float]) -> None:
+        if p["amplitude"] < 1.0:
+            raise EasingError(
+                f"easing {name!r}: amplitude={p['amplitude']!r} must be >= 1 "
+                "(Penner's code silently replaces smaller values by 1)"
+            )
+        if p["period"] <= 0.0:
+            raise EasingError(
+                f"easing {name!r}: period={p['period']!r} must be > 0 (Penner uses 0.3, "
+                "0.45 for in-out)"
+            )
+
+    return check
+
+
+def _elastic_phase(amplitude: float, period: float) -> float:
+    return period / (2.0 * np.pi) * math.asin(1.0 / amplitude)
+
+
+def elastic_in(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) -> FloatArray:
+    """Penner elastic-in: −a·2^(10(t−1))·sin((t − 1 − σ)·2π/p), pinned to 0 at t = 0."""
+    sg = _elastic_phase(amplitude, period)
+    w = 2.0 * np.pi / period
+    v = -amplitude * np.exp2(10.0 * (t - 1.0)) * np.sin((t - 1.0 - sg) * w)
+    return np.where(t <= 0.0, 0.0, np.where(t >= 1.0, 1.0, v))
+
+
+def _d_elastic_in(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) -> FloatArray:
+    sg = _elastic_phase(amplitude, period)
+    w = 2.0 * np.pi / period
+    env = amplitude * np.exp2(10.0 * (t - 1.0))
+    ph = (t - 1.0 - sg) * w
+    return -env * (_EXPO_K * np.sin(ph) + w * np.cos(ph))
+
+
+def _elastic_out_raw(x: FloatArray, amplitude: float, period: float) -> FloatArray:
+    """a·2^(−10x)·sin((x − σ)·2π/p): Penner's ring-down, without the +1 and the pins."""
+    sg = _elastic_phase(amplitude, period)
+    return amplitude * np.exp2(-10.0 * x) * np.sin((x - sg) * (2.0 * np.pi / period))
+
+
+def _d_elastic_out_raw(x: FloatArray, amplitude: float, period: float) -> FloatArray:
+    sg = _elastic_phase(amplitude, period)
+    w = 2.0 * np.pi / period
+    ph = (x - sg) * w
+    return amplitude * np.exp2(-10.0 * x) * (w * np.cos(ph) - _EXPO_K * np.sin(ph))
+
+
+def elastic_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) -> FloatArray:
+    """Penner elastic-out: 1 + a·2^(−10t)·sin((t − σ)·2π/p), springs past 1 and rings down."""
+    v = 1.0 + _elastic_out_raw(t, amplitude, period)
+    return np.where(t <= 0.0, 0.0, np.where(t >= 1.0, 1.0, v))
+
+
+def _d_elastic_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) -> FloatArray:
+    return _d_elastic_out_raw(t, amplitude, period)
+
+
+def elastic_in_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.45) -> FloatArray:
+    """Penner elastic-in-out: his in and out formulas, each over half the time."""
+    x = 2.0 * t - 1.0
+    v = np.where(
+        t < 0.5,
+        elastic_in(2.0 * t, amplitude, period) / 2.0,
+        1.0 + _elastic_out_raw(x, amplitude, period) / 2.0,
+    )
+    return np.where(t >= 1.0, 1.0, v)
+
+
+def _d_elastic_in_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.45) -> FloatArray:
+    return np.where(
+        t < 0.5,
+        _d_elastic_in(2.0 * t, amplitude, period),
+        _d_elastic_out_raw(2.0 * t - 1.0, amplitude, period),
+    )
+
+
+_B_N = 7.5625
+_B_D = 2.75
+
+
+def bounce_out(t: FloatArray) -> FloatArray:
+    """Penner bounce-out: four parabolic arcs touching 1 (ball dropped on the floor)."""
+    c = np.select(
+        [t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D],
+        [0.0, 1.5 / _B_D, 2.25 / _B_D],
+        2.625 / _B_D,
+    )
+    k = np.select([t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D], [0.0, 0.75, 0.9375], 0.984375)
+    d = t - c
+    return _B_N * d * d + k
+
+
+def _d_bounce_out(t: FloatArray) -> FloatArray:
+    c = np.select(
+        [t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D],
+        [0.0, 1.5 / _B_D, 2.25 / _B_D],
+        2.625 / _B_D,
+    )
+    return 2.0 * _B_N * (t - c)
+
+
+def bounce_in(t: FloatArray) -> FloatArray:
+    """1 − bounce_out(1 − t)."""
+    return 1.0 - bounce_out(1.0 - t)
+
+
+def _d_bounce_in(t: FloatArray) -> FloatArray:
+    return _d_bounce_out(1.0 - t)
+
+
+def bounce_in_out(t: FloatArray) -> FloatArray:
+    """bounce_in then bounce_out over half the time each."""
+    return np.where(
+        t < 0.5, (1.0 - bounce_out(1.0 - 2.0 * t)) / 2.0, (1.0 + bounce_out(2.0 * t - 1.0)) / 2.0
+    )
+
+
+def _d_bounce_in_out(t: FloatArray) -> FloatArray:
+    return np.where(t < 0.5, _d_bounce_out(1.0 - 2.0 * t), _d_bounce_out(2.0 * t - 1.0))
+
+
+# --------------------------------------------------------------------------- registry
+
+
+def _build_registry() -> dict[str, Easing]:
+    reg: dict[str, Easing] = {}
+
+    def add(
+        name: str,
+        func: EaseFunc,
+        deriv: EaseFunc,
+        monotone: bool,
+        params: dict[str, float] | None = None,
+        validate: Validator | None = None,
+        monotone_for: Callable[[Mapping[str, float]], bool] | None = None,
+    ) -> None:
+        reg[name] = Easing(
+            name=name,
+            func=func,
+            monotone=monotone,
+            params=dict(params or {}),
+            derivative=deriv,
+            validate=validate,
+            monotone_for=monotone_for,
+            description=(func.__doc__ or "").strip().splitlines()[0],
+        )
+
+    add("linear", linear, _d_linear, True)
+    add("smoothstep", smoothstep, _d_smoothstep, True)
+    add("sine", sine, _d_sine, True)
+    add("sine-in", sine_in, _d_sine_in, True)
+    add("sine-out", sine_out, _d_sine_out, True)
+    add("sine-in-out", sine, _d_sine, True)
+    add(
+        "sine-constant",
+        sine_constant,
+        _d_sine_constant,
+        True,
+        {"k1": 0.25, "k2": 0.75},
+        _check_pair("sine-constant", "k1", "k2"),
+    )
+    add(
+        "parabolic",
+        parabolic,
+        _d_parabolic,
+        True,
+        {"t1": 0.25, "t2": 0.75},
+        _check_pair("parabolic", "t1", "t2"),
+    )
+    add(
+        "cubic-bezier",
+        cubic_bezier,
+        _d_cubic_bezier,
+        True,
+        {"x1": 0.25, "y1": 0.1, "x2": 0.25, "y2": 1.0},
+        _check_bezier,
+        _bezier_monotone,
+    )
+    for n, stem in ((2, "quad"), (3, "cubic"), (4, "quart"), (5, "quint")):
+        for kind, maker in (("in", _power_in), ("out", _power_out), ("in-out", _power_in_out)):
+            f, d = maker(n)
+            f.__doc__ = f"Penner {stem}-{kind}: power {n}."
+            add(f"{stem}-{kind}", f, d, True)
+    add("expo-in", expo_in, _d_expo_in, True)
+    add("expo-out", expo_out, _d_expo_out, True)
+    add("expo-in-out", expo_in_out, _d_expo_in_out, True)
+    add("circ-in", circ_in, _d_circ_in, True)
+    add("circ-out", circ_out, _d_circ_out, True)
+    add("circ-in-out", circ_in_out, _d_circ_in_out, True)
+    for kind, f, d in (
+        ("in", back_in, _d_back_in),
+        ("out", back_out, _d_back_out),
+        ("in-out", back_in_out, _d_back_in_out),
+    ):
+        add(
+            f"back-{kind}",
+            f,
+            d,
+            False,
+            {"overshoot": 1.70158},
+            _check_overshoot(f"back-{kind}"),
+            lambda p: p["overshoot"] == 0.0,
+        )
+    for kind, f, d, period in (
+        ("in", elastic_in, _d_elastic_in, 0.3),
+        ("out", elastic_out, _d_elastic_out, 0.3),
+        ("in-out", elastic_in_out, _d_elastic_in_out, 0.45),
+    ):
+        add(
+            f"elastic-{kind}",
+            f,
+            d,
+            False,
+            {"amplitude": 1.0, "period": period},
+            _check_elastic(f"elastic-{kind}"),
+        )
+    add("bounce-in", bounce_in, _d_bounce_in, False)
+    add("bounce-out", bounce_out, _d_bounce_out, False)
+    add("bounce-in-out", bounce_in_out, _d_bounce_in_out, False)
+    return reg
+
+
+EASINGS: dict[str, Easing] = _build_registry()
+
+
+def easing_names() -> tuple[str, ...]:
+    """All registered names, in registry order."""
+    return tuple(EASINGS)
+
+
+def _lookup(name: str) -> Easing:
+    if not isinstance(name, str) or name not in EASINGS:
+        close = difflib.get_close_matches(str(name), EASINGS, n=3, cutoff=0.5)
+        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+        raise EasingError(f"unknown easing {name!r}{hint} (known: {', '.join(EASINGS)})")
+    return EASINGS[name]
+
+
+def _resolve(easing: Easing, params: Mapping[str, Any]) -> dict[str, float]:
+    """Defaults overlaid with `params`, each checked to be a known, finite real number."""
+    unknown = sorted(set(params) - set(easing.params))
+    if unknown:
+        accepted = ", ".join(easing.params) if easing.params else "none"
+        raise EasingError(
+            f"easing {easing.name!r} has no parameter {', '.join(map(repr, unknown))} "
+            f"(accepted: {accepted})"
+        )
+    out = dict(easing.params)
+    for k, v in params.items():
+        try:
+            fv = float(v)
+        except (TypeError, ValueError):
+            raise EasingError(
+                f"easing {easing.name!r}: parameter {k}={v!r} is not a number"
+            ) from None
+        if not math.isfinite(fv):
+            raise EasingError(f"easing {easing.name!r}: parameter {k}={v!r} must be finite")
+        out[k] = fv
+    if easing.validate is not None:
+        easing.validate(out)
+    return out
+
+
+def _as_time(t: ArrayLike, name: str) -> tuple[FloatArray, bool]:
+    try:
+        arr = np.asarray(t, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise EasingError(
+            f"easing {name!r}: time must be a number or an array of numbers, got {t!r}"
+        ) from None
+    if np.isnan(arr).any():
+        raise EasingError(f"easing {name!r}: time contains NaN")
+    scalar = arr.ndim == 0
+    return np.clip(arr.reshape(-1) if scalar else arr, 0.0, 1.0), scalar
+
+
+def _apply(
+    func: EaseFunc, t: FloatArray, scalar: bool, params: dict[str, float], pin: bool
+) -> float | FloatArray:
+    shape = t.shape
+    flat = t.reshape(-1)
+    y = np.asarray(func(flat, **params), dtype=np.float64)
+    if pin:
+        y = np.where(flat <= 0.0, 0.0, np.where(flat >= 1.0, 1.0, y))
+    if scalar:
+        return float(y[0])
+    return y.reshape(shape)
+
+
+@overload
+def ease(name: str, t: float, **params: float) -> float: ...
+@overload
+def ease(name: str, t: NDArray[Any] | list[float], **params: float) -> FloatArray: ...
+@overload
+def ease(name: str, t: ArrayLike, **params: float) -> float | FloatArray: ...
+def ease(name: str, t: ArrayLike, **params: float) -> float | FloatArray:
+    """Fraction of distance at normalised time t (clamped to [0, 1]); float in → float out."""
+    e = _lookup(name)
+    p = _resolve(e, params)
+    tt, scalar = _as_time(t, name)
+    return _apply(e.func, tt, scalar, p, pin=True)
+
+
+@overload
+def ease_derivative(name: str, t: float, **params: float) -> float: ...
+@overload
+def ease_derivative(name: str, t: NDArray[Any] | list[float], **params: float) -> FloatArray: ...
+@overload
+def ease_derivative(name: str, t: ArrayLike, **params: float) -> float | FloatArray: ...
+def ease_derivative(name: str, t: ArrayLike, **params: float) -> float | FloatArray:
+    """ds/dt, analytic, at normalised time t (clamped to [0, 1]); the speed read-out's factor.
+
+    One-sided at the ends; where an easing has a kink (bounce, the in-out joins of circ)
+    the value of the right-hand piece; +inf where the speed is infinite (circ).
+    """
+    e = _lookup(name)
+    p = _resolve(e, params)
+    tt, scalar = _as_time(t, name)
+    assert e.derivative is not None
+    return _apply(e.derivative, tt, scalar, p, pin=False)
+
+
+def get_easing(name: str, **params: float) -> Callable[[ArrayLike], float | FloatArray]:
+    """The easing `name` with validated parameters bound: `f(t)` like `ease(name, t, ...)`."""
+    e = _lookup(name)
+    p = _resolve(e, params)
+
+    def bound(t: ArrayLike) -> float | FloatArray:
+        tt, scalar = _as_time(t, name)
+        return _apply(e.func, tt, scalar, p, pin=True)
+
+    bound.__name__ = f"ease_{name.replace('-', '_')}"
+    bound.__doc__ = f"{name} easing with {p or 'no parameters'}."
+    return bound
+
+
+def get_easing_derivative(name: str, **params: float) -> Callable[[ArrayLike], float | FloatArray]:
+    """Like `get_easing`, for the analytic derivative ds/dt."""
+    e = _lookup(name)
+    p = _resolve(e, params)
+    assert e.derivative is not None
+    deriv = e.derivative
+
+    def bound(t: ArrayLike) -> float | FloatArray:
+        tt, scalar = _as_time(t, name)
+        return _apply(deriv, tt, scalar, p, pin=False)
+
+    return bound
+
+
+def is_monotone(name: str, **params: float) -> bool:
+    """Whether `name` with these parameters never runs backwards or overshoots [0, 1]."""
+    e = _lookup(name)
+    p = _resolve(e, params)
+    if e.monotone_for is not None:
+        return e.monotone_for(p)
+    return e.monotone
