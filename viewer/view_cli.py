@@ -1,0 +1,126 @@
+"""`inbetween view [SCENE]`: the interactive window's command-line options.
+
+anim/cli.py registers this as the `view` subcommand and also runs it for a bare
+`inbetween` (default scene). glfw and moderngl are imported only inside run().
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from anim.errors import AnimError
+
+
+class ViewArgumentError(AnimError):
+    """A `view` option with a value it cannot use."""
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 1280x720, got {text!r}") from None
+    if not (16 <= w <= 16384 and 16 <= h <= 16384):
+        raise argparse.ArgumentTypeError(f"size must be 16x16 to 16384x16384, got {text!r}")
+    return w, h
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds (a number), got {text!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"expected seconds >= 0, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {text!r}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The `view` subcommand's arguments (scene optional → the lecture's default scene)."""
+    parser.add_argument("scene", nargs="?", default=None,
+                        help="scene file (TOML or JSON); default: the lecture's scene")  # fmt: skip
+    parser.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH",
+                        help="window size in screen units (default 1280x720)")  # fmt: skip
+    parser.add_argument("--samples", type=int, choices=(0, 1, 2, 4), default=4,
+                        help="MSAA samples of the renderer (default 4)")  # fmt: skip
+    parser.add_argument("--at", type=_seconds, default=0.0, metavar="SECONDS",
+                        help="start at this scene time")  # fmt: skip
+    parser.add_argument("--paused", action="store_true", help="start paused")
+    parser.add_argument("--speed", type=float, default=1.0, help="playback speed factor")
+    parser.add_argument("--max-frames", type=_positive_int, default=None, metavar="N",
+                        help="quit after N frames (tests, benchmarks)")  # fmt: skip
+    parser.add_argument("--quit-after", type=_seconds, default=None, metavar="SECONDS",
+                        help="quit after this many wall-clock seconds")  # fmt: skip
+    parser.add_argument("--screenshot", type=Path, default=None, metavar="PNG",
+                        help="save the first frame to PNG and quit")  # fmt: skip
+    parser.add_argument("--screenshot-dir", type=Path, default=None, metavar="DIR",
+                        help="where S saves screenshots (default: current directory)")  # fmt: skip
+    parser.add_argument("--no-watch", action="store_true",
+                        help="do not reload the scene file when it changes")  # fmt: skip
+    parser.add_argument("--no-vsync", action="store_true",
+                        help="swap interval 0: frames as fast as they come")  # fmt: skip
+    parser.add_argument("--stats", action="store_true",
+                        help="print frame-time statistics on exit")  # fmt: skip
+    parser.add_argument("--keys", action="store_true",
+                        help="print the hotkey table and exit (no window)")  # fmt: skip
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the window as the arguments say; returns the exit code (AnimError → CLI exit 2)."""
+    from viewer import hotkeys
+
+    if getattr(args, "keys", False):
+        print("\n".join(hotkeys.help_lines()))
+        return 0
+    if not (math.isfinite(args.speed) and args.speed > 0):
+        raise ViewArgumentError(f"--speed must be a number > 0, got {args.speed!r}")
+    from viewer.window import DisplayError, WindowConfig, run_window
+
+    config = WindowConfig(
+        size=(int(args.size[0]), int(args.size[1])),
+        samples=args.samples,
+        start=args.at,
+        paused=args.paused,
+        speed=args.speed,
+        max_frames=args.max_frames,
+        quit_after=args.quit_after,
+        screenshot=args.screenshot,
+        screenshot_dir=args.screenshot_dir,
+        watch=not args.no_watch,
+        stats=args.stats,
+        vsync=not args.no_vsync,
+    )
+    try:
+        return run_window(args.scene, config)
+    except DisplayError as err:
+        print(err, file=sys.stderr)  # exactly one line, no "error:" prefix, no traceback
+        return 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry (python -m viewer.view_cli) for when anim.cli is not at hand."""
+    parser = argparse.ArgumentParser(prog="inbetween view", description=__doc__)
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except AnimError as err:
+        print(f"inbetween: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

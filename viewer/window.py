@@ -1,0 +1,570 @@
+"""The interactive window: a thin GLFW shell around the Renderer.
+
+Two parts. `Session` is the viewer's state and verbs (the scene as loaded and as
+currently shown, the clock, the orbit camera, the view options, the hotkey verbs); it
+has no GL in it, so tests drive it directly. `run_window` opens a GLFW window with an
+OpenGL 3.3 core context, puts moderngl on it and runs the loop
+`t, dt = clock.next_frame()` → render → swap, feeding key presses through the hotkey
+table (viewer.hotkeys) and mouse drags to the camera. glfw and moderngl are imported
+inside the functions that need them, so importing this module needs no display.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from anim.errors import AnimError
+from viewer import hotkeys
+from viewer.camera import OrbitCamera
+from viewer.clock import LOOP_MODES, Clock
+from viewer.options import ViewOptions
+from viewer.watch import FileWatcher
+
+if TYPE_CHECKING:
+    from anim.scene import Scene
+
+NO_DISPLAY = 'no display: use "inbetween render" for offscreen capture'
+FAMILIES: tuple[str, ...] = tuple(f for _, f, _ in hotkeys.FAMILY_KEYS)
+ALPHAS: tuple[tuple[float, str], ...] = ((0.0, "uniform"), (0.5, "centripetal"), (1.0, "chordal"))
+TIMINGS: tuple[str, ...] = ("keys", "arclength", "parametric")
+MESSAGE_SECONDS = 3.0
+"""How long a transient HUD message (reloaded, screenshot path, refused option) stays."""
+
+
+class DisplayError(AnimError):
+    """No display to open a window on (or no OpenGL 3.3 core context on it)."""
+
+
+def _easing_names() -> tuple[str, ...]:
+    """Easing names in anim.easing's own order (the E key cycles through them)."""
+    try:
+        from anim.easing import EASINGS
+    except ImportError:  # pragma: no cover - anim.easing is part of the package
+        return ("linear",)
+    return tuple(EASINGS)
+
+
+def _key_times(scene: Scene) -> np.ndarray:
+    """Sorted distinct key times of all objects: where Up/Down jump to."""
+    times = [np.asarray(obj.key_times, dtype=np.float64).reshape(-1) for obj in scene.objects]
+    if not times:
+        return np.zeros(0)
+    return np.unique(np.concatenate(times))
+
+
+def _scene_loop(scene: Scene) -> str:
+    """The timeline mode the clock needs for a scene's objects' loop modes."""
+    loops = {getattr(obj, "loop", "once") for obj in scene.objects}
+    for mode in ("ping-pong", "loop"):
+        if mode in loops:
+            return mode
+    return "once"
+
+
+def _same_camera(a: Any, b: Any) -> bool:
+    try:
+        names = ("eye", "target", "up", "fov")
+        return all(np.allclose(getattr(a, n), getattr(b, n)) for n in names)
+    except (TypeError, ValueError, AttributeError):
+        return False
+
+
+@dataclass
+class Session:
+    """The viewer's state and the verbs the hotkeys call (viewer.hotkeys.Controls).
+
+    `base` is the scene as the file says; `scene` is what is shown: `base` with the
+    overrides the user picked by hotkey (spline family, alpha, timing, easing, loop),
+    re-applied after every reload. `version` goes up whenever `scene` changes, so the
+    window knows to rebuild the renderer's static geometry (once per change).
+    """
+
+    base: Scene
+    path: Path | None = None
+    now: Callable[[], float] = time.perf_counter
+    screenshot_dir: Path = field(default_factory=Path.cwd)
+    scene: Scene = field(init=False)
+    clock: Clock = field(init=False)
+    camera: OrbitCamera = field(init=False)
+    options: ViewOptions = field(init=False)
+    overrides: dict[str, Any] = field(default_factory=dict, init=False)
+    version: int = field(default=0, init=False)
+    should_quit: bool = field(default=False, init=False)
+    screenshot_requested: bool = field(default=False, init=False)
+    screenshots: list[Path] = field(default_factory=list, init=False)
+    message: str = field(default="", init=False)
+    _message_until: float = field(default=0.0, init=False)
+
+    def __post_init__(self) -> None:
+        self.scene = self.base
+        self.clock = Clock(self.base.duration, self.base.fps, loop=_scene_loop(self.base),
+                           now=self.now)  # fmt: skip
+        self.camera = OrbitCamera.from_scene(self.base.camera)
+        self.options = ViewOptions(help_lines=hotkeys.help_rows())
+
+    # -- what is shown ----------------------------------------------------------------
+    def current(self, option: str) -> Any:
+        """The shown value of an option: the override if any, else the first object's."""
+        if option in self.overrides:
+            return self.overrides[option]
+        obj = self.scene.objects[0] if self.scene.objects else None
+        attr = {"spline": "family"}.get(option, option)
+        return getattr(obj, attr, None)
+
+    def _apply(self, **changes: Any) -> bool:
+        """Show `base` with the overrides plus `changes`; refused changes leave it as it was."""
+        wanted = {**self.overrides, **changes}
+        try:
+            scene = self.base.with_options(**wanted)
+        except AnimError as err:
+            self.say(f"cannot: {err}")
+            return False
+        self.overrides, self.scene = wanted, scene
+        self.version += 1
+        if "loop" in changes:
+            self.clock.set_loop(_scene_loop(scene))
+        return True
+
+    def say(self, text: str) -> None:
+        """A transient HUD message (and one line on stdout, for people and tests)."""
+        self.message = text
+        self._message_until = self.now() + MESSAGE_SECONDS
+        print(text, flush=True)
+
+    # -- hotkey verbs (viewer.hotkeys.Controls) ------------------------------------------
+    def set_family(self, family: str) -> None:
+        if self._apply(spline=family):
+            self.say(f"spline: {family}")
+
+    def cycle_family(self, step: int) -> None:
+        now = self.current("spline")
+        i = FAMILIES.index(now) if now in FAMILIES else -1
+        self.set_family(FAMILIES[(i + step) % len(FAMILIES)])
+
+    def cycle_alpha(self) -> None:
+        alphas = [a for a, _ in ALPHAS]
+        now = self.current("alpha")
+        i = alphas.index(now) if now in alphas else 0
+        alpha, name = ALPHAS[(i + 1) % len(ALPHAS)]
+        if self._apply(alpha=alpha):
+            note = "" if self.current("spline") == "catmull-rom" else " (used by Catmull-Rom)"
+            self.say(f"alpha: {name} ({alpha:g}){note}")
+
+    def cycle_timing(self) -> None:
+        now = self.current("timing")
+        i = TIMINGS.index(now) if now in TIMINGS else -1
+        timing = TIMINGS[(i + 1) % len(TIMINGS)]
+        if self._apply(timing=timing):
+            self.say(f"timing: {timing}")
+
+    def cycle_easing(self, step: int) -> None:
+        names = _easing_names()
+        now = self.current("ease")
+        i = names.index(now) if now in names else -1
+        ease = names[(i + step) % len(names)]
+        if self._apply(ease=ease):
+            self.say(f"easing: {ease}")
+
+    def cycle_loop(self) -> None:
+        now = self.current("loop")
+        i = LOOP_MODES.index(now) if now in LOOP_MODES else -1
+        loop = LOOP_MODES[(i + 1) % len(LOOP_MODES)]
+        if self._apply(loop=loop):
+            self.say(f"loop: {loop}")
+
+    def jump_key(self, step: int) -> None:
+        """Pause on the next (step > 0) or previous key time."""
+        times = _key_times(self.scene)
+        t = self.clock.t
+        eps = 0.5 / self.clock.fps
+        if step > 0:
+            later = times[times > t + eps]
+            target = float(later[0]) if later.size else self.clock.duration
+        else:
+            earlier = times[times < t - eps]
+            target = float(earlier[-1]) if earlier.size else 0.0
+        self.clock.pause()
+        self.clock.seek(target)
+
+    def frame_all(self) -> None:
+        lo, hi = self.scene.bounds()
+        self.camera.frame(lo, hi)
+
+    def reload(self, automatic: bool = False) -> bool:
+        """Load the scene file again; on error keep the last good scene, error in the HUD."""
+        if self.path is None:
+            self.say("no scene file to reload (built-in scene)")
+            return False
+        from anim.scene import load_scene
+
+        try:
+            base = load_scene(self.path)
+        except (AnimError, OSError) as err:
+            self.options.error = str(err)
+            print(f"reload failed: {err}", file=sys.stderr, flush=True)
+            return False
+        camera_moved = not _same_camera(base.camera, self.base.camera)
+        self.base = base
+        if not self._apply():
+            self.overrides = {}
+            self.scene = base
+            self.version += 1
+        self.options.error = None
+        self.clock.set_timeline(base.duration, base.fps)
+        self.clock.set_loop(_scene_loop(self.scene))
+        if camera_moved:
+            self.camera = OrbitCamera.from_scene(base.camera)
+        self.say(f"reloaded {self.path.name}" + (" (changed on disk)" if automatic else ""))
+        return True
+
+    def screenshot(self) -> None:
+        self.screenshot_requested = True
+
+    def quit(self) -> None:
+        self.should_quit = True
+
+    # -- per frame ------------------------------------------------------------------
+    def next_screenshot_path(self) -> Path:
+        stem = self.path.stem if self.path else "inbetween"
+        n = len(self.screenshots) + 1
+        return self.screenshot_dir / f"{stem}-f{self.clock.frame:05d}-{n:03d}.png"
+
+    def refresh_hud(self, fps: float | None) -> None:
+        """Hand the clock state and the transient message to the HUD (the renderer
+        already prints family, timing, easing, loop, t and frame from the scene)."""
+        opts, clock = self.options, self.clock
+        opts.playing, opts.speed, opts.fps = clock.playing, clock.speed, fps
+        active = self.message and self.now() < self._message_until
+        opts.status = self.message if active else ""
+
+
+@dataclass
+class WindowConfig:
+    """How to run the window (the CLI's options; defaults are the interactive ones)."""
+
+    size: tuple[int, int] = (1280, 720)
+    samples: int = 4
+    start: float = 0.0
+    paused: bool = False
+    speed: float = 1.0
+    max_frames: int | None = None
+    quit_after: float | None = None
+    screenshot: Path | None = None  # take one screenshot after the first frame, then quit
+    screenshot_dir: Path | None = None  # where S puts its PNGs (default: current directory)
+    watch: bool = True
+    stats: bool = False
+    vsync: bool = True
+
+
+@dataclass
+class FrameStats:
+    """Wall time of every frame, for --stats and the benchmark."""
+
+    started: float
+    first_frame: float | None = None
+    frame_times: list[float] = field(default_factory=list)
+
+    def summary(self, since_process_start: float | None) -> str:
+        ft = np.asarray(self.frame_times[1:] or [math.nan])
+        total = float(np.sum(ft))
+        fps = (len(ft) / total) if total > 0 else math.nan
+        first = since_process_start if since_process_start is not None else math.nan
+        ms = {name: 1e3 * float(np.percentile(ft, q)) for name, q in (("p50", 50), ("p99", 99))}
+        return (
+            f"stats: frames={len(self.frame_times)} fps={fps:.1f} "
+            f"mean_ms={1e3 * float(np.mean(ft)):.2f} p50_ms={ms['p50']:.2f} "
+            f"p99_ms={ms['p99']:.2f} max_ms={1e3 * float(np.max(ft)):.2f} "
+            f"first_frame_s={first:.3f}"
+        )
+
+
+def process_age() -> float | None:
+    """Seconds since this process started (Linux /proc), None where unknown."""
+    try:
+        with open("/proc/self/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        with open("/proc/uptime") as f:
+            uptime = float(f.read().split()[0])
+        return uptime - int(fields[19]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def has_display() -> bool:
+    """True if a window system is named (X11 DISPLAY or Wayland); always on macOS/Windows."""
+    if sys.platform.startswith(("win", "darwin")):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def save_png(path: Path, rgb: np.ndarray) -> None:
+    """Write an (H, W, 3) uint8 image, top row first."""
+    from PIL import Image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(rgb, "RGB").save(path)
+
+
+def read_framebuffer(fb: Any, size: tuple[int, int]) -> np.ndarray:
+    """The window framebuffer's pixels as (H, W, 3) uint8, top row first."""
+    w, h = size
+    data = fb.read(viewport=(0, 0, w, h), components=3, alignment=1)
+    return np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
+
+
+def run_window(
+    scene_path: str | os.PathLike[str] | None,
+    config: WindowConfig | None = None,
+    *,
+    scene: Scene | None = None,
+) -> int:
+    """Open the window on a scene file and play it until quit; returns the exit code.
+
+    Raises SceneError for a bad scene file and DisplayError when there is no display
+    or no OpenGL 3.3 core context (the CLI prints the message and exits 2).
+    """
+    cfg = config or WindowConfig()
+    path = Path(scene_path) if scene_path is not None else None
+    if scene is None:
+        from anim.scene import DEFAULT_SCENE, load_scene
+
+        path = path or Path(DEFAULT_SCENE)
+        scene = load_scene(path)
+    if not has_display():
+        raise DisplayError(NO_DISPLAY)
+    session = Session(scene, path, screenshot_dir=cfg.screenshot_dir or Path.cwd())
+    session.clock.set_speed(cfg.speed)
+    session.clock.seek(cfg.start)
+    if cfg.paused:
+        session.clock.pause()
+    return _Window(session, cfg).run()
+
+
+class _Window:
+    """GLFW window + moderngl context + Renderer; owns the frame loop and input."""
+
+    def __init__(self, session: Session, cfg: WindowConfig) -> None:
+        self.session = session
+        self.cfg = cfg
+        self.stats = FrameStats(started=time.perf_counter())
+        self._drag: int | None = None  # GLFW mouse button being dragged
+        self._cursor: tuple[float, float] | None = None
+        self._keys: dict[int, str] = {}
+
+    # -- setup ------------------------------------------------------------------------
+    def _open(self) -> Any:
+        import glfw
+
+        errors: list[str] = []
+        glfw.ERROR_REPORTING = "ignore"
+        glfw.set_error_callback(lambda code, text: errors.append(_text(text)))
+        if not glfw.init():
+            raise DisplayError(NO_DISPLAY + (f" ({errors[-1]})" if errors else ""))
+        glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
+        glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+        glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
+        glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
+        glfw.window_hint(glfw.SCALE_TO_MONITOR, True)  # HiDPI: window grows, fb in pixels
+        glfw.window_hint(glfw.SAMPLES, 0)  # the Renderer has its own MSAA framebuffer
+        title = f"inbetween — {getattr(self.session.scene, 'title', '') or 'scene'}"
+        win = glfw.create_window(*self.cfg.size, title, None, None)
+        if not win:
+            glfw.terminate()
+            reason = errors[-1] if errors else "unknown reason"
+            raise DisplayError(
+                f"cannot open an OpenGL 3.3 core window ({reason}): "
+                'use "inbetween render" for offscreen capture'
+            )
+        glfw.make_context_current(win)
+        glfw.swap_interval(1 if self.cfg.vsync else 0)
+        self._keys = {getattr(glfw, f"KEY_{h.key}"): h.key for h in hotkeys.HOTKEYS}
+        glfw.set_key_callback(win, self._on_key)
+        glfw.set_mouse_button_callback(win, self._on_button)
+        glfw.set_cursor_pos_callback(win, self._on_cursor)
+        glfw.set_scroll_callback(win, self._on_scroll)
+        return win
+
+    # -- input ------------------------------------------------------------------------
+    def _on_key(self, win: Any, key: int, scancode: int, action: int, mods: int) -> None:
+        import glfw
+
+        name = self._keys.get(key)
+        if name is None or action == glfw.RELEASE:
+            return
+        shift = bool(mods & glfw.MOD_SHIFT)
+        hotkeys.dispatch(self.session, name, shift=shift, repeat=action == glfw.REPEAT)
+        if self.session.should_quit:
+            glfw.set_window_should_close(win, True)
+
+    def _on_button(self, win: Any, button: int, action: int, mods: int) -> None:
+        import glfw
+
+        if action == glfw.PRESS and self._drag is None:
+            self._drag = button
+            self._cursor = glfw.get_cursor_pos(win)
+        elif action == glfw.RELEASE and button == self._drag:
+            self._drag = None
+
+    def _on_cursor(self, win: Any, x: float, y: float) -> None:
+        import glfw
+
+        if self._drag is None or self._cursor is None:
+            return
+        dx, dy = x - self._cursor[0], y - self._cursor[1]
+        self._cursor = (x, y)
+        height = max(glfw.get_window_size(win)[1], 1)  # window units, not pixels (HiDPI)
+        camera = self.session.camera
+        if self._drag == glfw.MOUSE_BUTTON_LEFT:
+            camera.orbit(-dx * 180.0 / height, dy * 180.0 / height)
+        else:
+            camera.pan(dx / height, dy / height)
+
+    def _on_scroll(self, win: Any, dx: float, dy: float) -> None:
+        self.session.camera.zoom(dy)
+
+    # -- the loop ---------------------------------------------------------------------
+    def run(self) -> int:
+        import glfw
+        import moderngl
+
+        win = self._open()
+        renderer: Any = None
+        try:
+            ctx = moderngl.create_context(require=330)
+            fb_size = _fb_size(glfw, win)
+            renderer = _make_renderer(ctx, self.session.scene, fb_size, self.cfg.samples)
+            built = self.session.version
+            screen = ctx.detect_framebuffer(0)
+            watcher = (
+                FileWatcher(self.session.path)
+                if self.cfg.watch and self.session.path is not None
+                else None
+            )
+            fps: float | None = None
+            mean_dt: float | None = None
+            quit_after = self.cfg.quit_after
+            deadline = None if quit_after is None else self.stats.started + quit_after
+            while not glfw.window_should_close(win):
+                glfw.poll_events()
+                size = _fb_size(glfw, win)
+                if size[0] <= 0 or size[1] <= 0 or glfw.get_window_attrib(win, glfw.ICONIFIED):
+                    glfw.wait_events_timeout(0.1)  # minimised: sleep until something happens
+                    continue
+                if size != fb_size:
+                    fb_size = size
+                    renderer.resize(size)
+                    screen = ctx.detect_framebuffer(0)
+                if watcher is not None and watcher.changed():
+                    self.session.reload(automatic=True)
+                if self.session.version != built:
+                    renderer.set_scene(self.session.scene)
+                    built = self.session.version
+                t, dt = self.session.clock.next_frame()
+                if self.stats.first_frame is not None and dt > 0:
+                    mean_dt = dt if mean_dt is None else 0.9 * mean_dt + 0.1 * dt
+                    fps = 1.0 / mean_dt
+                self.session.refresh_hud(fps)
+                screen.viewport = (0, 0, *fb_size)
+                renderer.render(screen, t, self.session.camera, self.session.options)
+                if self.session.screenshot_requested or (
+                    self.cfg.screenshot is not None and self.stats.first_frame is None
+                ):
+                    self._screenshot(screen, fb_size)
+                glfw.swap_buffers(win)
+                self._count_frame(dt, fb_size, win, glfw)
+                if self.cfg.screenshot is not None:
+                    break
+                if self._done():
+                    break
+                if deadline is not None and time.perf_counter() >= deadline:
+                    break
+        finally:
+            if renderer is not None:
+                renderer.release()
+            glfw.destroy_window(win)
+            glfw.terminate()
+        if self.cfg.stats:
+            print(self.stats.summary(self._first_frame_age), flush=True)
+        return 0
+
+    _first_frame_age: float | None = None
+
+    def _done(self) -> bool:
+        limit = self.cfg.max_frames
+        return limit is not None and len(self.stats.frame_times) >= limit
+
+    def _count_frame(self, dt: float, fb_size: tuple[int, int], win: Any, glfw: Any) -> None:
+        self.stats.frame_times.append(dt)
+        if self.stats.first_frame is None:
+            self.stats.first_frame = time.perf_counter()
+            self._first_frame_age = process_age()
+            wid = _window_id(glfw, win)
+            ws = glfw.get_window_size(win)
+            age = self._first_frame_age
+            print(
+                f"first frame: window {wid} {ws[0]}x{ws[1]} framebuffer {fb_size[0]}x{fb_size[1]}"
+                + (f" after {age:.3f} s" if age is not None else ""),
+                flush=True,
+            )
+
+    def _screenshot(self, screen: Any, fb_size: tuple[int, int]) -> None:
+        session = self.session
+        session.screenshot_requested = False
+        path = self.cfg.screenshot or session.next_screenshot_path()
+        save_png(path, read_framebuffer(screen, fb_size))
+        session.screenshots.append(path)
+        session.say(f"screenshot: {path.resolve()}")
+
+
+def _text(text: Any) -> str:
+    return text.decode(errors="replace") if isinstance(text, bytes) else str(text)
+
+
+def _fb_size(glfw: Any, win: Any) -> tuple[int, int]:
+    w, h = glfw.get_framebuffer_size(win)
+    return int(w), int(h)
+
+
+def _window_id(glfw: Any, win: Any) -> str:
+    try:
+        return hex(glfw.get_x11_window(win))
+    except Exception:  # not on X11 (Wayland, macOS, Windows)
+        return "?"
+
+
+class _ClearRenderer:
+    """Stand-in until viewer.renderer lands: clears to a colour that shows the state."""
+
+    def __init__(self, ctx: Any, scene: Scene, size: tuple[int, int], samples: int = 4) -> None:
+        self.ctx = ctx
+
+    def set_scene(self, scene: Scene) -> None:
+        pass
+
+    def resize(self, size: tuple[int, int]) -> None:
+        pass
+
+    def render(self, target: Any, t: float, camera: OrbitCamera, options: ViewOptions) -> None:
+        target.use()
+        shade = (t % 10.0) / 10.0
+        self.ctx.clear(0.8 if options.error else 0.1, shade, 0.3 if options.playing else 0.9)
+
+    def release(self) -> None:
+        pass
+
+
+def _make_renderer(ctx: Any, scene: Scene, size: tuple[int, int], samples: int) -> Any:
+    try:
+        from viewer.renderer import Renderer
+    except ImportError:
+        return _ClearRenderer(ctx, scene, size, samples)
+    return Renderer(ctx, scene, size, samples=samples)
