@@ -157,7 +157,7 @@ def _css_oracle(t: float, x1: float, y1: float, x2: float, y2: float) -> float:
     elif t >= 1:
         u = 1.0
     else:
-        u = brentq(bx, 0.0, 1.0, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=500)
+        u = brentq(bx, 0.0, 1.0, xtol=1e-18, rtol=4 * np.finfo(float).eps, maxiter=500)
     return 3 * (1 - u) ** 2 * u * y1 + 3 * (1 - u) * u * u * y2 + u**3
 
 
