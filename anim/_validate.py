@@ -66,7 +66,7 @@ def as_points(
     dims: tuple[int, ...] | None = None,
     need: str | None = None,
 ) -> NDArray[np.float64]:
-    """Return `value` as a finite float64 array of shape (N, D), N >= min_count.
+    """Return `value` as a fresh finite float64 array of shape (N, D), N >= min_count.
 
     `dims` restricts D (e.g. (2, 3)); `need` is the phrase used when N is too small,
     e.g. "a cubic B-spline needs at least 4 keys".
@@ -86,7 +86,7 @@ def as_points(
         msg = need or f"{what} needs at least {min_count} points"
         raise error(f"{msg}, got {n}")
     _check_finite(arr, what, error)
-    return np.ascontiguousarray(arr)
+    return np.array(arr, dtype=np.float64, order="C", copy=True)
 
 
 def as_finite_array(
@@ -96,7 +96,7 @@ def as_finite_array(
     error: type[AnimError] = CurveError,
     shape: tuple[int | None, ...] | None = None,
 ) -> NDArray[np.float64]:
-    """Return a finite float64 array; `shape` entries of None accept any length on that axis."""
+    """Return a fresh finite float64 array; `shape` entries of None accept any length on that axis."""
     arr = _as_float_array(value, what, error)
     if shape is not None:
         ok = arr.ndim == len(shape) and all(
@@ -108,7 +108,7 @@ def as_finite_array(
                 expected = expected[:-1] + ",)"
             raise error(f"{what} must have shape {expected}, got {arr.shape}")
     _check_finite(arr, what, error)
-    return np.ascontiguousarray(arr)
+    return np.array(arr, dtype=np.float64, order="C", copy=True)
 
 
 def as_positive_array(

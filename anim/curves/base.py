@@ -220,6 +220,11 @@ class Curve(ABC):
             return self._pp.deriv1(float(flat[0]))
         return np.ascontiguousarray(self._pp.deriv(flat)).reshape(*shape, self.dim)
 
+    def second_derivative(self, u: ArrayLike) -> NDArray[np.float64]:
+        """Analytic d²P/du² (an extension of the contract: curvature, Newton steps, tests)."""
+        flat, shape = self._clamped(u)
+        return np.ascontiguousarray(self._pp.deriv2(flat)).reshape(*shape, self.dim)
+
     # ------------------------------------------------------------- structure
     def breakpoints(self) -> NDArray[np.float64]:
         """Sorted u of the segment joins, both domain ends included (S + 1 values)."""

@@ -16,8 +16,30 @@ from numpy.typing import NDArray
 
 __all__ = ["Piecewise"]
 
+
+def _gather_horner(
+    table: NDArray[np.float64], idx: NDArray[np.intp], w: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Plain gather + Horner on (S, order, Dh) — the simple reference kernel."""
+    g = table[idx]
+    r = g[:, 0].copy()
+    for k in range(1, table.shape[1]):
+        r *= w[:, None]
+        r += g[:, k]
+    return r
+
+
 # Sorted input with at least this many samples per segment is evaluated slice by slice.
 _RUN_MIN = 48
+
+
+def _differentiate(coef: NDArray[np.float64], inv_h: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Table of d/du of a table in local w (highest power first): d/du = (1/h) d/dw."""
+    s, order, dh = coef.shape
+    if order == 1:
+        return np.zeros((s, 1, dh))
+    powers = np.arange(order - 1, 0, -1, dtype=np.float64)
+    return np.ascontiguousarray(coef[:, :-1, :] * powers[None, :, None] * inv_h[:, None, None])
 
 
 class Piecewise:
@@ -53,12 +75,8 @@ class Piecewise:
         self._inner = breaks[1:-1].copy()
         self._inner_list = self._inner.tolist()
         # d/dw of the table, scaled by 1/h so it is dP/du (homogeneous for rational curves).
-        if order > 1:
-            powers = np.arange(order - 1, 0, -1, dtype=np.float64)
-            dcoef = coef[:, :-1, :] * powers[None, :, None] * self.inv_h[:, None, None]
-        else:
-            dcoef = np.zeros((s, 1, dh))
-        self.dcoef = np.ascontiguousarray(dcoef)
+        self.dcoef = _differentiate(coef, self.inv_h)
+        self.d2coef = _differentiate(self.dcoef, self.inv_h)
         # Per-coordinate contiguous layout (Dh, order, S) for the gather kernel.
         self._cT = np.ascontiguousarray(coef.transpose(2, 1, 0))
         self._dT = np.ascontiguousarray(self.dcoef.transpose(2, 1, 0))
@@ -142,6 +160,19 @@ class Piecewise:
         hv = self._horner(self._cT, self.coef, u)
         wt = hv[:, -1:]
         return (dv[:, :-1] - hv[:, :-1] / wt * dv[:, -1:]) / wt
+
+    def deriv2(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """d²P/du² (M, D) at clamped 1-D parameters u (not on the per-frame path)."""
+        idx, w = self.locate(u)
+        d2 = _gather_horner(self.d2coef, idx, w)
+        if not self.rational:
+            return d2
+        hv = _gather_horner(self.coef, idx, w)
+        d1 = _gather_horner(self.dcoef, idx, w)
+        wt = hv[:, -1:]
+        p = hv[:, :-1] / wt
+        p1 = (d1[:, :-1] - p * d1[:, -1:]) / wt
+        return (d2[:, :-1] - 2.0 * p1 * d1[:, -1:] - p * d2[:, -1:]) / wt
 
     def value1(self, u: float) -> NDArray[np.float64]:
         """One point (D,) at a clamped scalar u — the per-frame path, kept lean."""

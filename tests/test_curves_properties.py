@@ -1,0 +1,140 @@
+"""Hypothesis properties of anim.curves: interpolation, continuity at joins, local control,
+auto-Bézier = Catmull-Rom, analytic derivatives vs finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import assume, given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from anim.curves import FAMILIES, make_curve
+
+coords = st.floats(-20.0, 20.0, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def key_sets(draw: st.DrawFn, min_n: int = 2, max_n: int = 10) -> np.ndarray:
+    n = draw(st.integers(min_n, max_n))
+    d = draw(st.sampled_from([2, 3]))
+    return draw(arrays(np.float64, (n, d), elements=coords))
+
+
+def scale(keys: np.ndarray) -> float:
+    return max(1.0, float(np.abs(keys).max()))
+
+
+def left(u: float) -> float:
+    """The largest double below u: evaluates the segment on the left of a join at w = 1 - ulp."""
+    return float(np.nextafter(u, -np.inf))
+
+
+INTERPOLATING = [
+    ("linear", {}),
+    ("hermite", {}),
+    ("catmull-rom", {}),
+    ("catmull-rom", {"alpha": 0.5}),
+    ("catmull-rom", {"alpha": 1.0}),
+    ("catmull-rom", {"closed": True}),
+    ("bezier", {}),
+]
+
+
+@given(key_sets(min_n=3), st.sampled_from(INTERPOLATING))
+def test_interpolating_families_hit_every_key(keys: np.ndarray, spec: tuple[str, dict]) -> None:
+    family, options = spec
+    c = make_curve(family, keys, **options)
+    assert c.interpolates
+    kp = c.key_parameters()
+    np.testing.assert_array_equal(kp, np.arange(keys.shape[0]))
+    np.testing.assert_allclose(c.evaluate(kp), keys, rtol=0, atol=1e-12 * scale(keys))
+
+
+@given(key_sets(min_n=3), st.sampled_from([("catmull-rom", {}), ("hermite", {}), ("bezier", {})]))
+def test_c1_at_joins(keys: np.ndarray, spec: tuple[str, dict]) -> None:
+    family, options = spec
+    c = make_curve(family, keys, **options)
+    joins = c.breakpoints()[1:-1]
+    for u in joins:
+        np.testing.assert_allclose(
+            c.evaluate(left(u)), c.evaluate(u), rtol=0, atol=1e-12 * scale(keys)
+        )
+        np.testing.assert_allclose(
+            c.derivative(left(u)), c.derivative(u), rtol=0, atol=1e-11 * scale(keys)
+        )
+
+
+@given(key_sets(min_n=4), st.sampled_from(["open", "clamped"]))
+def test_bspline_is_c2_at_joins(keys: np.ndarray, ends: str) -> None:
+    c = make_curve("bspline", keys, ends=ends)
+    for u in c.breakpoints()[1:-1]:
+        for f, eps in ((c.evaluate, 1e-12), (c.derivative, 1e-11), (c.second_derivative, 1e-10)):
+            np.testing.assert_allclose(f(left(u)), f(u), rtol=0, atol=eps * scale(keys))
+
+
+@given(key_sets(min_n=3))
+def test_centripetal_is_g1_at_joins(keys: np.ndarray) -> None:
+    c = make_curve("catmull-rom", keys, alpha=0.5)
+    gaps = np.linalg.norm(np.diff(keys, axis=0), axis=1)
+    assume(gaps.min() > 1e-3 * scale(keys))
+    for u in c.breakpoints()[1:-1]:
+        a, b = c.derivative(left(u)), c.derivative(u)
+        na, nb = np.linalg.norm(a), np.linalg.norm(b)
+        assume(na > 1e-6 * scale(keys) and nb > 1e-6 * scale(keys))
+        np.testing.assert_allclose(a / na, b / nb, rtol=0, atol=1e-8)
+
+
+@given(key_sets(min_n=4, max_n=12), st.data(), st.sampled_from(["open", "clamped"]))
+def test_moving_one_bspline_point_changes_at_most_four_segments(
+    keys: np.ndarray, data: st.DataObject, ends: str
+) -> None:
+    j = data.draw(st.integers(0, keys.shape[0] - 1))
+    delta = data.draw(arrays(np.float64, keys.shape[1], elements=st.floats(0.5, 5.0)))
+    moved = keys.copy()
+    moved[j] += delta
+    a = make_curve("bspline", keys, ends=ends)
+    b = make_curve("bspline", moved, ends=ends)
+    changed = []
+    for i in range(a.segment_count):
+        u = np.linspace(i + 0.01, i + 0.99, 17)
+        if np.abs(a.evaluate(u) - b.evaluate(u)).max() > 1e-12 * scale(moved):
+            changed.append(i)
+    assert len(changed) <= 4
+    # exactly the segments whose four control points include P_j
+    assert changed == [i for i in range(a.segment_count) if i <= j <= i + 3]
+
+
+@given(key_sets(min_n=2))
+def test_auto_bezier_equals_uniform_catmull_rom(keys: np.ndarray) -> None:
+    bez = make_curve("bezier", keys)
+    cr = make_curve("catmull-rom", keys)
+    u = np.linspace(*bez.domain, 97)
+    np.testing.assert_allclose(bez.evaluate(u), cr.evaluate(u), rtol=0, atol=1e-12 * scale(keys))
+    np.testing.assert_allclose(
+        bez.derivative(u), cr.derivative(u), rtol=0, atol=1e-11 * scale(keys)
+    )
+
+
+@given(key_sets(min_n=4), st.sampled_from(FAMILIES), st.data())
+def test_derivative_matches_finite_differences(
+    keys: np.ndarray, family: str, data: st.DataObject
+) -> None:
+    options: dict[str, object] = {}
+    if family == "nurbs":
+        options["weights"] = data.draw(
+            arrays(np.float64, keys.shape[0], elements=st.floats(0.2, 5.0))
+        )
+    if family == "catmull-rom":
+        options["alpha"] = data.draw(st.sampled_from([0.0, 0.5, 1.0]))
+        gaps = np.linalg.norm(np.diff(keys, axis=0), axis=1)
+        assume(gaps.min() > 1e-2 * scale(keys))
+    c = make_curve(family, keys, **options)
+    # interior points of segments, away from joins (where one-sided limits differ)
+    seg = data.draw(st.integers(0, c.segment_count - 1))
+    frac = data.draw(st.floats(0.05, 0.95))
+    b = c.breakpoints()
+    u = b[seg] + frac * (b[seg + 1] - b[seg])
+    h = 1e-5 * (b[seg + 1] - b[seg])
+    fd = (c.evaluate(u + h) - c.evaluate(u - h)) / (2 * h)
+    d = c.derivative(u)
+    np.testing.assert_allclose(d, fd, rtol=0, atol=1e-5 * scale(keys) * (1 + np.abs(d).max()))
