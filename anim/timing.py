@@ -1,0 +1,194 @@
+"""Clock time → track time → curve parameter: loop modes, key intervals, monotone cubics, easing.
+
+Everything here is vectorised over many objects at once: per-object data are arrays with a
+leading object axis O (key tables padded with +inf), times have shape (T,), results (T, O).
+One track is simply the case O = 1, so a single track and a 100-object scene share one code path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from anim.errors import TrackError
+
+F64 = NDArray[np.float64]
+LOOP_MODES = ("once", "loop", "ping-pong")
+TIMING_MODES = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric")
+# Timings that work key interval by key interval (per-key easing applies) vs over the whole track.
+INTERVAL_TIMINGS = ("keys", "keys-cubic", "arclength-keys")
+
+EaseFn = Callable[[F64], "F64 | float"]
+
+
+def loop_code(mode: str) -> int:
+    """0 once, 1 loop, 2 ping-pong; TrackError for anything else."""
+    try:
+        return LOOP_MODES.index(mode)
+    except ValueError:
+        raise TrackError(f"loop mode {mode!r} is not one of {', '.join(LOOP_MODES)}") from None
+
+
+def check_times(times: ArrayLike, what: str = "times") -> F64:
+    """Clock times as a finite float64 1-D array (scalars become shape (1,))."""
+    try:
+        t = np.asarray(times, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TrackError(f"{what} must be numbers, got {type(times).__name__}") from None
+    t = np.atleast_1d(t)
+    if t.ndim != 1:
+        raise TrackError(f"{what} must be a scalar or a 1-D array, got shape {t.shape}")
+    if not np.isfinite(t).all():
+        raise TrackError(f"{what} must be finite, found NaN or inf")
+    return t
+
+
+def wrap_time(
+    t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_]
+) -> tuple[F64, F64]:
+    """Map clock times (T,) to each object's track time (T, O) and d(track time)/d(clock).
+
+    Track time is `t · rate`; `once` holds the first/last pose outside [t0, t1], `loop` wraps
+    with period t1 − t0, `ping-pong` runs forward then backward (period 2·(t1 − t0)).
+    """
+    x = t[:, None] * rate[None, :]
+    period = t1 - t0
+    rel = x - t0[None, :]
+    tw = np.clip(x, t0, t1)
+    moving = (x >= t0) & (x < t1)
+    dtw = np.where(moving, rate[None, :], 0.0)
+    if np.any(loop == 1):
+        m = np.mod(rel, period[None, :])
+        tw = np.where(loop[None, :] == 1, t0[None, :] + m, tw)
+        dtw = np.where(loop[None, :] == 1, rate[None, :], dtw)
+    if np.any(loop == 2):
+        m = np.mod(rel, 2.0 * period[None, :])
+        back = m > period[None, :]
+        pp = np.where(back, 2.0 * period[None, :] - m, m)
+        tw = np.where(loop[None, :] == 2, t0[None, :] + pp, tw)
+        dtw = np.where(loop[None, :] == 2, np.where(back, -rate[None, :], rate[None, :]), dtw)
+    return tw, dtw
+
+
+def pad_rows(rows: Sequence[ArrayLike], fill: float = np.inf) -> F64:
+    """Stack 1-D arrays of different lengths into (O, Kmax), padding with `fill`."""
+    arrs = [np.asarray(r, dtype=np.float64) for r in rows]
+    kmax = max(a.shape[0] for a in arrs)
+    out = np.full((len(arrs), kmax, *arrs[0].shape[1:]), fill)
+    for i, a in enumerate(arrs):
+        out[i, : a.shape[0]] = a
+    return out
+
+
+def key_interval(tw: F64, key_t: F64, n_keys: NDArray[np.int_]) -> tuple[NDArray[np.intp], F64]:
+    """Key interval k (t_k <= t < t_k+1, clipped to 0..N−2) and local fraction f in [0, 1].
+
+    `key_t` is (O, Kmax) padded with +inf; `tw` is (T, O).
+    """
+    nt, no = tw.shape
+    kmax = key_t.shape[1]
+    if nt * no * kmax <= 4_000_000:
+        cnt = np.sum(key_t[None, :, :] <= tw[:, :, None], axis=2)
+    else:
+        cnt = np.empty((nt, no), dtype=np.intp)
+        for o in range(no):
+            cnt[:, o] = np.searchsorted(key_t[o, : n_keys[o]], tw[:, o], side="right")
+    k = np.clip(cnt - 1, 0, n_keys[None, :] - 2).astype(np.intp)
+    cols = np.arange(no)[None, :]
+    ta = key_t[cols, k]
+    tb = key_t[cols, k + 1]
+    f = np.clip((tw - ta) / (tb - ta), 0.0, 1.0)
+    return k, f
+
+
+def monotone_slopes(x: ArrayLike, y: ArrayLike) -> F64:
+    """Fritsch–Carlson / PCHIP slopes: the cubic through (x_k, y_k) never overshoots.
+
+    Same formulas as scipy's PchipInterpolator (weighted harmonic mean inside, the
+    shape-preserving three-point rule at the ends), so y(x) never runs backwards.
+    """
+    xs = np.asarray(x, dtype=np.float64)
+    ys = np.asarray(y, dtype=np.float64)
+    h = np.diff(xs)
+    m = np.diff(ys) / h
+    n = xs.shape[0]
+    d = np.zeros(n)
+    if n == 2:
+        d[:] = m[0]
+        return d
+    w1 = 2.0 * h[1:] + h[:-1]
+    w2 = h[1:] + 2.0 * h[:-1]
+    same = (m[:-1] * m[1:]) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inner = (w1 + w2) / (w1 / m[:-1] + w2 / m[1:])
+    d[1:-1] = np.where(same, inner, 0.0)
+    d[0] = _edge_slope(h[0], h[1], m[0], m[1])
+    d[-1] = _edge_slope(h[-1], h[-2], m[-1], m[-2])
+    return d
+
+
+def _edge_slope(h0: float, h1: float, m0: float, m1: float) -> float:
+    d = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    if np.sign(d) != np.sign(m0):
+        return 0.0
+    if np.sign(m0) != np.sign(m1) and abs(d) > abs(3.0 * m0):
+        return 3.0 * m0
+    return float(d)
+
+
+def hermite_interval(
+    ya: F64, yb: F64, da: F64, db: F64, h: F64, f: F64
+) -> tuple[F64, F64]:
+    """Cubic Hermite on one interval of length h at local fraction f: value and d/dx."""
+    f2 = f * f
+    f3 = f2 * f
+    h00 = 2 * f3 - 3 * f2 + 1
+    h10 = f3 - 2 * f2 + f
+    h01 = -2 * f3 + 3 * f2
+    h11 = f3 - f2
+    val = h00 * ya + h10 * h * da + h01 * yb + h11 * h * db
+    d00 = 6 * f2 - 6 * f
+    d10 = 3 * f2 - 4 * f + 1
+    d01 = -6 * f2 + 6 * f
+    d11 = 3 * f2 - 2 * f
+    der = (d00 * ya + d01 * yb) / h + d10 * da + d11 * db
+    return val, der
+
+
+class EaseTable:
+    """Distinct easing functions, addressed by small integer ids, applied in groups.
+
+    Objects share easing callables, so a 100-object scene calls each easing once per frame
+    on all the samples that use it, never once per object.
+    """
+
+    def __init__(self) -> None:
+        self.funcs: list[tuple[EaseFn, EaseFn]] = []
+        self._ids: dict[object, int] = {}
+
+    def add(self, key: object, func: EaseFn, deriv: EaseFn) -> int:
+        """Register an easing and its derivative under a hashable key; returns its id."""
+        if key not in self._ids:
+            self._ids[key] = len(self.funcs)
+            self.funcs.append((func, deriv))
+        return self._ids[key]
+
+    def apply(self, ids: NDArray[np.intp], x: F64) -> tuple[F64, F64]:
+        """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped)."""
+        if len(self.funcs) == 1:
+            xe = np.clip(x, 0.0, 1.0)
+            func, deriv = self.funcs[0]
+            return (np.asarray(func(xe), dtype=np.float64).reshape(x.shape),
+                    np.asarray(deriv(xe), dtype=np.float64).reshape(x.shape))
+        g = np.empty_like(x)
+        dg = np.empty_like(x)
+        for e, (func, deriv) in enumerate(self.funcs):
+            mask = ids == e
+            if not mask.any():
+                continue
+            xe = np.clip(x[mask], 0.0, 1.0)
+            g[mask] = func(xe)
+            dg[mask] = deriv(xe)
+        return g, dg

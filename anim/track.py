@@ -1,0 +1,364 @@
+"""ObjectTrack: one animated object — keys → curve, timing, easing, orientation, loop.
+
+A track is immutable. Everything that depends only on its keys and options (the curve's
+coefficient table, the arc-length table, key parameters, monotone slopes, squad controls,
+path frames) is built once in the constructor; `with_options` returns a rebuilt track, so
+nothing can go stale. Evaluation runs through the batched `Engine` with O = 1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from anim import scene_schema as schema
+from anim.arclength import ArcLength
+from anim.curves import Curve, make_curve
+from anim.easing import get_easing, get_easing_derivative
+from anim.errors import AnimError, TrackError
+from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
+from anim.timing import check_times, monotone_slopes
+from anim.track_engine import Engine
+
+F64 = NDArray[np.float64]
+EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
+
+__all__ = ["ObjectTrack", "Pose", "Poses"]
+
+
+@dataclass(frozen=True)
+class Pose:
+    """One object at one time."""
+
+    position: F64  # (3,)
+    quaternion: F64  # (4,) unit (x, y, z, w)
+    u: float
+    s: float
+    speed: float
+    key_index: int  # current key interval i: t_i <= t < t_i+1 (clipped to 0..N-2)
+
+
+@dataclass(frozen=True)
+class Poses:
+    """One object at T times: leading axis T on every field."""
+
+    times: F64  # (T,)
+    position: F64  # (T, 3)
+    quaternion: F64  # (T, 4)
+    u: F64  # (T,)
+    s: F64
+    speed: F64
+    key_index: NDArray[np.intp]
+
+    def __len__(self) -> int:
+        return int(self.times.shape[0])
+
+    def __getitem__(self, i: int) -> Pose:
+        return Pose(self.position[i].copy(), self.quaternion[i].copy(), float(self.u[i]),
+                    float(self.s[i]), float(self.speed[i]), int(self.key_index[i]))
+
+
+def _ease_fns(spec: EaseSpec) -> EaseFns:
+    params = spec.kwargs()
+    return ((spec.name, spec.params), get_easing(spec.name, **params),
+            get_easing_derivative(spec.name, **params))
+
+
+def default_tangents(p: F64) -> F64:
+    """Finite-difference tangents: (P_i+1 − P_i−1)/2 inside, one-sided at the ends."""
+    r = np.empty_like(p)
+    r[1:-1] = (p[2:] - p[:-2]) / 2.0
+    r[0] = p[1] - p[0]
+    r[-1] = p[-1] - p[-2]
+    return r
+
+
+def auto_handles(p: F64) -> F64:
+    """Automatic Bézier handles (S, 2, 3): P_i ± (P_i+1 − P_i−1)/6 with phantom end points."""
+    ext = np.vstack([2 * p[0] - p[1], p, 2 * p[-1] - p[-2]])
+    out = np.empty((p.shape[0] - 1, 2, 3))
+    out[:, 0] = p[:-1] + (ext[2:-1] - ext[:-3]) / 6.0
+    out[:, 1] = p[1:] - (ext[3:] - ext[1:-2]) / 6.0
+    return out
+
+
+def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
+    """make_curve options for the spec's family (fields for other families are ignored)."""
+    keys = spec.keys
+    fam = spec.spline
+    if fam == "catmull-rom":
+        return {"alpha": spec.alpha}
+    if fam == "hermite" and any(k.tangent is not None for k in keys):
+        r = default_tangents(points)
+        for i, k in enumerate(keys):
+            if k.tangent is not None:
+                r[i] = k.tangent
+        return {"tangents": r}
+    if fam == "bezier" and any(k.handles is not None for k in keys):
+        h = auto_handles(points)
+        for i, k in enumerate(keys):
+            if k.handles is not None:
+                if i > 0:
+                    h[i - 1, 1] = k.handles[0]
+                if i < len(keys) - 1:
+                    h[i, 0] = k.handles[1]
+        return {"handles": h}
+    if fam == "nurbs":
+        opts: dict[str, Any] = {"degree": spec.degree}
+        if any(k.weight is not None for k in keys):
+            opts["weights"] = np.array([1.0 if k.weight is None else k.weight for k in keys])
+        if spec.knots is not None and len(spec.knots) == len(keys) + spec.degree + 1:
+            opts["knots"] = np.array(spec.knots)
+        return opts
+    return {}
+
+
+def _rotations(spec: ObjectSpec) -> F64 | None:
+    if not all(k.q is not None or k.euler is not None for k in spec.keys):
+        return None
+    out = np.empty((len(spec.keys), 4))
+    for i, k in enumerate(spec.keys):
+        if k.q is not None:
+            out[i] = k.q
+        else:
+            from anim.quaternion import from_euler
+
+            assert k.euler is not None
+            out[i] = np.asarray(from_euler(k.euler, order=spec.euler_order), dtype=np.float64)
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def _quat4(q: F64) -> tuple[float, float, float, float]:
+    n = float(np.linalg.norm(q))
+    if not np.isfinite(q).all() or n < 1e-12:
+        raise TrackError(f"quaternion {q.tolist()} is zero or not finite; give unit (x, y, z, w)")
+    x, y, z, w = (float(v) / n for v in q)
+    return (x, y, z, w)
+
+
+class ObjectTrack:
+    """One animated object built from an `ObjectSpec` (see anim.scene_schema)."""
+
+    def __init__(self, spec: ObjectSpec) -> None:
+        self.spec = spec
+        self.name = spec.name
+        self.family = spec.spline
+        self.timing = spec.timing
+        self.ease = spec.ease.name
+        self.orientation = spec.orientation
+        self.rotation = spec.rotation
+        self.loop = spec.loop
+        self.rate = spec.rate
+        self.color = spec.color
+        self.up = spec.up
+        self.look_at = spec.look_at
+        for label, value, allowed in (
+            ("spline", spec.spline, schema.FAMILIES),
+            ("timing", spec.timing, schema.TIMINGS),
+            ("orientation", spec.orientation, schema.ORIENTATIONS),
+            ("rotation", spec.rotation, schema.ROTATIONS),
+            ("loop", spec.loop, schema.LOOPS),
+        ):
+            if value not in allowed:
+                raise TrackError(f"object {spec.name!r}: {label} {value!r} is not one of "
+                                 f"{', '.join(allowed)}")
+        if not spec.rate > 0:
+            raise TrackError(f"object {spec.name!r}: rate must be > 0, got {spec.rate}")
+        times = np.array([k.t for k in spec.keys], dtype=np.float64)
+        if times.shape[0] < 2 or not np.all(np.diff(times) > 0) or not np.isfinite(times).all():
+            raise TrackError(f"object {spec.name!r}: needs at least 2 keys with increasing, "
+                             "finite times")
+        self.key_times = times
+        self.key_times.flags.writeable = False
+        points = np.array([k.p for k in spec.keys], dtype=np.float64)
+        self.curve: Curve = make_curve(spec.spline, points, **curve_options(spec, points))
+        self.arclength = ArcLength(self.curve)
+        ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
+        if ku.shape != times.shape:
+            raise TrackError(f"object {spec.name!r}: the {spec.spline} curve reports "
+                             f"{ku.shape[0]} key parameters for {times.shape[0]} keys")
+        self.key_u = ku
+        self.key_slopes = monotone_slopes(times, ku)
+        self.rotations = _rotations(spec)
+        if spec.orientation == "keys" and self.rotations is None:
+            raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
+                             "every key")
+        if spec.orientation == "look-at" and spec.look_at is None:
+            raise TrackError(f"object {spec.name!r}: orientation 'look-at' needs look_at")
+        self.ease_funcs = _ease_fns(spec.ease)
+        self.interval_ease_funcs = [
+            _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in spec.keys[:-1]
+        ]
+        self._engine = Engine([self], backend="direct")
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_keys(
+        cls,
+        times: ArrayLike,
+        positions: ArrayLike,
+        quaternions: ArrayLike | None = None,
+        name: str = "object",
+        **options: Any,
+    ) -> ObjectTrack:
+        """Build a track from arrays: times (N,), positions (N, 3), optional quaternions (N, 4).
+
+        `options` are ObjectSpec fields (spline, timing, ease, orientation, loop, …).
+        """
+        t = np.asarray(times, dtype=np.float64)
+        p = np.asarray(positions, dtype=np.float64)
+        if t.ndim != 1 or p.shape != (t.shape[0], 3):
+            raise TrackError(f"times must be (N,) and positions (N, 3); got {t.shape} and "
+                             f"{p.shape}")
+        q = None if quaternions is None else np.asarray(quaternions, dtype=np.float64)
+        if q is not None and q.shape != (t.shape[0], 4):
+            raise TrackError(f"quaternions must be (N, 4) like the {t.shape[0]} keys, got "
+                             f"{q.shape}")
+        keys = tuple(
+            KeySpec(float(t[i]), (float(p[i, 0]), float(p[i, 1]), float(p[i, 2])),
+                    None if q is None else _quat4(q[i]))
+            for i in range(t.shape[0])
+        )
+        if "ease" in options and isinstance(options["ease"], str):
+            options["ease"] = EaseSpec(options["ease"])
+        options.setdefault("orientation", "keys" if q is not None else "path")
+        try:
+            spec = ObjectSpec(name=name, keys=keys, **options)
+        except TypeError as exc:
+            raise TrackError(f"unknown track option: {exc}") from None
+        return cls(spec)
+
+    def with_options(self, **changes: Any) -> ObjectTrack:
+        """A rebuilt copy with some options changed: spline=, alpha=, timing=, ease=, loop=, …
+
+        `ease` may be a name, an EaseSpec or a dict with 'name' and parameters.
+        """
+        fields = {f.name for f in dataclasses.fields(ObjectSpec)} - {"keys", "name"}
+        unknown = sorted(set(changes) - fields)
+        if unknown:
+            raise TrackError(f"unknown track option {unknown[0]!r}; known: "
+                             f"{', '.join(sorted(fields))}")
+        if "ease" in changes:
+            e = changes["ease"]
+            if isinstance(e, str):
+                changes["ease"] = EaseSpec(e)
+            elif isinstance(e, dict):
+                params = tuple((k, float(v)) for k, v in e.items() if k != "name")
+                changes["ease"] = EaseSpec(str(e.get("name", "linear")), params)
+            elif not isinstance(e, EaseSpec):
+                raise TrackError(f"ease must be a name or a table, not {type(e).__name__}")
+        if "alpha" in changes and isinstance(changes["alpha"], str):
+            if changes["alpha"] not in schema.ALPHAS:
+                raise TrackError(f"alpha {changes['alpha']!r} is not one of "
+                                 f"{', '.join(schema.ALPHAS)} or a number in 0..1")
+            changes["alpha"] = schema.ALPHAS[changes["alpha"]]
+        return ObjectTrack(dataclasses.replace(self.spec, **changes))
+
+    # ------------------------------------------------------------------ evaluation
+    def evaluate(self, t: float) -> Pose:
+        """The pose at clock time t (seconds)."""
+        return self.evaluate_many(check_times(t, "t"))[0]
+
+    def evaluate_many(self, times: ArrayLike) -> Poses:
+        """Poses at many clock times, vectorised (leading axis T)."""
+        t = check_times(times)
+        r = self._engine.evaluate(t)
+        return Poses(t, r.position[:, 0], r.quaternion[:, 0], r.u[:, 0], r.s[:, 0],
+                     r.speed[:, 0], r.key_index[:, 0])
+
+    # ------------------------------------------------------------------ drawing helpers
+    def polyline(self, samples_per_segment: int = 64) -> F64:
+        """(M, 3) dense samples of the curve, every segment join included."""
+        n = int(samples_per_segment)
+        if n < 1:
+            raise TrackError(f"samples_per_segment must be >= 1, got {samples_per_segment}")
+        b = np.asarray(self.curve.breakpoints(), dtype=np.float64)
+        w = np.arange(n) / n
+        u = (b[:-1, None] + np.diff(b)[:, None] * w[None, :]).ravel()
+        u = np.append(u, b[-1])
+        return np.asarray(self.curve.evaluate(u), dtype=np.float64)
+
+    def ticks(
+        self, mode: str = "arclength", count: int | None = None, ds: float | None = None
+    ) -> tuple[F64, F64]:
+        """Tick positions (K, 3) and unit tangents (K, 3) at equal arc length or equal u."""
+        u0, u1 = self.curve.domain
+        if mode == "arclength":
+            if ds is not None:
+                if not ds > 0:
+                    raise TrackError(f"tick spacing ds must be > 0, got {ds}")
+                u = np.asarray(self.arclength.tick_parameters(float(ds)), dtype=np.float64)
+            else:
+                u = np.asarray(self.arclength.equal_arc_parameters(self._tick_count(count)))
+        elif mode == "parameter":
+            if ds is not None:
+                if not ds > 0:
+                    raise TrackError(f"tick spacing ds must be > 0, got {ds}")
+                u = np.arange(u0, u1 + 1e-12 * max(1.0, abs(u1)), float(ds))
+            else:
+                u = np.linspace(u0, u1, self._tick_count(count))
+        else:
+            raise TrackError(f"tick mode {mode!r} is not 'arclength' or 'parameter'")
+        pos = np.asarray(self.curve.evaluate(u), dtype=np.float64).reshape(-1, 3)
+        d = np.asarray(self.curve.derivative(u), dtype=np.float64).reshape(-1, 3)
+        ln = np.linalg.norm(d, axis=1, keepdims=True)
+        tan = np.where(ln > 1e-12, d / np.where(ln > 1e-12, ln, 1.0), 0.0)
+        return pos, tan
+
+    def _tick_count(self, count: int | None) -> int:
+        if count is None:
+            return 8 * self.curve.segment_count + 1
+        if int(count) < 2:
+            raise TrackError(f"tick count must be >= 2, got {count}")
+        return int(count)
+
+    def frame_times(self, fps: float) -> F64:
+        """Clock times of the frames n/fps that fall within the track's first..last key."""
+        if not fps > 0:
+            raise TrackError(f"fps must be > 0, got {fps}")
+        a = self.key_times[0] / self.rate
+        b = self.key_times[-1] / self.rate
+        n0 = int(np.ceil(a * fps - 1e-9))
+        n1 = int(np.floor(b * fps + 1e-9))
+        return np.arange(n0, n1 + 1) / fps
+
+    def spacing(self, fps: float) -> F64:
+        """(F, 3): the position at every frame n/fps from the first to the last key (inbetweens)."""
+        return self.evaluate_many(self.frame_times(fps)).position
+
+    def distance_graph(self, n: int = 256) -> tuple[F64, F64]:
+        """t (n,) and s (n,) over one pass of the track: the distance-time curve."""
+        if int(n) < 2:
+            raise TrackError(f"distance_graph needs n >= 2, got {n}")
+        t = np.linspace(self.key_times[0], self.key_times[-1], int(n)) / self.rate
+        return t, self.evaluate_many(t).s
+
+    @cached_property
+    def length(self) -> float:
+        return float(self.arclength.length)
+
+    def describe(self) -> str:
+        return (f"{self.name}: {self.curve.describe()}, timing {self.timing}, ease {self.ease},"
+                f" orientation {self.orientation}, loop {self.loop}")
+
+    def __repr__(self) -> str:
+        return f"ObjectTrack({self.name!r}, {self.family}, {len(self.key_times)} keys)"
+
+
+def build_tracks(specs: Sequence[ObjectSpec]) -> list[ObjectTrack]:
+    """Tracks for specs, with curve/easing errors re-raised as TrackError naming the object."""
+    out = []
+    for s in specs:
+        try:
+            out.append(ObjectTrack(s))
+        except TrackError:
+            raise
+        except AnimError as exc:
+            raise TrackError(f"object {s.name!r}: {exc}") from None
+    return out
