@@ -1,0 +1,17 @@
+#version 330 core
+// The moving object: flat-shaded triangles, posed by the model matrix.
+uniform mat4 u_mvp;
+uniform mat4 u_model;
+
+in vec3 in_pos;
+in vec3 in_normal;
+in float in_tint;   // 0 = object colour, 1 = white
+
+out vec3 v_normal;
+out float v_tint;
+
+void main() {
+    gl_Position = u_mvp * vec4(in_pos, 1.0);
+    v_normal = mat3(u_model) * in_normal;  // rotation and uniform scale only
+    v_tint = in_tint;
+}

@@ -1,0 +1,210 @@
+"""The heads-up display: text drawn with Pillow into a texture, and the s(t) inset graph.
+
+Text uses Pillow's built-in font (`ImageFont.load_default(size=...)`), the same on every
+machine, so offscreen frames are repeatable. A `TextLayer` owns one texture of fixed size
+and rewrites it in place only when its text changes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+
+import moderngl
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from PIL import Image, ImageDraw, ImageFont
+
+RGBA = tuple[int, int, int, int]
+TEXT_COLOR: RGBA = (235, 235, 235, 255)
+DIM_COLOR: RGBA = (170, 175, 185, 255)
+ERROR_COLOR: RGBA = (255, 110, 100, 255)
+STATUS_COLOR: RGBA = (140, 220, 255, 255)
+PANEL_COLOR: RGBA = (10, 12, 16, 170)
+
+
+@dataclass(frozen=True)
+class TextLine:
+    """One line of HUD text and its colour."""
+
+    text: str
+    color: RGBA = TEXT_COLOR
+
+
+@lru_cache(maxsize=8)
+def font(size: int) -> ImageFont.FreeTypeFont:
+    """Pillow's default font at `size` pixels (cached); needs Pillow built with FreeType."""
+    f = ImageFont.load_default(size=size)
+    if not isinstance(f, ImageFont.FreeTypeFont):
+        raise RuntimeError("Pillow was built without FreeType; the HUD needs a scalable font")
+    return f
+
+
+class GlyphCache:
+    """Glyph alpha masks of one font size, rendered once by Pillow, pasted with numpy.
+
+    Pillow's text rendering costs ~2 ms a line on this machine, too slow to redo the HUD
+    every frame; pasting cached glyphs is ~50x faster and gives identical pixels each time.
+    Kerning is ignored (the HUD is a few short lines of numbers).
+    """
+
+    def __init__(self, font_size: int) -> None:
+        self.font = font(font_size)
+        ascent, descent = self.font.getmetrics()
+        self.height = int(ascent + descent)
+        self._glyphs: dict[str, tuple[NDArray[np.uint8], float]] = {}
+
+    def glyph(self, ch: str) -> tuple[NDArray[np.uint8], float]:
+        """(alpha mask (height, w), advance in pixels) of one character."""
+        g = self._glyphs.get(ch)
+        if g is None:
+            advance = float(self.font.getlength(ch))
+            img = Image.new("L", (int(np.ceil(advance)) + 4, self.height), 0)
+            ImageDraw.Draw(img).text((0, 0), ch, font=self.font, fill=255)
+            g = (np.asarray(img, dtype=np.uint8), advance)
+            self._glyphs[ch] = g
+        return g
+
+    def line_width(self, text: str) -> int:
+        return int(np.ceil(sum(self.glyph(c)[1] for c in text)))
+
+    def paste(self, alpha: NDArray[np.uint8], text: str, x: int, y: int) -> None:
+        """Draw `text` into the coverage image `alpha` with its top left at (x, y)."""
+        h, w = alpha.shape
+        pen = float(x)
+        for ch in text:
+            mask, advance = self.glyph(ch)
+            x0 = round(pen)
+            pen += advance
+            if ch == " " or x0 >= w:
+                continue
+            mh, mw = mask.shape
+            x1, y1 = min(x0 + mw, w), min(y + mh, h)
+            if x1 <= x0 or y1 <= y:
+                continue
+            region = alpha[y:y1, x0:x1]
+            np.maximum(region, mask[: y1 - y, : x1 - x0], out=region)
+
+
+@lru_cache(maxsize=8)
+def glyph_cache(font_size: int) -> GlyphCache:
+    """The shared glyph cache of one font size."""
+    return GlyphCache(font_size)
+
+
+def draw_text_image(
+    lines: Sequence[TextLine], size: tuple[int, int], font_size: int = 15, pad: int = 8
+) -> NDArray[np.uint8]:
+    """An (H, W, 4) RGBA image: a translucent panel fitted to the text, text on top.
+
+    Everything outside the panel is fully transparent; lines that do not fit are cut.
+    """
+    w, h = size
+    out = np.zeros((h, w, 4), dtype=np.uint8)
+    if not lines:
+        return out
+    cache = glyph_cache(font_size)
+    step = font_size + 4
+    width = max(cache.line_width(line.text) for line in lines)
+    panel_w = min(w, width + 2 * pad)
+    panel_h = min(h, step * len(lines) + 2 * pad - 4)
+    panel = np.asarray(PANEL_COLOR, dtype=np.uint16)
+    out[:panel_h, :panel_w] = PANEL_COLOR
+    for i, line in enumerate(lines):
+        y = pad + i * step
+        if y >= panel_h:
+            break
+        y1 = min(y + cache.height, panel_h)
+        alpha = np.zeros((y1 - y, panel_w), dtype=np.uint8)
+        cache.paste(alpha, line.text, pad, 0)
+        a = alpha.astype(np.uint16)[:, :, None]
+        color = np.array([*line.color[:3], 255], dtype=np.uint16)
+        # integer "over": (panel * (255 - a) + color * a + 127) // 255, same on every machine
+        out[y:y1, :panel_w] = ((panel * (255 - a) + color * a + 127) // 255).astype(np.uint8)
+    return out
+
+
+class TextLayer:
+    """A fixed-size RGBA texture holding rendered text, rewritten only on change."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], font_size: int = 15):
+        self.size = size
+        self.font_size = font_size
+        self.texture = ctx.texture(size, 4)
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._lines: tuple[TextLine, ...] | None = None
+        self.writes = 0
+
+    def set_lines(self, lines: Sequence[TextLine]) -> bool:
+        """Show `lines`; re-renders and uploads only if they differ. Returns True if written."""
+        key = tuple(lines)
+        if key == self._lines:
+            return False
+        self._lines = key
+        self.texture.write(draw_text_image(key, self.size, self.font_size).tobytes())
+        self.writes += 1
+        return True
+
+    @property
+    def empty(self) -> bool:
+        return not self._lines
+
+    def release(self) -> None:
+        self.texture.release()
+
+
+def help_text(help_lines: Sequence[tuple[str, str]]) -> list[TextLine]:
+    """The help overlay's lines from a (key, description) table."""
+    if not help_lines:
+        return [TextLine("Help"), TextLine("(no hotkeys given)", DIM_COLOR)]
+    width = max(len(k) for k, _ in help_lines)
+    out = [TextLine("Hotkeys")]
+    out += [TextLine(f"{k.ljust(width)}   {d}") for k, d in help_lines]
+    return out
+
+
+def graph_points(t: ArrayLike, s: ArrayLike) -> NDArray[np.float64]:
+    """s(t) samples mapped into the unit square: x = time fraction, y = distance fraction.
+
+    The inset graph is drawn from these with a model matrix that places the unit square in
+    pixels, so a window resize changes only a uniform.
+    """
+    tt = np.asarray(t, dtype=np.float64).reshape(-1)
+    ss = np.asarray(s, dtype=np.float64).reshape(-1)
+    if tt.shape != ss.shape or len(tt) < 2:
+        raise ValueError(f"graph needs matching t and s arrays of >= 2 samples, got {tt.shape}")
+    t0, t1 = float(tt.min()), float(tt.max())
+    smax = float(np.max(np.abs(ss)))
+    x = (tt - t0) / (t1 - t0) if t1 > t0 else np.zeros_like(tt)
+    y = ss / smax if smax > 0.0 else np.zeros_like(ss)
+    return np.column_stack([x, y, np.zeros_like(x)])
+
+
+def graph_rect(
+    viewport: tuple[int, int], size: tuple[int, int] = (260, 150), margin: int = 16
+) -> tuple[float, float, float, float]:
+    """(x, y, w, h) of the inset graph in pixels, origin bottom left: the bottom-right corner."""
+    vw, vh = viewport
+    w = float(min(size[0], max(vw // 3, 40)))
+    h = float(min(size[1], max(vh // 3, 30)))
+    return vw - margin - w, float(margin) + 18.0, w, h
+
+
+def ortho_pixels(viewport: tuple[int, int]) -> NDArray[np.float64]:
+    """Pixels (origin bottom left, y up) → clip space, for column vectors."""
+    w, h = viewport
+    m = np.eye(4)
+    m[0, 0], m[1, 1] = 2.0 / w, 2.0 / h
+    m[0, 3], m[1, 3] = -1.0, -1.0
+    m[2, 2] = -1.0
+    return m
+
+
+def rect_matrix(rect: tuple[float, float, float, float]) -> NDArray[np.float64]:
+    """Unit square → the pixel rectangle (x, y, w, h)."""
+    x, y, w, h = rect
+    m = np.eye(4)
+    m[0, 0], m[1, 1] = w, h
+    m[0, 3], m[1, 3] = x, y
+    return m

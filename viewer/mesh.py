@@ -1,0 +1,78 @@
+"""The moving object: a paper dart with a fin (clear front and top) and an axis triad.
+
+Model space: the dart points along `FORWARD` (+x), its fin points along `UP` (+y), its
+length is 1 and its origin (the point the pose puts on the curve) lies on the wing's
+centre line. Pure numpy, no GL.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FORWARD = np.array([1.0, 0.0, 0.0])
+UP = np.array([0.0, 1.0, 0.0])
+
+MESH_FORMAT = "3f 3f 1f"
+MESH_ATTRS = ("in_pos", "in_normal", "in_tint")
+
+_NOSE = (0.6, 0.0, 0.0)
+_TAIL = (-0.25, 0.0, 0.0)
+_LEFT = (-0.4, 0.06, -0.42)
+_RIGHT = (-0.4, 0.06, 0.42)
+_KEEL = (-0.3, -0.09, 0.0)
+_FIN_ROOT_FRONT = (-0.02, 0.0, 0.0)
+_FIN_ROOT_BACK = (-0.42, 0.0, 0.0)
+_FIN_TOP = (-0.45, 0.34, 0.0)
+
+# (triangle, tint): tint 0 = object colour, towards 1 = paler
+_TRIANGLES: tuple[tuple[tuple[tuple[float, float, float], ...], float], ...] = (
+    ((_NOSE, _LEFT, _TAIL), 0.0),  # left wing, counter-clockwise seen from above
+    ((_NOSE, _TAIL, _RIGHT), 0.0),  # right wing
+    ((_NOSE, _KEEL, _TAIL), 0.0),  # keel (under)
+    ((_FIN_ROOT_FRONT, _FIN_ROOT_BACK, _FIN_TOP), 0.55),  # fin (top), paler
+)
+
+
+def dart_vertices() -> NDArray[np.float32]:
+    """Flat-shaded dart triangles as (V, 7) rows: position, normal, tint."""
+    rows = []
+    for tri, tint in _TRIANGLES:
+        p = np.array(tri, dtype=np.float64)
+        n = np.cross(p[1] - p[0], p[2] - p[0])
+        n /= np.linalg.norm(n)
+        for v in p:
+            rows.append(np.concatenate([v, n, [tint]]))
+    return np.array(rows, dtype="f4")
+
+
+def triad_segments(length: float = 0.7) -> tuple[NDArray[np.float64], ...]:
+    """Local x, y, z axes from the origin: starts, ends, RGB colours (red, green, blue)."""
+    starts = np.zeros((3, 3))
+    ends = np.eye(3) * float(length)
+    colors = np.array([[1.0, 0.25, 0.25], [0.3, 1.0, 0.3], [0.35, 0.55, 1.0]])
+    return starts, ends, colors
+
+
+def rotation_matrix(q: ArrayLike) -> NDArray[np.float64]:
+    """(3, 3) rotation for column vectors from a quaternion (x, y, z, w), normalised first."""
+    x, y, z, w = np.asarray(q, dtype=np.float64).reshape(4)
+    n = x * x + y * y + z * z + w * w
+    if not n > 0.0 or not np.isfinite(n):
+        return np.eye(3)
+    s = 2.0 / n
+    return np.array(
+        [
+            [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
+            [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
+            [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
+        ]
+    )
+
+
+def pose_matrix(position: ArrayLike, quaternion: ArrayLike, scale: float) -> NDArray[np.float64]:
+    """Model matrix T(position) · R(quaternion) · S(scale) for column vectors, float64."""
+    m = np.eye(4)
+    m[:3, :3] = rotation_matrix(quaternion) * float(scale)
+    m[:3, 3] = np.asarray(position, dtype=np.float64).reshape(3)
+    return m

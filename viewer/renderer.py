@@ -1,0 +1,577 @@
+"""Draw one frame of a scene into any moderngl framebuffer (window screen or offscreen fbo).
+
+The renderer does no spline math: curve samples, control polygons, tick positions, frame
+spacing and the s(t) graph come from `anim` (ObjectTrack methods). Everything that
+depends only on the scene is uploaded once per `set_scene` (tick marks for both tick
+modes are precomputed); per frame it evaluates the poses, writes uniforms and, when the
+text changed, the HUD texture. It draws into its own MSAA framebuffer and resolves into
+the target with `ctx.copy_framebuffer`, so the same path serves every caller.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, cast
+
+import moderngl
+import numpy as np
+from numpy.typing import NDArray
+
+from viewer import geometry as geo
+from viewer import hud
+from viewer import mesh as dart
+from viewer.camera import OrbitCamera, gl_bytes
+from viewer.options import TICK_MODES, ViewOptions
+from viewer.shaderlib import get_program
+
+# Colours (RGB or RGBA, 0..1)
+GRID_MINOR = (0.24, 0.26, 0.30, 1.0)
+GRID_MAJOR = (0.34, 0.37, 0.42, 1.0)
+POLYGON_EDGE = (0.62, 0.64, 0.70, 0.85)
+KEY_MARKER = (1.0, 0.84, 0.25, 1.0)
+CONTROL_MARKER = (0.45, 0.80, 1.0, 1.0)
+MARKER_OUTLINE = (0.05, 0.05, 0.07, 1.0)
+TICK_COLORS = {"arclength": (0.96, 0.96, 0.96, 1.0), "parameter": (1.0, 0.35, 0.85, 1.0)}
+SPACING_DOT = (0.55, 0.95, 0.85, 1.0)
+GRAPH_AXES = (0.6, 0.62, 0.68, 1.0)
+GRAPH_PANEL = (0.04, 0.05, 0.07, 0.72)
+CURSOR = (1.0, 0.9, 0.3, 1.0)
+
+# Sizes in pixels
+CURVE_WIDTH = 3.0
+POLYGON_WIDTH = 1.5
+GRID_WIDTH = 1.0
+AXIS_WIDTH = 2.5
+TRIAD_WIDTH = 2.0
+KEY_RADIUS = 5.5
+CONTROL_RADIUS = 4.5
+TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
+SPACING_RADIUS = 2.2
+TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
+OBJECT_SCALE = 0.07  # dart length as a fraction of the scene's bounding-box diagonal
+LIGHT = np.array([0.35, 0.85, 0.4]) / np.linalg.norm([0.35, 0.85, 0.4])
+HUD_SIZE = (640, 240)
+HELP_SIZE = (640, 540)
+CAPTION_SIZE = (300, 22)
+
+
+def curve_color(color: Sequence[float]) -> tuple[float, float, float, float]:
+    """The spline's colour: the object's colour lightened, so the two stay distinguishable."""
+    c = np.asarray(color, dtype=np.float64)[:3]
+    r, g, b = 0.55 * c + 0.45
+    return float(r), float(g), float(b), 1.0
+
+
+def clamp_samples(ctx: moderngl.Context, samples: int) -> int:
+    """MSAA samples the context can do: 0 (off) or 2..max_samples."""
+    s = min(int(samples), int(ctx.max_samples))
+    return s if s >= 2 else 0
+
+
+@dataclass
+class _Lines:
+    """One batch of thick lines: vertex + index buffer and its vertex array."""
+
+    vbo: moderngl.Buffer
+    ibo: moderngl.Buffer
+    vao: moderngl.VertexArray
+    count: int
+
+    @classmethod
+    def build(
+        cls,
+        ctx: moderngl.Context,
+        prog: moderngl.Program,
+        data: tuple[NDArray[np.float32], NDArray[np.uint32]],
+    ) -> _Lines | None:
+        verts, idx = data
+        if len(idx) == 0:
+            return None
+        vbo = ctx.buffer(np.ascontiguousarray(verts, "f4").tobytes())
+        ibo = ctx.buffer(np.ascontiguousarray(idx, "u4").tobytes())
+        vao = ctx.vertex_array(
+            prog, [(vbo, geo.LINE_FORMAT, *geo.LINE_ATTRS)], index_buffer=ibo, index_element_size=4
+        )
+        return cls(vbo, ibo, vao, len(idx))
+
+    def draw(self) -> None:
+        self.vao.render(moderngl.TRIANGLES, vertices=self.count)
+
+    def release(self) -> None:
+        self.vao.release()
+        self.vbo.release()
+        self.ibo.release()
+
+
+@dataclass
+class _Sprites:
+    """One batch of instanced markers or tick marks."""
+
+    vbo: moderngl.Buffer
+    vao: moderngl.VertexArray
+    count: int
+
+    @classmethod
+    def build(
+        cls,
+        ctx: moderngl.Context,
+        prog: moderngl.Program,
+        quad: moderngl.Buffer,
+        inst: NDArray[np.float32],
+    ) -> _Sprites | None:
+        if len(inst) == 0:
+            return None
+        vbo = ctx.buffer(np.ascontiguousarray(inst, "f4").tobytes())
+        vao = ctx.vertex_array(
+            prog, [(quad, "2f", "in_corner"), (vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)]
+        )
+        return cls(vbo, vao, len(inst))
+
+    def draw(self) -> None:
+        self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=self.count)
+
+    def release(self) -> None:
+        self.vao.release()
+        self.vbo.release()
+
+
+@dataclass
+class _ObjectInfo:
+    """What the HUD and graph need per object, computed once per scene."""
+
+    length: float
+    t_range: tuple[float, float]
+    color: tuple[float, float, float]
+
+
+def _release_all(items: Sequence[_Lines | _Sprites | None]) -> None:
+    for item in items:
+        if item is not None:
+            item.release()
+
+
+def _u(prog: moderngl.Program, name: str) -> moderngl.Uniform:
+    """A uniform of a program, typed (the shaders in `shaders/` declare every name used)."""
+    return cast(moderngl.Uniform, prog[name])
+
+
+def _translate(x: float, y: float, z: float = 0.0) -> NDArray[np.float64]:
+    m = np.eye(4)
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+class Renderer:
+    """Draws frames of one scene; `render` may be called with any framebuffer of `size`."""
+
+    def __init__(
+        self, ctx: moderngl.Context, scene: Any, size: tuple[int, int], samples: int = 4
+    ) -> None:
+        self.ctx = ctx
+        self.samples = clamp_samples(ctx, samples)
+        self.size = (0, 0)
+        self._line = get_program(ctx, "line.vert", "line.frag")
+        self._sprite = get_program(ctx, "sprite.vert", "sprite.frag")
+        self._mesh = get_program(ctx, "mesh.vert", "mesh.frag")
+        self._hud = get_program(ctx, "hud.vert", "hud.frag")
+        self._quad = ctx.buffer(geo.QUAD_CORNERS.tobytes())
+        self._hud_quad = ctx.buffer(geo.HUD_CORNERS.tobytes())
+        self._hud_vao = ctx.vertex_array(self._hud, [(self._hud_quad, "2f", "in_corner")])
+        self._mesh_vbo = ctx.buffer(dart.dart_vertices().tobytes())
+        self._mesh_vao = ctx.vertex_array(
+            self._mesh, [(self._mesh_vbo, dart.MESH_FORMAT, *dart.MESH_ATTRS)]
+        )
+        starts, ends, colors = dart.triad_segments()
+        self._triad = _Lines.build(
+            ctx, self._line, geo.segment_vertices(starts, ends, TRIAD_WIDTH, colors)
+        )
+        # Inset graph pieces in unit-square coordinates (placed by a matrix per frame).
+        frame_a = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        frame_b = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+        self._graph_axes = _Lines.build(
+            ctx, self._line, geo.segment_vertices(frame_a, frame_b, 1.0, GRAPH_AXES)
+        )
+        self._cursor = _Lines.build(
+            ctx, self._line, geo.segment_vertices([[0, 0, 0]], [[0, 1, 0]], 1.5, CURSOR)
+        )
+        self._cursor_dot = _Sprites.build(
+            ctx, self._sprite, self._quad, geo.sprite_instances([[0, 0, 0]], 4.0, CURSOR)
+        )
+        self._graph_panel_vbo = ctx.buffer(reserve=geo.SPRITE_STRIDE * 4)
+        self._graph_panel = ctx.vertex_array(
+            self._sprite,
+            [
+                (self._quad, "2f", "in_corner"),
+                (self._graph_panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS),
+            ],
+        )
+        self._hud_text = hud.TextLayer(ctx, HUD_SIZE)
+        self._help_text = hud.TextLayer(ctx, HELP_SIZE, font_size=16)
+        self._caption = hud.TextLayer(ctx, CAPTION_SIZE, font_size=13)
+        self._color_rb: moderngl.Renderbuffer | None = None
+        self._depth_rb: moderngl.Renderbuffer | None = None
+        self._fbo: moderngl.Framebuffer | None = None
+        self._static: list[_Lines | _Sprites | None] = []
+        self._ticks: dict[str, _Sprites | None] = {}
+        self._tick_ds: float | None = None
+        self._tick_key: float | str | None = "unset"
+        self._released = False
+        self.resize(size)
+        self.set_scene(scene)
+
+    # ----------------------------------------------------------------- scene (static)
+    def set_scene(self, scene: Any) -> None:
+        """Rebuild and upload everything that depends only on the scene."""
+        ctx, line, sprite = self.ctx, self._line, self._sprite
+        _release_all(self._static)
+        _release_all(list(self._ticks.values()))
+        self._ticks, self._tick_key = {}, "unset"
+        self.scene = scene
+        lo, hi = (np.asarray(b, dtype=np.float64).reshape(3) for b in scene.bounds())
+        self._bounds = (lo, hi)
+        diag = float(np.linalg.norm(hi - lo)) or 1.0
+        self._object_scale = OBJECT_SCALE * diag
+        up = np.asarray(scene.camera.up, dtype=np.float64)
+
+        gs, ge, major, step, height = geo.grid_segments(lo, hi, up)
+        gcol = np.where(major[:, None], GRID_MAJOR, GRID_MINOR)
+        self._grid = _Lines.build(ctx, line, geo.segment_vertices(gs, ge, GRID_WIDTH, gcol))
+        a_s, a_e, a_c = geo.axes_segments(2.0 * step, height, up)
+        self._axes = _Lines.build(ctx, line, geo.segment_vertices(a_s, a_e, AXIS_WIDTH, a_c))
+
+        curves, edges, outlines, markers, spacing, graphs = [], [], [], [], [], []
+        self._info: list[_ObjectInfo] = []
+        for track in scene.objects:
+            color = tuple(float(c) for c in track.color)[:3]
+            segs = max(int(track.curve.segment_count), 1)
+            spp = int(min(512, max(32, math.ceil(2048 / segs))))
+            curves.append(
+                geo.polyline_vertices(track.polyline(spp), CURVE_WIDTH, curve_color(color))
+            )
+            poly = track.curve.control_polygon()
+            pts = np.asarray(poly.points, dtype=np.float64)
+            e = np.asarray(poly.edges, dtype=np.intp).reshape(-1, 2)
+            if len(e):
+                edges.append(
+                    geo.segment_vertices(pts[e[:, 0]], pts[e[:, 1]], POLYGON_WIDTH, POLYGON_EDGE)
+                )
+            is_key = np.asarray(poly.is_key, dtype=bool)
+            w = np.asarray(poly.weights, dtype=np.float64)
+            scale = np.clip(np.sqrt(np.where(w > 0, w, 1.0)), 0.5, 3.0)
+            radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale
+            shape = np.where(is_key, geo.SHAPE_DISC, geo.SHAPE_DIAMOND)
+            mcol = np.where(is_key[:, None], KEY_MARKER, CONTROL_MARKER)
+            outlines.append(geo.sprite_instances(pts, radius + 1.5, MARKER_OUTLINE, shape))
+            markers.append(geo.sprite_instances(pts, radius, mcol, shape))
+            spacing.append(
+                geo.sprite_instances(track.spacing(scene.fps), SPACING_RADIUS, SPACING_DOT)
+            )
+            gt, gsv = track.distance_graph()
+            graphs.append(geo.polyline_vertices(hud.graph_points(gt, gsv), 2.0, color))
+            self._info.append(
+                _ObjectInfo(
+                    float(track.arclength.length),
+                    (float(np.min(gt)), float(np.max(gt))),
+                    (color[0], color[1], color[2]),
+                )
+            )
+        self._curve = _Lines.build(ctx, line, geo.merge_lines(curves))
+        self._edges = _Lines.build(ctx, line, geo.merge_lines(edges))
+        self._outlines = _Sprites.build(ctx, sprite, self._quad, _stack(outlines))
+        self._markers = _Sprites.build(ctx, sprite, self._quad, _stack(markers))
+        self._spacing = _Sprites.build(ctx, sprite, self._quad, _stack(spacing))
+        self._graph = _Lines.build(ctx, line, geo.merge_lines(graphs))
+        self._static = [
+            self._grid,
+            self._axes,
+            self._curve,
+            self._edges,
+            self._outlines,
+            self._markers,
+            self._spacing,
+            self._graph,
+        ]
+        lengths = [i.length for i in self._info]
+        self._caption.set_lines(
+            [
+                hud.TextLine(
+                    f"s(t)   L = {max(lengths, default=0.0):.4g}   T = {scene.duration:.4g} s",
+                    hud.DIM_COLOR,
+                )
+            ]
+        )
+
+    def _ensure_ticks(self, tick_ds: float | None) -> None:
+        """Tick marks for both modes for this Δs (rebuilt only when Δs changes)."""
+        if tick_ds == self._tick_key and self._ticks:
+            return
+        _release_all(list(self._ticks.values()))
+        longest = max((i.length for i in self._info), default=0.0)
+        ds = float(tick_ds) if tick_ds is not None else geo.nice_step(longest, TARGET_TICKS)
+        per_mode: dict[str, list[NDArray[np.float32]]] = {m: [] for m in TICK_MODES}
+        for track, info in zip(self.scene.objects, self._info, strict=True):
+            if not info.length > 0.0:
+                continue
+            pos, tan = track.ticks("arclength", ds=ds)
+            per_mode["arclength"].append(
+                geo.sprite_instances(
+                    pos, TICK_HALF, TICK_COLORS["arclength"], geo.SHAPE_RECT, dirs=tan
+                )
+            )
+            ppos, ptan = track.ticks("parameter", count=len(pos))
+            per_mode["parameter"].append(
+                geo.sprite_instances(
+                    ppos, TICK_HALF, TICK_COLORS["parameter"], geo.SHAPE_RECT, dirs=ptan
+                )
+            )
+        self._ticks = {
+            m: _Sprites.build(self.ctx, self._sprite, self._quad, _stack(v))
+            for m, v in per_mode.items()
+        }
+        self._tick_key = tick_ds
+        self._tick_ds = ds
+
+    @property
+    def tick_ds(self) -> float | None:
+        """The Δs between arc-length tick marks last drawn (None before the first frame)."""
+        return self._tick_ds
+
+    # ----------------------------------------------------------------- framebuffer
+    def resize(self, size: tuple[int, int]) -> None:
+        """Re-create the MSAA framebuffer for a new size (only when the size changes)."""
+        w, h = int(size[0]), int(size[1])
+        if w < 1 or h < 1:
+            raise ValueError(f"renderer size must be at least 1x1 pixels, got {size!r}")
+        if (w, h) == self.size and self._fbo is not None:
+            return
+        self._release_fbo()
+        self.size = (w, h)
+        self._color_rb = self.ctx.renderbuffer((w, h), 4, samples=self.samples)
+        self._depth_rb = self.ctx.depth_renderbuffer((w, h), samples=self.samples)
+        self._fbo = self.ctx.framebuffer(self._color_rb, self._depth_rb)
+        rect = hud.graph_rect(self.size)
+        cx, cy = rect[0] + rect[2] / 2, rect[1] + rect[3] / 2
+        panel = geo.sprite_instances(
+            [[cx, cy, 0.0]], [[rect[2] / 2 + 10, rect[3] / 2 + 10]], GRAPH_PANEL, geo.SHAPE_RECT
+        )
+        self._graph_panel_vbo.write(panel.tobytes())
+
+    def _release_fbo(self) -> None:
+        for obj in (self._fbo, self._color_rb, self._depth_rb):
+            if obj is not None:
+                obj.release()
+        self._fbo = self._color_rb = self._depth_rb = None
+
+    # ----------------------------------------------------------------- per frame
+    def render(
+        self, target: moderngl.Framebuffer, t: float, camera: OrbitCamera, options: ViewOptions
+    ) -> None:
+        """Draw the scene at time t with `camera` and `options`, resolved into `target`."""
+        if self._released or self._fbo is None:
+            raise RuntimeError("Renderer.render called after release()")
+        if options.tick_mode not in TICK_MODES:
+            raise ValueError(
+                f"tick_mode must be one of {', '.join(TICK_MODES)}, got {options.tick_mode!r}"
+            )
+        ctx, fbo = self.ctx, self._fbo
+        w, h = self.size
+        poses = self.scene.evaluate(float(t))
+        self._ensure_ticks(options.tick_ds)
+
+        fbo.use()
+        ctx.viewport = (0, 0, w, h)
+        fbo.clear(*options.background, 1.0, depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.depth_func = "<="
+        # separate alpha factors keep the target's alpha opaque; moderngl's stub types only
+        # the 2-tuple form
+        ctx.blend_func = (  # type: ignore[assignment]
+            moderngl.SRC_ALPHA,
+            moderngl.ONE_MINUS_SRC_ALPHA,
+            moderngl.ONE,
+            moderngl.ONE_MINUS_SRC_ALPHA,
+        )
+        viewport = (float(w), float(h))
+        _u(self._line, "u_viewport").value = viewport
+        _u(self._sprite, "u_viewport").value = viewport
+        _u(self._hud, "u_viewport").value = viewport
+        vp = camera.view_projection(w / h)
+        vp_bytes = gl_bytes(vp)
+
+        self._lines_pass(
+            vp_bytes,
+            [
+                (options.show_grid, self._grid, 0.0),
+                (options.show_axes, self._axes, 1e-5),
+                (options.show_polygon, self._edges, 2e-5),
+                (options.show_curve, self._curve, 3e-5),
+            ],
+        )
+        self._sprites_pass(
+            vp_bytes,
+            [
+                (options.show_ticks, self._ticks.get(options.tick_mode), 2e-4),
+                (options.show_spacing, self._spacing, 3e-4),
+                (options.show_polygon, self._outlines, 4e-4),
+                (options.show_polygon, self._markers, 5e-4),
+            ],
+        )
+        if options.show_object:
+            self._draw_objects(vp, poses, options.show_triad)
+
+        ctx.disable(moderngl.DEPTH_TEST)
+        if options.show_graph and self._graph is not None:
+            self._draw_graph(float(t), poses)
+        if options.show_hud:
+            self._hud_text.set_lines(self._hud_lines(float(t), poses, options))
+            self._blit(self._hud_text, 12, 12)
+        if options.show_help:
+            self._help_text.set_lines(hud.help_text(options.help_lines))
+            hw, hh = HELP_SIZE
+            self._blit(self._help_text, max((w - hw) // 2, 0), max((h - hh) // 2, 0))
+        ctx.copy_framebuffer(target, fbo)
+
+    def _lines_pass(self, mvp: bytes, layers: Sequence[tuple[bool, _Lines | None, float]]) -> None:
+        prog = self._line
+        _u(prog, "u_mvp").write(mvp)
+        for show, batch, bias in layers:
+            if show and batch is not None:
+                _u(prog, "u_depth_bias").value = bias
+                batch.draw()
+
+    def _sprites_pass(
+        self, mvp: bytes, layers: Sequence[tuple[bool, _Sprites | None, float]]
+    ) -> None:
+        prog = self._sprite
+        _u(prog, "u_mvp").write(mvp)
+        for show, batch, bias in layers:
+            if show and batch is not None:
+                _u(prog, "u_depth_bias").value = bias
+                batch.draw()
+
+    def _draw_objects(self, vp: NDArray[np.float64], poses: Any, show_triad: bool) -> None:
+        positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
+        quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
+        _u(self._mesh, "u_light").value = tuple(float(x) for x in LIGHT)
+        _u(self._line, "u_depth_bias").value = 0.0
+        for i, info in enumerate(self._info):
+            model = dart.pose_matrix(positions[i], quats[i], self._object_scale)
+            mvp = gl_bytes(vp @ model)
+            _u(self._mesh, "u_mvp").write(mvp)
+            _u(self._mesh, "u_model").write(gl_bytes(model))
+            _u(self._mesh, "u_color").value = info.color
+            self._mesh_vao.render(moderngl.TRIANGLES)
+            if show_triad and self._triad is not None:
+                _u(self._line, "u_mvp").write(mvp)
+                self._triad.draw()
+
+    def _draw_graph(self, t: float, poses: Any) -> None:
+        rect = hud.graph_rect(self.size)
+        ortho = hud.ortho_pixels(self.size)
+        unit = ortho @ hud.rect_matrix(rect)
+        _u(self._sprite, "u_mvp").write(gl_bytes(ortho))
+        _u(self._sprite, "u_depth_bias").value = 0.0
+        self._graph_panel.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
+        _u(self._line, "u_depth_bias").value = 0.0
+        _u(self._line, "u_mvp").write(gl_bytes(unit))
+        for batch in (self._graph_axes, self._graph):
+            if batch is not None:
+                batch.draw()
+        s_now = np.asarray(poses.s, dtype=np.float64).reshape(-1)
+        lengths = [i.length for i in self._info]
+        longest = max(lengths, default=0.0)
+        if self._info:
+            t0, t1 = self._info[0].t_range
+            x = float(np.clip((t - t0) / (t1 - t0), 0.0, 1.0)) if t1 > t0 else 0.0
+            y = float(np.clip(s_now[0] / self._info[0].length, 0.0, 1.0)) if longest > 0 else 0.0
+            if self._cursor is not None:
+                _u(self._line, "u_mvp").write(gl_bytes(unit @ _translate(x, 0.0)))
+                self._cursor.draw()
+            if self._cursor_dot is not None:
+                _u(self._sprite, "u_mvp").write(gl_bytes(unit @ _translate(x, y)))
+                self._cursor_dot.draw()
+        x0, y0, _, gh = rect
+        self._blit(self._caption, int(x0), int(self.size[1] - (y0 + gh) - CAPTION_SIZE[1] - 12))
+
+    def _blit(self, layer: hud.TextLayer, x: int, y: int) -> None:
+        """Draw a text layer at (x, y) pixels from the top left, pixel for pixel."""
+        if layer.empty:
+            return
+        lw, lh = layer.size
+        _u(self._hud, "u_rect").value = (float(x), float(y), float(lw), float(lh))
+        layer.texture.use(0)
+        _u(self._hud, "u_texture").value = 0
+        self._hud_vao.render(moderngl.TRIANGLE_STRIP)
+
+    def _hud_lines(self, t: float, poses: Any, options: ViewOptions) -> list[hud.TextLine]:
+        scene = self.scene
+        lines = [hud.TextLine(str(getattr(scene, "title", "") or "inbetween"))]
+        frame = math.floor(t * float(scene.fps) + 1e-9)
+        total = int(getattr(scene, "frame_count", round(scene.duration * scene.fps)))
+        if scene.objects:
+            track = scene.objects[0]
+            info = self._info[0]
+            u = float(np.asarray(poses.u).reshape(-1)[0])
+            s = float(np.asarray(poses.s).reshape(-1)[0])
+            speed = float(np.asarray(poses.speed).reshape(-1)[0])
+            frac = s / info.length * 100.0 if info.length > 0 else 0.0
+            more = f"  (+{len(scene.objects) - 1} more)" if len(scene.objects) > 1 else ""
+            lines.append(hud.TextLine(f"{track.name}: {track.curve.describe()}{more}"))
+            lines.append(
+                hud.TextLine(f"timing {track.timing}   easing {track.ease}   loop {track.loop}")
+            )
+            lines.append(hud.TextLine(f"t = {t:8.3f} s   frame {frame} / {total}"))
+            lines.append(
+                hud.TextLine(f"u = {u:7.4f}   s = {s:.4g} / L = {info.length:.4g}  ({frac:5.1f} %)")
+            )
+            lines.append(hud.TextLine(f"speed = {speed:.4g} units/s"))
+        tick = "equal arc length" if options.tick_mode == "arclength" else "equal u"
+        ds = (
+            f"   ds = {self._tick_ds:.4g}"
+            if self._tick_ds and options.tick_mode == "arclength"
+            else ""
+        )
+        extra = []
+        if options.fps is not None:
+            extra.append(f"{options.fps:5.1f} fps")
+        if not options.playing:
+            extra.append("paused")
+        if options.speed != 1.0:
+            extra.append(f"x{options.speed:g}")
+        lines.append(hud.TextLine(f"ticks: {tick}{ds}   " + "   ".join(extra), hud.DIM_COLOR))
+        if options.status:
+            lines.append(hud.TextLine(options.status, hud.STATUS_COLOR))
+        if options.error:
+            lines.extend(hud.TextLine(e, hud.ERROR_COLOR) for e in options.error.splitlines()[:3])
+        return lines
+
+    def release(self) -> None:
+        """Free every GPU object this renderer made (cached shader programs stay)."""
+        if self._released:
+            return
+        self._released = True
+        _release_all(self._static)
+        _release_all(list(self._ticks.values()))
+        _release_all([self._triad, self._graph_axes, self._cursor, self._cursor_dot])
+        for obj in (
+            self._mesh_vao,
+            self._mesh_vbo,
+            self._hud_vao,
+            self._hud_quad,
+            self._graph_panel,
+            self._graph_panel_vbo,
+            self._quad,
+        ):
+            obj.release()
+        for layer in (self._hud_text, self._help_text, self._caption):
+            layer.release()
+        self._release_fbo()
+
+
+def _stack(parts: list[NDArray[np.float32]]) -> NDArray[np.float32]:
+    if not parts:
+        return np.zeros((0, geo.SPRITE_STRIDE), "f4")
+    return np.vstack(parts).astype("f4")
