@@ -1,0 +1,467 @@
+"""Unit quaternions (x, y, z, w) for orientation keys: algebra, conversions, slerp and squad.
+
+Order (x, y, z, w) as in pyrr and glTF. Every function is vectorised over leading axes and
+broadcasts like numpy: a (..., 4) array is a stack of quaternions, (..., 3) of vectors.
+`multiply(a, b)` is the Hamilton product, so `to_matrix(multiply(a, b)) ==
+to_matrix(a) @ to_matrix(b)`: rotate by b first, then by a.
+
+slerp and squad are written here (not taken from pyrr, whose slerp neither negates
+consistently in its lerp branch nor renormalises). slerp uses the sinc form
+sin(uθ)/sin θ = u·sinc(uθ)/sinc(θ), which is exact down to θ = 0, so no lerp fallback and no
+division by a vanishing sine is needed; the result is renormalised anyway.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from anim.errors import QuaternionError
+
+F64 = NDArray[np.float64]
+
+__all__ = [
+    "angle_between",
+    "angular_velocity",
+    "conjugate",
+    "exp",
+    "from_axis_angle",
+    "from_euler",
+    "identity",
+    "inverse",
+    "log",
+    "multiply",
+    "normalize",
+    "rotate",
+    "slerp",
+    "slerp_keys",
+    "squad",
+    "squad_controls",
+    "squad_derivative",
+    "squad_eval",
+    "to_axis_angle",
+    "to_matrix",
+]
+
+_ZERO_NORM = 1e-12  # below this a quaternion or axis is treated as zero (cannot be a rotation)
+
+
+# --------------------------------------------------------------------------- input checks
+
+
+def _as_array(value: Any, last: int, what: str) -> F64:
+    """Finite float64 array whose last axis has length `last`, or one QuaternionError."""
+    if isinstance(value, str | bytes):
+        raise QuaternionError(f"{what} must be numbers, got the string {value!r}")
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise QuaternionError(
+            f"{what} must be an array of numbers with last axis {last}, got {value!r}"
+        ) from None
+    if arr.ndim == 0 or arr.shape[-1] != last:
+        raise QuaternionError(
+            f"{what} must have shape (..., {last})"
+            + (" as (x, y, z, w)" if last == 4 else "")
+            + f", got shape {arr.shape}"
+        )
+    if not np.isfinite(arr).all():
+        raise QuaternionError(f"{what} contains NaN or inf")
+    return arr
+
+
+def _as_param(value: Any, what: str) -> F64:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise QuaternionError(f"{what} must be a number or an array of numbers") from None
+    if not np.isfinite(arr).all():
+        raise QuaternionError(f"{what} contains NaN or inf")
+    return arr
+
+
+def _norm(q: F64) -> F64:
+    return np.sqrt(np.sum(q * q, axis=-1))
+
+
+def _unit(q: F64, what: str = "quaternion") -> F64:
+    n = _norm(q)
+    if np.any(n <= _ZERO_NORM):
+        idx = np.argwhere(np.atleast_1d(n) <= _ZERO_NORM)[0]
+        where = f" at index {tuple(int(i) for i in idx)}" if q.ndim > 1 else ""
+        raise QuaternionError(
+            f"{what}{where} is zero (norm {float(np.atleast_1d(n)[tuple(idx)]):.3g}); a rotation "
+            "needs a non-zero (x, y, z, w), e.g. (0, 0, 0, 1) for no rotation"
+        )
+    return q / n[..., None]
+
+
+# --------------------------------------------------------------------------- algebra
+
+
+def identity() -> F64:
+    """The identity rotation (0, 0, 0, 1)."""
+    return np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def normalize(q: ArrayLike) -> F64:
+    """q/|q|; a zero (or non-finite) quaternion raises QuaternionError."""
+    return _unit(_as_array(q, 4, "quaternion"))
+
+
+def multiply(a: ArrayLike, b: ArrayLike) -> F64:
+    """Hamilton product a·b (rotation b, then a); broadcasts over leading axes."""
+    qa = _as_array(a, 4, "quaternion a")
+    qb = _as_array(b, 4, "quaternion b")
+    return _mul(qa, qb)
+
+
+def _mul(a: F64, b: F64) -> F64:
+    ax, ay, az, aw = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bx, by, bz, bw = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        axis=-1,
+    )
+
+
+_CONJ = np.array([-1.0, -1.0, -1.0, 1.0])
+
+
+def conjugate(q: ArrayLike) -> F64:
+    """(−x, −y, −z, w): the inverse rotation of a unit quaternion."""
+    return _as_array(q, 4, "quaternion") * _CONJ
+
+
+def inverse(q: ArrayLike) -> F64:
+    """q⁻¹ = q*/|q|² (zero raises), so multiply(q, inverse(q)) is the identity."""
+    arr = _as_array(q, 4, "quaternion")
+    _unit(arr)  # zero check
+    return arr * _CONJ / np.sum(arr * arr, axis=-1)[..., None]
+
+
+def log(q: ArrayLike) -> F64:
+    """Log of the unit quaternion q/|q|: the (..., 3) vector axis·(angle/2).
+
+    exp(log(q)) == q/|q|; the angle comes from atan2, accurate near 0 and π.
+    """
+    return _log(_unit(_as_array(q, 4, "quaternion")))
+
+
+def _log(q: F64) -> F64:
+    v = q[..., :3]
+    w = q[..., 3]
+    s = _norm(v)
+    half = np.arctan2(s, w)
+    # half/s: as 1/sinc(half/π) near half = 0 (s = sin(half) for unit q), directly near π
+    safe = np.where(s > 0.0, s, 1.0)
+    scale = np.where(w >= 0.0, 1.0 / np.sinc(half / np.pi), half / safe)
+    out = v * scale[..., None]
+    # q = −1 (a full turn): log is π·n for any unit n; pick n = x so exp(log(q)) == q
+    minus_one = (s == 0.0) & (w < 0.0)
+    return np.where(minus_one[..., None], np.array([np.pi, 0.0, 0.0]), out)
+
+
+def exp(v: ArrayLike) -> F64:
+    """Exp of the pure quaternion (v, 0), v (..., 3): (sin|v|·v/|v|, cos|v|), a unit quaternion."""
+    return _exp(_as_array(v, 3, "rotation vector"))
+
+
+def _exp(v: F64) -> F64:
+    a = _norm(v)
+    return np.concatenate([v * np.sinc(a / np.pi)[..., None], np.cos(a)[..., None]], axis=-1)
+
+
+# --------------------------------------------------------------------------- conversions
+
+
+def from_axis_angle(axis: ArrayLike, radians: ArrayLike) -> F64:
+    """Rotation by `radians` about `axis` (right-handed; the axis is normalised, zero raises)."""
+    ax = _as_array(axis, 3, "rotation axis")
+    n = _norm(ax)
+    if np.any(n <= _ZERO_NORM):
+        raise QuaternionError("rotation axis is zero; give a non-zero direction like (0, 0, 1)")
+    ang = _as_param(radians, "rotation angle")
+    half = 0.5 * ang
+    shape = np.broadcast_shapes(n.shape, half.shape)
+    vec = np.broadcast_to(ax / n[..., None], (*shape, 3)) * np.sin(half)[..., None]
+    w = np.broadcast_to(np.cos(half), shape)[..., None]
+    return np.concatenate([vec, w], axis=-1)
+
+
+def to_axis_angle(q: ArrayLike) -> tuple[F64, F64]:
+    """(unit axis (..., 3), angle in [0, π]) of q; the axis is (1, 0, 0) for no rotation."""
+    u = _unit(_as_array(q, 4, "quaternion"))
+    u = np.where((u[..., 3] < 0)[..., None], -u, u)
+    v = u[..., :3]
+    s = _norm(v)
+    angle = 2.0 * np.arctan2(s, u[..., 3])
+    safe = np.where(s > 0, s, 1.0)[..., None]
+    axis = np.where((s > 0)[..., None], v / safe, np.array([1.0, 0.0, 0.0]))
+    return axis, angle
+
+
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def from_euler(degrees: ArrayLike, order: str = "XYZ") -> F64:
+    """Rotation from three Euler angles in degrees, scipy's convention for `order`.
+
+    Upper case ("XYZ", "ZYX", "ZXZ", ...) is intrinsic: rotate about X, then about the new
+    Y, then the new Z, i.e. R = Rx(a)·Ry(b)·Rz(c). Lower case ("xyz", ...) is extrinsic:
+    about the fixed x, then fixed y, then fixed z, i.e. R = Rz(c)·Ry(b)·Rx(a). Angle k
+    belongs to axis order[k]; consecutive axes must differ (Euler "ZXZ" and Tait-Bryan
+    "XYZ" both work). `degrees` is (..., 3).
+    """
+    if (
+        not isinstance(order, str)
+        or len(order) != 3
+        or not (set(order) <= set("xyz") or set(order) <= set("XYZ"))
+        or order[0].lower() == order[1].lower()
+        or order[1].lower() == order[2].lower()
+    ):
+        raise QuaternionError(
+            f"Euler order {order!r} not understood: use three axis letters with no two "
+            "neighbours equal, upper case for intrinsic (e.g. 'XYZ', 'ZYX', 'ZXZ') or lower "
+            "case for extrinsic (e.g. 'xyz')"
+        )
+    ang = np.radians(_as_array(degrees, 3, "Euler angles (degrees)"))
+    elementary = []
+    for k, letter in enumerate(order.lower()):
+        axis = np.zeros(3)
+        axis[_AXES[letter]] = 1.0
+        half = 0.5 * ang[..., k]
+        elementary.append(
+            np.concatenate([axis * np.sin(half)[..., None], np.cos(half)[..., None]], axis=-1)
+        )
+    q0, q1, q2 = elementary
+    if order.isupper():  # intrinsic: R = R0·R1·R2
+        return _mul(_mul(q0, q1), q2)
+    return _mul(_mul(q2, q1), q0)  # extrinsic: R = R2·R1·R0
+
+
+def to_matrix(q: ArrayLike) -> F64:
+    """4×4 rotation matrix for column vectors (GL convention: p' = M @ p), from q/|q|.
+
+    GL reads mat4 uniforms column-major, so upload `m.T.astype("f4").tobytes()`.
+    pyrr's `matrix44.create_from_quaternion` returns this same array but pyrr applies
+    matrices to row vectors (v @ M), which rotates the other way.
+    """
+    u = _unit(_as_array(q, 4, "quaternion"))
+    x, y, z, w = u[..., 0], u[..., 1], u[..., 2], u[..., 3]
+    m = np.zeros((*u.shape[:-1], 4, 4))
+    m[..., 0, 0] = 1.0 - 2.0 * (y * y + z * z)
+    m[..., 0, 1] = 2.0 * (x * y - z * w)
+    m[..., 0, 2] = 2.0 * (x * z + y * w)
+    m[..., 1, 0] = 2.0 * (x * y + z * w)
+    m[..., 1, 1] = 1.0 - 2.0 * (x * x + z * z)
+    m[..., 1, 2] = 2.0 * (y * z - x * w)
+    m[..., 2, 0] = 2.0 * (x * z - y * w)
+    m[..., 2, 1] = 2.0 * (y * z + x * w)
+    m[..., 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+    m[..., 3, 3] = 1.0
+    return m
+
+
+def rotate(q: ArrayLike, v: ArrayLike) -> F64:
+    """Rotate vectors v (..., 3) by q/|q| (broadcasting): v + 2w(u×v) + 2u×(u×v)."""
+    u = _unit(_as_array(q, 4, "quaternion"))
+    vec = _as_array(v, 3, "vector")
+    qv = u[..., :3]
+    t = 2.0 * np.cross(qv, vec)
+    return vec + u[..., 3:4] * t + np.cross(qv, t)
+
+
+def angle_between(q0: ArrayLike, q1: ArrayLike) -> F64:
+    """Rotation angle in [0, π] radians taking q0 to q1 (q and −q are the same rotation)."""
+    a = _unit(_as_array(q0, 4, "quaternion q0"))
+    b = _unit(_as_array(q1, 4, "quaternion q1"))
+    b = np.where((np.sum(a * b, axis=-1) < 0)[..., None], -b, b)
+    return 4.0 * np.arctan2(_norm(a - b), _norm(a + b))
+
+
+# --------------------------------------------------------------------------- slerp
+
+
+def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:
+    """slerp of unit quaternions without input checks (used by squad)."""
+    if shortest:
+        flip = np.sum(q0 * q1, axis=-1) < 0.0
+        q1 = np.where(flip[..., None], -q1, q1)
+    theta = 2.0 * np.arctan2(_norm(q1 - q0), _norm(q1 + q0))  # angle between the 4-vectors
+    # sin(kθ)/sin(θ) = k·sinc(kθ/π)/sinc(θ/π); sinc(θ/π) > 0 for θ < π (always, if shortest)
+    den = np.maximum(np.sinc(theta / np.pi), 1e-300)
+    w0 = (1.0 - u) * np.sinc((1.0 - u) * theta / np.pi) / den
+    w1 = u * np.sinc(u * theta / np.pi) / den
+    out = w0[..., None] * q0 + w1[..., None] * q1
+    return out / _norm(out)[..., None]
+
+
+def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike, shortest: bool = True) -> F64:
+    """Spherical linear interpolation, unit output, vectorised and broadcast over u.
+
+    q0, q1 (..., 4), u (...) → broadcast(...) + (4,); u = 0 gives q0/|q0|, u = 1 gives
+    ±q1/|q1|. Takes the shorter arc (negates q1 when q0·q1 < 0) unless `shortest=False`;
+    antipodal inputs are the same rotation, so the result is constant. u outside [0, 1]
+    extrapolates along the same great circle.
+    """
+    a = _unit(_as_array(q0, 4, "quaternion q0"), "quaternion q0")
+    b = _unit(_as_array(q1, 4, "quaternion q1"), "quaternion q1")
+    uu = _as_param(u, "slerp parameter u")
+    return _slerp(a, b, uu, shortest)
+
+
+# --------------------------------------------------------------------------- key sequences
+
+
+def _as_keys(keys: ArrayLike) -> F64:
+    q = _as_array(keys, 4, "rotation keys")
+    if q.ndim != 2 or q.shape[0] < 1:
+        raise QuaternionError(
+            f"rotation keys must have shape (N, 4) with N >= 1, got shape {q.shape}"
+        )
+    return _unit(q, "rotation key")
+
+
+def _align(q: F64) -> F64:
+    """Flip signs so every key is in the hemisphere of the one before (same rotations)."""
+    d = np.sum(q[1:] * q[:-1], axis=-1)
+    sign = np.concatenate([[1.0], np.cumprod(np.where(d < 0.0, -1.0, 1.0))])
+    return q * sign[:, None]
+
+
+def _locate(n: int, u: ArrayLike) -> tuple[NDArray[np.intp], F64, bool]:
+    """Segment index and local h for global u clamped to [0, n − 1]."""
+    uu = _as_param(u, "rotation parameter u")
+    scalar = uu.ndim == 0
+    uu = np.clip(np.atleast_1d(uu), 0.0, max(n - 1, 0))
+    i = np.minimum(np.floor(uu), max(n - 2, 0)).astype(np.intp)
+    return i, uu - i, scalar
+
+
+def squad_controls(keys: ArrayLike) -> tuple[F64, F64]:
+    """Hemisphere-aligned unit keys q (N, 4) and Shoemake's inner points a (N, 4).
+
+    a_i = q_i·exp(−(log(q_i⁻¹q_{i+1}) + log(q_i⁻¹q_{i−1}))/4); at the two ends a = q.
+    """
+    q = _align(_as_keys(keys))
+    a = q.copy()
+    if q.shape[0] > 2:
+        inv = q[1:-1] * _CONJ
+        l_next = _log(_mul(inv, q[2:]))
+        l_prev = _log(_mul(inv, q[:-2]))
+        a[1:-1] = _mul(q[1:-1], _exp(-(l_next + l_prev) / 4.0))
+    return q, a
+
+
+def squad_eval(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:
+    """Shoemake's squad on one interval: slerp(slerp(q0,q1,h), slerp(a0,a1,h), 2h(1−h))."""
+    outer = _slerp(q0, q1, h, shortest=False)
+    inner = _slerp(a0, a1, h, shortest=False)
+    return _slerp(outer, inner, 2.0 * h * (1.0 - h), shortest=False)
+
+
+def squad(keys: ArrayLike, u: ArrayLike) -> F64:
+    """C¹ rotation through N keys (Shoemake's squad), global u in [0, N − 1] (clamped).
+
+    Key k is reached at u = k, like a curve's global parameter. Scalar u → (4,), (M,) → (M, 4).
+    """
+    q, a = squad_controls(keys)
+    i, h, scalar = _locate(q.shape[0], u)
+    if q.shape[0] == 1:
+        out = np.repeat(q, h.shape[0], axis=0)
+    else:
+        out = squad_eval(q[i], q[i + 1], a[i], a[i + 1], h)
+    return out[0] if scalar else out
+
+
+def slerp_keys(keys: ArrayLike, u: ArrayLike) -> F64:
+    """Piecewise slerp through N keys, global u in [0, N − 1]: C⁰ only (speed jumps at keys)."""
+    q = _align(_as_keys(keys))
+    i, h, scalar = _locate(q.shape[0], u)
+    out = q[i] if q.shape[0] == 1 else _slerp(q[i], q[i + 1], h, shortest=False)
+    return out[0] if scalar else out
+
+
+# --------------------------------------------------------------------------- derivatives
+# d/dh of slerp(p(h), q(h), t(h)) = p·exp(t·L), L = log(p*q), written out so squad's
+# derivative is analytic. sinc forms keep every quotient finite as angles go to 0.
+
+
+def _dexp(v: F64, dv: F64) -> F64:
+    """Derivative of exp(v(h)) given v and dv/dh (both (..., 3))."""
+    a = _norm(v)
+    sa = np.sinc(a / np.pi)  # sin a / a
+    n_dot = np.sum(v * dv, axis=-1)  # a·ȧ
+    # d/dh [v·sin(a)/a] = dv·sin(a)/a + v·(a cos a − sin a)/a³·(a ȧ)
+    # (a cos a − sin a)/a³ = −(1/3)·(1 − a²/10 + …): use the series where a is small
+    big = a > 1e-4
+    safe = np.where(big, a, 1.0)
+    k = np.where(big, (np.cos(a) - sa) / (safe * safe), -1.0 / 3.0 + a * a / 30.0)
+    dvec = dv * sa[..., None] + v * (k * n_dot)[..., None]
+    dw = -sa * n_dot  # d cos a = −sin a · ȧ = −(sin a / a)(a ȧ)
+    return np.concatenate([dvec, dw[..., None]], axis=-1)
+
+
+def _dlog(r: F64, dr: F64) -> F64:
+    """Derivative of log(r(h)) for unit r, given dr/dh (both (..., 4))."""
+    rv, rw = r[..., :3], r[..., 3]
+    s = _norm(rv)
+    phi = np.arctan2(s, rw)
+    inv_sinc = 1.0 / np.sinc(phi / np.pi)  # φ/sin φ = φ/s
+    drv, drw = dr[..., :3], dr[..., 3]
+    sdot_times_s = np.sum(rv * drv, axis=-1)  # s·ṡ
+    # L = rv·φ/s ;  dL = drv·φ/s + rv·d(φ/s)
+    # φ̇ = rw ṡ − s ṙw (unit r);  d(φ/s) = (φ̇ s − φ ṡ)/s² = (rw − φ/s)·ṡ/s − ṙw
+    big = s > 1e-4
+    safe = np.where(big, s, 1.0)
+    # (rw − φ/s)/s² → −(1/3)·(…) as s → 0 with rw ≈ 1: series of (cos φ − φ/sin φ)/sin² φ
+    k = np.where(big, (rw - inv_sinc) / (safe * safe), -2.0 / 3.0 + 0.0 * s)
+    d_ratio = k * sdot_times_s - drw
+    return drv * inv_sinc[..., None] + rv * d_ratio[..., None]
+
+
+def _dslerp(p: F64, dp: F64, q: F64, dq: F64, t: F64, dt: F64) -> tuple[F64, F64]:
+    """slerp(p, q, t) (no flipping) and its derivative for unit p, q moving with h."""
+    r = _mul(p * _CONJ, q)
+    dr = _mul(dp * _CONJ, q) + _mul(p * _CONJ, dq)
+    big_l = _log(r)
+    d_l = _dlog(r, dr)
+    e = _exp(t[..., None] * big_l)
+    de = _dexp(t[..., None] * big_l, dt[..., None] * big_l + t[..., None] * d_l)
+    return _mul(p, e), _mul(dp, e) + _mul(p, de)
+
+
+def squad_derivative(keys: ArrayLike, u: ArrayLike) -> tuple[F64, F64]:
+    """(squad(keys, u), d squad/du), analytic; u clamped to [0, N − 1] (one-sided at keys)."""
+    q, a = squad_controls(keys)
+    i, h, scalar = _locate(q.shape[0], u)
+    if q.shape[0] == 1:
+        val = np.repeat(q, h.shape[0], axis=0)
+        der = np.zeros_like(val)
+    else:
+        q0, q1, a0, a1 = q[i], q[i + 1], a[i], a[i + 1]
+        zero = np.zeros_like(h)
+        one = np.ones_like(h)
+        outer, d_outer = _dslerp(q0, zero[..., None] * q0, q1, zero[..., None] * q1, h, one)
+        inner, d_inner = _dslerp(a0, zero[..., None] * a0, a1, zero[..., None] * a1, h, one)
+        val, der = _dslerp(outer, d_outer, inner, d_inner, 2.0 * h * (1.0 - h), 2.0 - 4.0 * h)
+        val = val / _norm(val)[..., None]
+    return (val[0], der[0]) if scalar else (val, der)
+
+
+def angular_velocity(q: ArrayLike, dq: ArrayLike) -> F64:
+    """World-frame angular velocity ω (..., 3) of a unit quaternion path: (0, ω) = 2·q̇·q*.
+
+    In radians per unit of the path parameter; e.g. `angular_velocity(*squad_derivative(k, u))`.
+    """
+    qq = _as_array(q, 4, "quaternion")
+    dd = _as_array(dq, 4, "quaternion derivative")
+    return 2.0 * _mul(dd, qq * _CONJ)[..., :3]
