@@ -96,7 +96,7 @@ def as_finite_array(
     error: type[AnimError] = CurveError,
     shape: tuple[int | None, ...] | None = None,
 ) -> NDArray[np.float64]:
-    """Return a fresh finite float64 array; `shape` entries of None accept any length on that axis."""
+    """Return a fresh finite float64 array; a None entry in `shape` accepts any length."""
     arr = _as_float_array(value, what, error)
     if shape is not None:
         ok = arr.ndim == len(shape) and all(

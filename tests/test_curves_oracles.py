@@ -186,3 +186,26 @@ def test_bezier_single_segment_bernstein_closed_form() -> None:
         (1 - w) ** 2 * (b[1] - b[0]) + 2 * (1 - w) * w * (b[2] - b[1]) + w**2 * (b[3] - b[2])
     )
     np.testing.assert_allclose(c.derivative(w[:, 0]), dref, atol=1e-13)
+
+
+@pytest.mark.parametrize("order", ["sorted", "shuffled"])
+@pytest.mark.parametrize("n", [6, 40])
+def test_large_inputs_cross_kernel_chunks(order: str, n: int) -> None:
+    # 70k samples span several kernel chunks; sorted input takes the per-segment run path.
+    rng = np.random.default_rng(n)
+    keys = rng.normal(size=(n, 3))
+    u = np.linspace(0.0, n - 3.0, 70_001)
+    if order == "shuffled":
+        u = rng.permutation(u)
+    c = make_curve("bspline", keys)
+    ref = BSpline(np.arange(-3.0, n + 1.0), keys, 3)
+    np.testing.assert_allclose(c.evaluate(u), ref(u), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(c.derivative(u), ref.derivative()(u), rtol=0, atol=1e-12)
+    w = rng.uniform(0.3, 3.0, n)
+    t = np.concatenate([[0.0] * 3, np.arange(0.0, n - 2.0), [n - 3.0] * 3])
+    nu = make_curve("nurbs", keys, weights=w)
+    hom = BSpline(t, np.hstack([keys * w[:, None], w[:, None]]), 3)
+    a, da = hom(u), hom.derivative()(u)
+    np.testing.assert_allclose(nu.evaluate(u), a[:, :3] / a[:, 3:], rtol=0, atol=1e-13)
+    ref_d = (da[:, :3] - a[:, :3] / a[:, 3:] * da[:, 3:]) / a[:, 3:]
+    np.testing.assert_allclose(nu.derivative(u), ref_d, rtol=0, atol=1e-11)

@@ -10,6 +10,7 @@ contiguous slices (no gathers at all).
 from __future__ import annotations
 
 import bisect
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +31,19 @@ def _gather_horner(
 
 
 # Sorted input with at least this many samples per segment is evaluated slice by slice.
-_RUN_MIN = 48
+_RUN_MIN = 256
+# Floats per kernel chunk buffer (~128 KiB): keeps every Horner pass inside the L2 cache.
+_CHUNK_FLOATS = 1 << 16
+
+
+class _Table:
+    """A coefficient table (S, order, Dh) in the two layouts the kernels read."""
+
+    def __init__(self, coef: NDArray[np.float64]) -> None:
+        self.order = coef.shape[1]
+        self.dh = coef.shape[2]
+        self.rows = coef.transpose(0, 2, 1).tolist()  # [segment][coordinate][power]: scalars
+        self.cols = np.ascontiguousarray(coef.transpose(2, 1, 0))  # (Dh, order, S) for np.take
 
 
 def _differentiate(coef: NDArray[np.float64], inv_h: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -77,9 +90,14 @@ class Piecewise:
         # d/dw of the table, scaled by 1/h so it is dP/du (homogeneous for rational curves).
         self.dcoef = _differentiate(coef, self.inv_h)
         self.d2coef = _differentiate(self.dcoef, self.inv_h)
-        # Per-coordinate contiguous layout (Dh, order, S) for the gather kernel.
-        self._cT = np.ascontiguousarray(coef.transpose(2, 1, 0))
-        self._dT = np.ascontiguousarray(self.dcoef.transpose(2, 1, 0))
+        # Kernel tables: the value table, and for derivatives the derivative table (rational:
+        # stacked next to the value table, since the quotient rule needs both).
+        self._val = _Table(coef)
+        if rational:
+            pad = np.concatenate([np.zeros((s, 1, dh)), self.dcoef], axis=1)
+            self._der = _Table(np.concatenate([coef, pad], axis=2))
+        else:
+            self._der = _Table(self.dcoef)
         self._pows = np.arange(order - 1, -1, -1, dtype=np.float64)
         self._dpows = np.arange(max(order - 2, 0), -1, -1, dtype=np.float64)
 
@@ -108,58 +126,87 @@ class Piecewise:
         return i, (u - float(self.breaks[i])) * float(self.inv_h[i])
 
     # ---------------------------------------------------------------- kernels
-    def _horner(
-        self, table_t: NDArray[np.float64], table: NDArray[np.float64], u: NDArray[np.float64]
+    def _run(
+        self,
+        tab: _Table,
+        u: NDArray[np.float64],
+        finish: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None,
     ) -> NDArray[np.float64]:
-        """Homogeneous values (M, Dh) of the table at clamped, 1-D u."""
+        """Evaluate `tab` at clamped 1-D u into a C-ordered (M, D) array.
+
+        Work is done in cache-sized chunks laid out (coordinate, sample), so every Horner step
+        is one contiguous numpy call; `finish` maps a chunk's rows to the output rows (the
+        division by the weight for rational curves) before the transposed write-out.
+        """
         m = u.shape[0]
-        dh = table.shape[2]
-        order = table.shape[1]
-        out = np.empty((dh, m))
+        width = self.dim
+        out = np.empty((m, width))
+        ch = max(2048, _CHUNK_FLOATS // tab.dh)
+        buf = np.empty((tab.dh, min(ch, m)))
         s = self.segments
         if m >= _RUN_MIN * s and m > 1 and bool(np.all(u[1:] >= u[:-1])):
-            # Sorted: each segment is one contiguous run, evaluated with scalar coefficients.
+            # Sorted: each segment is one contiguous run with scalar coefficients (no gathers).
             cuts = np.searchsorted(u, self._inner, side="left")  # u == b_i starts run i
-            starts = np.concatenate(([0], cuts))
-            stops = np.concatenate((cuts, [m]))
+            bounds = np.concatenate(([0], cuts, [m])).tolist()
+            wbuf = np.empty(buf.shape[1])
+            rows = tab.rows
             for i in range(s):
-                a, b = int(starts[i]), int(stops[i])
-                if a == b:
-                    continue
-                w = (u[a:b] - float(self.breaks[i])) * float(self.inv_h[i])
-                c = table[i]
-                for d in range(dh):
-                    r = out[d, a:b]
-                    r.fill(c[0, d])
-                    for k in range(1, order):
-                        r *= w
-                        r += c[k, d]
-            return out.T
-        idx, w = self.locate(u)
-        for d in range(dh):
-            cd = table_t[d]
-            r = out[d]
-            np.take(cd[0], idx, out=r)
-            for k in range(1, order):
-                r *= w
-                r += np.take(cd[k], idx)
-        return out.T
+                a, b = bounds[i], bounds[i + 1]
+                bi = float(self.breaks[i])
+                ih = float(self.inv_h[i])
+                c = rows[i]
+                for a2 in range(a, b, ch):
+                    b2 = min(a2 + ch, b)
+                    n = b2 - a2
+                    w = wbuf[:n]
+                    np.subtract(u[a2:b2], bi, out=w)
+                    w *= ih
+                    for d in range(tab.dh):
+                        r = buf[d, :n]
+                        cd = c[d]
+                        r.fill(cd[0])
+                        for k in range(1, tab.order):
+                            r *= w
+                            r += cd[k]
+                    blk = buf[:, :n]
+                    out[a2:b2] = (blk if finish is None else finish(blk)).T
+            return out
+        tmp = np.empty(buf.shape[1])
+        for a in range(0, m, ch):
+            b = min(a + ch, m)
+            n = b - a
+            idx, w = self.locate(u[a:b])
+            t = tmp[:n]
+            for d in range(tab.dh):
+                cd = tab.cols[d]
+                r = buf[d, :n]
+                np.take(cd[0], idx, out=r)
+                for k in range(1, tab.order):
+                    r *= w
+                    np.take(cd[k], idx, out=t)
+                    r += t
+            blk = buf[:, :n]
+            out[a:b] = (blk if finish is None else finish(blk)).T
+        return out
+
+    def _divide(self, blk: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Homogeneous (w·P, w) rows -> P rows."""
+        return blk[:-1] / blk[-1]
+
+    def _quotient(self, blk: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Rows (A, W, A', W') -> P' = (A' - P W') / W."""
+        d = self.dim
+        wt = blk[d]
+        p = blk[:d] / wt
+        return (blk[d + 1 : 2 * d + 1] - p * blk[2 * d + 1]) / wt
 
     def value(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Points (M, D) at clamped 1-D parameters u."""
-        hv = self._horner(self._cT, self.coef, u)
-        if not self.rational:
-            return hv
-        return hv[:, :-1] / hv[:, -1:]
+        """Points (M, D), C-ordered, at clamped 1-D parameters u."""
+        return self._run(self._val, u, self._divide if self.rational else None)
 
     def deriv(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """dP/du (M, D) at clamped 1-D parameters u (quotient rule for rational curves)."""
-        dv = self._horner(self._dT, self.dcoef, u)
-        if not self.rational:
-            return dv
-        hv = self._horner(self._cT, self.coef, u)
-        wt = hv[:, -1:]
-        return (dv[:, :-1] - hv[:, :-1] / wt * dv[:, -1:]) / wt
+        return self._run(self._der, u, self._quotient if self.rational else None)
 
     def deriv2(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """d²P/du² (M, D) at clamped 1-D parameters u (not on the per-frame path)."""
