@@ -138,3 +138,28 @@ def test_derivative_matches_finite_differences(
     fd = (c.evaluate(u + h) - c.evaluate(u - h)) / (2 * h)
     d = c.derivative(u)
     np.testing.assert_allclose(d, fd, rtol=0, atol=1e-5 * scale(keys) * (1 + np.abs(d).max()))
+
+
+@given(
+    st.floats(-1e3, 1e3),
+    st.lists(st.sampled_from([1e-9, 1e-4, 0.01, 0.3, 1.0, 7.3, 100.0]), min_size=1, max_size=40),
+    st.data(),
+)
+def test_segment_lookup_matches_searchsorted(
+    start: float, gaps: list[float], data: st.DataObject
+) -> None:
+    """The grid-accelerated lookup for non-uniform breaks agrees with np.searchsorted exactly,
+    also at the breaks themselves and one ulp either side."""
+    from anim.curves.piecewise import Piecewise
+
+    b = start + np.concatenate([[0.0], np.cumsum(gaps)])
+    assume(np.all(np.diff(b) > 0))
+    pp = Piecewise(b, np.zeros((b.size - 1, 2, 1)))
+    extra = data.draw(arrays(np.float64, 50, elements=st.floats(0.0, 1.0)))
+    u = np.concatenate(
+        [b, np.nextafter(b, np.inf), np.nextafter(b, -np.inf), b[0] + extra * (b[-1] - b[0])]
+    )
+    u = np.clip(u, b[0], b[-1])
+    idx, w = pp.locate(u)
+    np.testing.assert_array_equal(idx, np.searchsorted(b[1:-1], u, side="right"))
+    assert np.all((w >= -1e-12) & (w <= 1 + 1e-12))

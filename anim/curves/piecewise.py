@@ -55,6 +55,33 @@ def _differentiate(coef: NDArray[np.float64], inv_h: NDArray[np.float64]) -> NDA
     return np.ascontiguousarray(coef[:, :-1, :] * powers[None, :, None] * inv_h[:, None, None])
 
 
+def _segment_grid(
+    breaks: NDArray[np.float64],
+) -> tuple[float, int, NDArray[np.intp], NDArray[np.float64], int] | None:
+    """Uniform grid over the domain for O(1) segment lookup with non-uniform breaks.
+
+    Cell c(x) = floor((x - u0) / g) is monotone in x even in floating point, so a u in cell c
+    lies above every break of an earlier cell and below every break of a later one: start at
+    first[c] (breaks in earlier cells) and step past the few breaks inside cell c. Returns
+    None (use searchsorted) when some cell would hold more than 3 breaks.
+    """
+    inner = breaks[1:-1]
+    u0, u1 = float(breaks[0]), float(breaks[-1])
+    if inner.size == 0:
+        return None
+    hmin = float(np.diff(breaks).min())
+    cells = int(min(1 << 16, max(2 * inner.size + 2, np.ceil((u1 - u0) / hmin))))
+    inv_g = cells / (u1 - u0)
+    cb = ((inner - u0) * inv_g).astype(np.intp)
+    np.clip(cb, 0, cells - 1, out=cb)
+    steps = int(np.bincount(cb, minlength=cells).max())
+    if steps > 3:
+        return None
+    first = np.searchsorted(cb, np.arange(cells), side="left").astype(np.intp)
+    nxt = np.concatenate([inner, [np.inf]])  # nxt[i]: the break that ends segment i
+    return inv_g, cells, first, nxt, steps
+
+
 class Piecewise:
     """A piecewise polynomial on breaks b_0 < ... < b_S with coefficients (S, order, Dh).
 
@@ -87,6 +114,9 @@ class Piecewise:
         self._inv_h0 = 1.0 / self._h0
         self._inner = breaks[1:-1].copy()
         self._inner_list = self._inner.tolist()
+        self._grid: tuple[float, int, NDArray[np.intp], NDArray[np.float64], int] | None = None
+        if not self.uniform:
+            self._grid = _segment_grid(breaks)
         # d/dw of the table, scaled by 1/h so it is dP/du (homogeneous for rational curves).
         self.dcoef = _differentiate(coef, self.inv_h)
         self.d2coef = _differentiate(self.dcoef, self.inv_h)
@@ -111,9 +141,21 @@ class Piecewise:
             np.minimum(idx, s - 1, out=idx)
             w = x - idx
         else:
-            idx = np.searchsorted(self._inner, u, side="right")
+            idx = self._search(u)
             w = (u - self.breaks[idx]) * self.inv_h[idx]
         return idx, w
+
+    def _search(self, u: NDArray[np.float64]) -> NDArray[np.intp]:
+        """searchsorted(inner breaks, u, 'right'), via a uniform grid when one was built."""
+        if self._grid is None:
+            return np.searchsorted(self._inner, u, side="right")
+        inv_g, cells, first, nxt, steps = self._grid
+        c = ((u - self.u0) * inv_g).astype(np.intp)
+        np.minimum(c, cells - 1, out=c)
+        idx = first[c]
+        for _ in range(steps):
+            idx += nxt[idx] <= u
+        return idx
 
     def locate1(self, u: float) -> tuple[int, float]:
         """Scalar `locate` without numpy overhead."""
