@@ -1,9 +1,9 @@
 """Offscreen rendering on a headless EGL context: frame n of a scene → (H, W, 3) uint8.
 
 Needs no display and no GPU (Mesa llvmpipe). Everything is allocated once: the context,
-the renderer's static geometry, a plain (single-sample) framebuffer the renderer
-resolves into, and the readback buffer. Per frame the renderer draws, the pixels are
-read with ``fbo.read_into`` and flipped so row 0 is the top of the image.
+the renderer's static geometry, a plain (single-sample) framebuffer, and the readback
+buffer. Per frame the renderer draws, the pixels are read with ``fbo.read_into`` and
+flipped so row 0 is the top of the image.
 
 Frames are repeatable: frame n is rendered at t = n / fps with the scene camera and
 default view options (no measured-fps text), so the same frame gives the same pixels on
@@ -22,7 +22,6 @@ from viewer.writers import CaptureError
 
 if TYPE_CHECKING:
     from anim.scene import Scene
-
     from viewer.options import ViewOptions
 
 __all__ = ["MAX_SIZE", "OffscreenRenderer", "check_size", "supported_samples"]
@@ -92,14 +91,14 @@ class OffscreenRenderer:
             self.samples = supported_samples(samples, self.ctx.max_samples)
             self.camera = OrbitCamera.from_scene(scene.camera)
             self.options = options if options is not None else ViewOptions()
+            # Colour only: the renderer resolves into it with a blit, and a depth
+            # attachment here would make that blit resolve depth too (several ms).
             self._color = self.ctx.renderbuffer(self.size, components=4)
-            self._depth = self.ctx.depth_renderbuffer(self.size)
-            self.fbo = self.ctx.framebuffer(
-                color_attachments=[self._color], depth_attachment=self._depth
-            )
+            self.fbo = self.ctx.framebuffer(color_attachments=[self._color])
             width, height = self.size
             self._readback = np.empty((height, width, 3), np.uint8)
             self.renderer = Renderer(self.ctx, scene, self.size, samples=self.samples)
+            self.samples = int(getattr(self.renderer, "samples", self.samples))
         except BaseException:
             self.ctx.release()
             raise
@@ -149,7 +148,6 @@ class OffscreenRenderer:
         self.renderer.release()
         self.fbo.release()
         self._color.release()
-        self._depth.release()
         self.ctx.release()
 
     def __enter__(self) -> OffscreenRenderer:
