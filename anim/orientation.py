@@ -1,4 +1,5 @@
-"""Orientation of a moving object: quaternion keys (slerp / squad) or frames from the path.
+"""Orientation of a moving object: quaternion keys (slerp / squad, from
+anim.quaternion) or frames from the path (forward = tangent) or looking at a point.
 
 Model space convention (shared with viewer/mesh.py): the object's nose is local +x and its
 top is local +y. Quaternions are (x, y, z, w), unit. All functions are batched: leading axes
@@ -16,10 +17,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anim.errors import QuaternionError
+from anim.quaternion import slerp, squad_controls, squad_eval
 
 F64 = NDArray[np.float64]
 
-_NLERP_COS = 0.9995  # above this cosine slerp falls back to normalised lerp
+__all__ = [
+    "check_unit_quaternions",
+    "frame_quat",
+    "look_at_frame",
+    "matrix_to_quat",
+    "path_frame",
+    "path_normals",
+    "slerp",
+    "squad_controls",
+    "squad_eval",
+]
+
 # Pull of the path frame towards the up vector, by |tangent × up|: none below LO, full above HI.
 UP_PULL_LO = 0.15
 UP_PULL_HI = 0.5
@@ -30,124 +43,26 @@ def _unit(v: F64, axis: int = -1) -> F64:
     return v / np.where(n > 0, n, 1.0)
 
 
-def qmul(a: F64, b: F64) -> F64:
-    """Hamilton product of (…, 4) arrays in (x, y, z, w) order."""
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ],
-        axis=-1,
-    )
-
-
-def qconj(q: F64) -> F64:
-    return q * np.array([-1.0, -1.0, -1.0, 1.0])
-
-
-def qlog(q: F64) -> F64:
-    """Log of unit quaternions: (…, 3) rotation vector halves (axis · angle/2)."""
-    v = q[..., :3]
-    s = np.linalg.norm(v, axis=-1)
-    ang = np.arctan2(s, q[..., 3])
-    scale = np.where(s > 1e-12, ang / np.where(s > 1e-12, s, 1.0), 1.0)
-    return v * scale[..., None]
-
-
-def qexp(v: F64) -> F64:
-    """Exp of pure quaternions (…, 3) → unit quaternions (…, 4)."""
-    a = np.linalg.norm(v, axis=-1)
-    sinc = np.where(a > 1e-12, np.sin(a) / np.where(a > 1e-12, a, 1.0), 1.0)
-    return np.concatenate([v * sinc[..., None], np.cos(a)[..., None]], axis=-1)
-
-
-def slerp(q0: F64, q1: F64, h: F64, shortest: bool = True) -> F64:
-    """Spherical linear interpolation of (…, 4) quaternions at fractions h (…).
-
-    Takes the shorter arc (negates q1 when q0·q1 < 0) unless `shortest` is False; falls
-    back to normalised lerp for tiny angles; always returns unit quaternions.
-    """
-    d = np.sum(q0 * q1, axis=-1)
-    if shortest:
-        sign = np.where(d < 0, -1.0, 1.0)
-        q1 = q1 * sign[..., None]
-        d = d * sign
-    d = np.clip(d, -1.0, 1.0)
-    theta = np.arccos(d)
-    st = np.sin(theta)
-    small = (d > _NLERP_COS) | (st < 1e-9)
-    safe = np.where(small, 1.0, st)
-    h = np.asarray(h, dtype=np.float64)
-    w0 = np.where(small, 1.0 - h, np.sin((1.0 - h) * theta) / safe)
-    w1 = np.where(small, h, np.sin(h * theta) / safe)
-    out = w0[..., None] * q0 + w1[..., None] * q1
-    return _unit(out)
-
-
-def align_hemisphere(keys: F64) -> F64:
-    """Negate keys so each is in the same hemisphere as the previous (q and −q are one rotation)."""
-    q = np.array(keys, dtype=np.float64)
-    for i in range(1, q.shape[0]):
-        if np.dot(q[i - 1], q[i]) < 0:
-            q[i] = -q[i]
-    return q
-
-
-def squad_controls(keys: F64) -> tuple[F64, F64]:
-    """Hemisphere-aligned keys and Shoemake's inner quadrangle points a_i (ends: a = q)."""
-    q = align_hemisphere(keys)
-    a = q.copy()
-    if q.shape[0] > 2:
-        qi = q[1:-1]
-        inv = qconj(qi)
-        l1 = qlog(qmul(inv, q[2:]))
-        l0 = qlog(qmul(inv, q[:-2]))
-        a[1:-1] = _unit(qmul(qi, qexp(-(l1 + l0) / 4.0)))
-    return q, a
-
-
-def squad_eval(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:
-    """Shoemake's squad on one interval: slerp(slerp(q0,q1,h), slerp(a0,a1,h), 2h(1−h))."""
-    outer = slerp(q0, q1, h, shortest=False)
-    inner = slerp(a0, a1, h, shortest=False)
-    return slerp(outer, inner, 2.0 * h * (1.0 - h), shortest=False)
-
-
 def matrix_to_quat(m: F64) -> F64:
-    """Rotation matrices (…, 3, 3) (column-vector convention) → unit quaternions (…, 4)."""
-    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
-    tr = m00 + m11 + m22
-    out = np.empty((*m.shape[:-2], 4))
-    c0 = tr > 0
-    c1 = ~c0 & (m00 >= m11) & (m00 >= m22)
-    c2 = ~c0 & ~c1 & (m11 >= m22)
-    c3 = ~c0 & ~c1 & ~c2
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.sqrt(np.maximum(tr + 1.0, 0.0)) * 2
-        out0 = np.stack([(m[..., 2, 1] - m[..., 1, 2]) / s, (m[..., 0, 2] - m[..., 2, 0]) / s,
-                         (m[..., 1, 0] - m[..., 0, 1]) / s, 0.25 * s], axis=-1)
-        s = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 0.0)) * 2
-        out1 = np.stack([0.25 * s, (m[..., 0, 1] + m[..., 1, 0]) / s,
-                         (m[..., 0, 2] + m[..., 2, 0]) / s, (m[..., 2, 1] - m[..., 1, 2]) / s],
-                        axis=-1)
-        s = np.sqrt(np.maximum(1.0 + m11 - m00 - m22, 0.0)) * 2
-        out2 = np.stack([(m[..., 0, 1] + m[..., 1, 0]) / s, 0.25 * s,
-                         (m[..., 1, 2] + m[..., 2, 1]) / s, (m[..., 0, 2] - m[..., 2, 0]) / s],
-                        axis=-1)
-        s = np.sqrt(np.maximum(1.0 + m22 - m00 - m11, 0.0)) * 2
-        out3 = np.stack([(m[..., 0, 2] + m[..., 2, 0]) / s, (m[..., 1, 2] + m[..., 2, 1]) / s,
-                         0.25 * s, (m[..., 1, 0] - m[..., 0, 1]) / s], axis=-1)
-    out = np.where(c0[..., None], out0, out)
-    out = np.where(c1[..., None], out1, out)
-    out = np.where(c2[..., None], out2, out)
-    out = np.where(c3[..., None], out3, out)
-    # Canonical sign (w >= 0) so equal rotations give equal quaternions.
-    out = out * np.where(out[..., 3:4] < 0, -1.0, 1.0)
-    return _unit(out)
+    """Rotation matrices (…, 3, 3) (column-vector convention) → unit quaternions (…, 4).
+
+    Shepperd's method: 4·q·qᵀ = K; take the row of K with the largest diagonal entry, so
+    the division is always by a number ≥ 1 (accurate for every rotation). Sign: w ≥ 0.
+    """
+    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    d = np.stack([1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22,
+                  1 + m00 + m11 + m22], axis=-1)
+    a, b, c = m01 + m10, m02 + m20, m12 + m21
+    x, y, z = m21 - m12, m02 - m20, m10 - m01
+    k = np.stack([d[..., 0], a, b, x, a, d[..., 1], c, y, b, c, d[..., 2], z,
+                  x, y, z, d[..., 3]], axis=-1).reshape((*m.shape[:-2], 4, 4))
+    i = np.argmax(d, axis=-1)
+    row = np.take_along_axis(k, i[..., None, None], axis=-2)[..., 0, :]
+    q = row / np.sqrt(np.take_along_axis(d, i[..., None], axis=-1))
+    q = q * np.where(q[..., 3:4] < 0, -1.0, 1.0)
+    return _unit(q)
 
 
 def frame_quat(forward: F64, normal: F64) -> F64:

@@ -105,7 +105,7 @@ class Scene:
         """round(duration · fps): frame n is at t = n / fps, n = 0 … frame_count − 1."""
         return round(self.duration * self.fps)
 
-    @property
+    @cached_property
     def names(self) -> tuple[str, ...]:
         return tuple(o.name for o in self.objects)
 

@@ -10,6 +10,7 @@ Keys are numbered from 0, in file order.
 from __future__ import annotations
 
 import difflib
+import itertools
 import json
 import math
 import tomllib
@@ -27,7 +28,10 @@ ROTATIONS = ("slerp", "squad")
 LOOPS = ("once", "loop", "ping-pong")
 ALPHAS = {"uniform": 0.0, "centripetal": 0.5, "chordal": 1.0}
 MIN_KEYS = {"linear": 2, "hermite": 2, "catmull-rom": 2, "bezier": 2, "bspline": 4}
-EULER_ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+EULER_ORDERS = tuple(
+    "".join(c) for case in (str.upper, str.lower)
+    for c in itertools.product(case("xyz"), repeat=3) if c[0] != c[1] and c[1] != c[2]
+)
 
 MAX_FILE_BYTES = 20_000_000
 MAX_KEYS = 100_000

@@ -195,7 +195,11 @@ class ObjectTrack:
         self.interval_ease_funcs = [
             _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in spec.keys[:-1]
         ]
-        self._engine = Engine([self], backend="direct")
+
+    @cached_property
+    def _engine(self) -> Engine:
+        """The one-object evaluator (built on first use: a Scene uses its own batched one)."""
+        return Engine([self], backend="direct")
 
     # ------------------------------------------------------------------ construction
     @classmethod

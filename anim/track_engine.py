@@ -38,8 +38,9 @@ I64 = NDArray[np.intp]
 
 ORIENT_CODES = {"keys": 0, "path": 1, "look-at": 2, "fixed": 3}
 GL_NODES = 8
-SUB_PER_SEGMENT = 8
+SUB_PER_SEGMENT = 32
 FRAME_SAMPLES_PER_SEGMENT = 32
+NEWTON_STEPS = 8  # at most; stops as soon as every |s(u) − s| is at rounding level
 
 
 @dataclass(frozen=True)
@@ -161,7 +162,11 @@ class PolyBackend:
         return self._eval_gw(g, w)
 
     def _speed_gw(self, g: I64, w: F64) -> F64:
-        return np.linalg.norm(self._eval_gw(g, w)[1], axis=1)
+        """|dP/du| at (segment, local w); only the derivative table unless rational."""
+        if self.rational:
+            return np.linalg.norm(self._eval_gw(g, w)[1], axis=1)
+        da = self._horner(self.dcoef, g, w)
+        return np.sqrt(np.einsum("ij,ij->i", da, da)) / self.seg_h[g]
 
     # ------------------------------------------------------------------ arc length
     def _build_arclength(self) -> None:
@@ -178,6 +183,16 @@ class PolyBackend:
         sp = self._speed_gw(g, nodes.ravel()).reshape(nseg, n, GL_NODES)
         sub_len = (sp @ self._glw) * (self.seg_h[:, None] / n)  # (ΣS, n)
         self._sub_len = sub_len
+        # ds/dw at both ends of every sub-interval, for a cubic first guess of u(s).
+        ge = np.repeat(np.arange(nseg), n + 1)
+        we = np.tile(np.linspace(0.0, 1.0, n + 1), nseg)
+        edge_sp = (self._speed_gw(ge, we) * np.repeat(self.seg_h, n + 1)).reshape(nseg, n + 1)
+        delta = 1.0 / n
+        with np.errstate(divide="ignore", invalid="ignore"):
+            m0 = sub_len / (delta * self.seg_h[:, None] * edge_sp[:, :-1] / self.seg_h[:, None])
+            m1 = sub_len / (delta * self.seg_h[:, None] * edge_sp[:, 1:] / self.seg_h[:, None])
+        self._m0 = np.nan_to_num(np.clip(m0, 0.0, 3.0), nan=1.0).ravel()
+        self._m1 = np.nan_to_num(np.clip(m1, 0.0, 3.0), nan=1.0).ravel()
         cums, lengths = [], []
         for o in range(self.seg_off.shape[0]):
             a, b = self.seg_off[o], self.seg_off[o] + self.seg_n[o]
@@ -200,36 +215,47 @@ class PolyBackend:
         j = np.clip(np.floor(w * n).astype(np.intp), 0, n - 1)
         return g * n + j, j / n
 
-    def _partial(self, g: I64, wa: F64, w: F64) -> F64:
-        """∫ |P'| du from local wa to w within segment g (Gauss–Legendre)."""
+    def _partial_and_speed(self, g: I64, wa: F64, w: F64) -> tuple[F64, F64]:
+        """∫ |P'| du from local wa to w in segment g (Gauss–Legendre) and |P'| at w, one pass."""
         span = w - wa
-        nodes = wa[:, None] + span[:, None] * self._glx[None, :]
-        sp = self._speed_gw(np.repeat(g, GL_NODES), nodes.ravel()).reshape(-1, GL_NODES)
-        return (sp @ self._glw) * span * self.seg_h[g]
+        n = GL_NODES + 1
+        nodes = np.empty((w.shape[0], n))
+        nodes[:, :GL_NODES] = wa[:, None] + span[:, None] * self._glx[None, :]
+        nodes[:, GL_NODES] = w
+        sp = self._speed_gw(np.repeat(g, n), nodes.ravel()).reshape(-1, n)
+        return (sp[:, :GL_NODES] @ self._glw) * span * self.seg_h[g], sp[:, GL_NODES]
 
     def s_of_u(self, oi: I64, u: F64) -> F64:
         g, w = self._locate(oi, u)
         sub, wa = self._sub_of(g, w)
-        return self._cum[sub] + self._partial(g, wa, w)
+        return self._cum[sub] + self._partial_and_speed(g, wa, w)[0]
 
     def u_of_s(self, oi: I64, s: F64) -> F64:
+        """Inverse arc length: table lookup, linear guess, then Newton (kept in the bracket)."""
         s = np.clip(s, 0.0, self.length[oi])
         idx = np.searchsorted(self._glob, s + self._base[oi], side="right") - 1
         lo = self._sub_off[oi]
         hi = lo + self.seg_n[oi] * SUB_PER_SEGMENT - 1
         sub = np.clip(idx, lo, hi)
-        g = sub // SUB_PER_SEGMENT
+        g = sub // SUB_PER_SEGMENT  # objects are concatenated in order: sub = seg·n + j
         wa = (sub % SUB_PER_SEGMENT) / SUB_PER_SEGMENT
         wb = wa + 1.0 / SUB_PER_SEGMENT
         s0 = self._cum[sub]
         ds = self._cum_end[sub] - s0
-        frac = np.where(ds > 0, (s - s0) / np.where(ds > 0, ds, 1.0), 0.0)
-        w = wa + np.clip(frac, 0.0, 1.0) / SUB_PER_SEGMENT
-        for _ in range(4):
-            err = s0 + self._partial(g, wa, w) - s
-            sp = self._speed_gw(g, w) * self.seg_h[g]
+        x = np.clip(np.where(ds > 0, (s - s0) / np.where(ds > 0, ds, 1.0), 0.0), 0.0, 1.0)
+        m0, m1 = self._m0[sub], self._m1[sub]
+        x2 = x * x
+        y = (x2 * x - 2 * x2 + x) * m0 + (3 * x2 - 2 * x2 * x) + (x2 * x - x2) * m1
+        w = wa + np.clip(y, 0.0, 1.0) / SUB_PER_SEGMENT
+        tol = 1e-10 * max(1.0, float(self.length.max()))  # the step after this is ~tol²
+        for _ in range(NEWTON_STEPS):
+            part, sp = self._partial_and_speed(g, wa, w)
+            err = s0 + part - s
+            sp = sp * self.seg_h[g]
             step = np.where(sp > 1e-300, err / np.where(sp > 1e-300, sp, 1.0), 0.0)
             w = np.clip(w - step, wa, wb)
+            if not np.any(np.abs(err) > tol):
+                break
         return self.seg_b0[g] + w * self.seg_h[g]
 
 
@@ -250,6 +276,7 @@ class Engine:
             self.backend = DirectBackend(tracks)
             lengths = np.array([t.arclength.length for t in tracks], dtype=np.float64)
         self.length = lengths
+        self.names = tuple(t.name for t in tracks)
         self.key_t = pad_rows([t.key_times for t in tracks])
         self.n_keys = np.array([t.key_times.shape[0] for t in tracks], dtype=np.intp)
         self.key_u = pad_rows([t.key_u for t in tracks], fill=np.nan)
@@ -284,7 +311,6 @@ class Engine:
     # ------------------------------------------------------------------ orientation tables
     def _build_orientation(self, tracks: Sequence[ObjectTrack]) -> None:
         self.orient = np.array([ORIENT_CODES[t.orientation] for t in tracks], dtype=np.intp)
-        self.squad = np.array([t.rotation == "squad" for t in tracks], dtype=bool)
         self.up = np.array([t.up for t in tracks], dtype=np.float64)
         self.up /= np.linalg.norm(self.up, axis=1, keepdims=True)
         self.look = np.array([t.look_at if t.look_at is not None else (0.0, 0.0, 0.0)
@@ -298,7 +324,7 @@ class Engine:
             if t.rotations is not None:
                 q, a = orient.squad_controls(t.rotations)
                 self.rq[o, : q.shape[0]] = q
-                self.ra[o, : a.shape[0]] = a
+                self.ra[o, : a.shape[0]] = a if t.rotation == "squad" else q
         path = np.flatnonzero(self.orient == ORIENT_CODES["path"])
         self.frame_objs = path
         if path.size:
@@ -393,14 +419,10 @@ class Engine:
         mode = np.broadcast_to(self.orient[None, :], (T, O))
         m = mode == ORIENT_CODES["keys"]
         if m.any():
+            # slerp objects carry a = q, so one squad pass serves both (squad with a = q is slerp).
             c, kk, hh = cols[m], k[m], h[m]
-            q0, q1 = self.rq[c, kk], self.rq[c, kk + 1]
-            sq = self.squad[c]
-            res = orient.slerp(q0, q1, hh)
-            if sq.any():
-                res[sq] = orient.squad_eval(q0[sq], q1[sq], self.ra[c, kk][sq],
-                                            self.ra[c, kk + 1][sq], hh[sq])
-            q[m] = res
+            q[m] = orient.squad_eval(self.rq[c, kk], self.rq[c, kk + 1], self.ra[c, kk],
+                                     self.ra[c, kk + 1], hh)
         m = mode == ORIENT_CODES["path"]
         if m.any():
             c = cols[m]
