@@ -323,3 +323,24 @@ def test_curve_error_is_an_anim_error_and_value_error() -> None:
         make_curve("linear", KEYS[:1])
     with pytest.raises(ValueError):
         make_curve("linear", KEYS[:1])
+
+
+def test_closed_curves_join_smoothly_at_the_wrap() -> None:
+    c = make_curve("catmull-rom", KEYS, closed=True)
+    n = float(KEYS.shape[0])
+    np.testing.assert_allclose(c.evaluate(n), c.evaluate(0.0), atol=1e-14)
+    np.testing.assert_allclose(c.derivative(n), c.derivative(0.0), atol=1e-13)
+    lin = make_curve("linear", KEYS, closed=True)
+    assert lin.segment_count == KEYS.shape[0]
+    np.testing.assert_allclose(lin.evaluate(n - 0.5), 0.5 * (KEYS[-1] + KEYS[0]), atol=1e-15)
+
+
+def test_update_changes_coefficients_and_breakpoints() -> None:
+    c = make_curve("bspline", KEYS)
+    before = c.coefficients.copy()
+    c.update(np.vstack([KEYS, [[12.0, 1.0, 0.0]]]))
+    assert c.segment_count == 4 and c.breakpoints()[-1] == 4.0
+    assert c.coefficients.shape == (4, 4, 3)
+    np.testing.assert_array_equal(c.coefficients[:3], before)  # local control: old spans kept
+    c.update(ends="clamped")
+    np.testing.assert_allclose(c.evaluate(4.0), [12.0, 1.0, 0.0], atol=1e-14)

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.interpolate import BSpline
 
-from anim.curves import make_curve
+from anim.curves import NurbsCurve, make_curve
 from anim.errors import CurveError
 
 coords = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
@@ -200,3 +200,14 @@ def test_degree_errors() -> None:
     for bad in (0, 2.5, "3", True):
         with pytest.raises(CurveError, match="degree must be an integer"):
             make_curve("nurbs", PTS, degree=bad)
+
+
+def test_knots_and_weights_exposed_read_only() -> None:
+    c = NurbsCurve(PTS, degree=2, weights=np.linspace(1, 2, 6))
+    np.testing.assert_array_equal(c.knots, [0, 0, 0, 1, 2, 3, 4, 4, 4])
+    np.testing.assert_array_equal(c.weights, np.linspace(1, 2, 6))
+    assert c.degree == 2
+    with pytest.raises(ValueError):
+        c.knots[0] = 1.0
+    c.update(degree=3)
+    assert c.knots.shape == (10,) and c.domain == (0.0, 3.0)

@@ -175,8 +175,10 @@ class NurbsCurve(Curve):
         inner = inner[(inner > t[p]) & (inner < t[n])]
         mult = int(np.unique(inner, return_counts=True)[1].max()) if inner.size else 1
         label = f"NURBS (degree {p}{', rational' if rational else ''})"
-        self.knots = t
-        self.weights = wts
+        t.flags.writeable = False
+        wts.flags.writeable = False
+        self._knots = t
+        self._weights = wts
         return Built(
             pp,
             ControlPolygon.chain(keys, weights=wts),
@@ -185,6 +187,16 @@ class NurbsCurve(Curve):
             False,
             label,
         )
+
+    @property
+    def knots(self) -> NDArray[np.float64]:
+        """The knot vector in use (N + degree + 1, read-only)."""
+        return self._knots
+
+    @property
+    def weights(self) -> NDArray[np.float64]:
+        """The weights in use, one per key (read-only)."""
+        return self._weights
 
     @property
     def degree(self) -> int:
