@@ -36,6 +36,8 @@ NO_DISPLAY = 'no display: use "inbetween render" for offscreen capture'
 FAMILIES: tuple[str, ...] = tuple(f for _, f, _ in hotkeys.FAMILY_KEYS)
 ALPHAS: tuple[tuple[float, str], ...] = ((0.0, "uniform"), (0.5, "centripetal"), (1.0, "chordal"))
 TIMINGS: tuple[str, ...] = ("keys", "arclength", "parametric")
+IDLE_WAIT = 0.05
+"""Seconds to sleep in GLFW's event wait when paused with nothing to redraw (or minimised)."""
 MESSAGE_SECONDS = 3.0
 """How long a transient HUD message (reloaded, screenshot path, refused option) stays."""
 
@@ -118,7 +120,9 @@ class Session:
             return self.overrides[option]
         obj = self.scene.objects[0] if self.scene.objects else None
         attr = {"spline": "family"}.get(option, option)
-        return getattr(obj, attr, None)
+        if hasattr(obj, attr):
+            return getattr(obj, attr)
+        return getattr(getattr(obj, "spec", None), option, None)  # e.g. alpha: in the spec
 
     def _apply(self, **changes: Any) -> bool:
         """Show `base` with the overrides plus `changes`; refused changes leave it as it was."""
@@ -359,6 +363,7 @@ class _Window:
         self._drag: int | None = None  # GLFW mouse button being dragged
         self._cursor: tuple[float, float] | None = None
         self._keys: dict[int, str] = {}
+        self._dirty = True  # input arrived since the last frame: draw even when paused
 
     # -- setup ------------------------------------------------------------------------
     def _open(self) -> Any:
@@ -368,13 +373,18 @@ class _Window:
         glfw.ERROR_REPORTING = "ignore"
         glfw.set_error_callback(lambda code, text: errors.append(_text(text)))
         if not glfw.init():
-            raise DisplayError(NO_DISPLAY + (f" ({errors[-1]})" if errors else ""))
+            raise DisplayError(NO_DISPLAY)  # the one line the issue asks for, no GLFW detail
         glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
         glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
         glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
         glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
         glfw.window_hint(glfw.SCALE_TO_MONITOR, True)  # HiDPI: window grows, fb in pixels
-        glfw.window_hint(glfw.SAMPLES, 0)  # the Renderer has its own MSAA framebuffer
+        # The Renderer draws into its own MSAA colour+depth framebuffer and resolves only
+        # colour into the window: a window without depth/stencil makes that blit a plain
+        # colour copy (on llvmpipe ~30 % less CPU per 1280x720 frame than with depth 24).
+        glfw.window_hint(glfw.SAMPLES, 0)
+        glfw.window_hint(glfw.DEPTH_BITS, 0)
+        glfw.window_hint(glfw.STENCIL_BITS, 0)
         title = f"inbetween — {getattr(self.session.scene, 'title', '') or 'scene'}"
         win = glfw.create_window(*self.cfg.size, title, None, None)
         if not win:
@@ -402,12 +412,14 @@ class _Window:
             return
         shift = bool(mods & glfw.MOD_SHIFT)
         hotkeys.dispatch(self.session, name, shift=shift, repeat=action == glfw.REPEAT)
+        self._dirty = True
         if self.session.should_quit:
             glfw.set_window_should_close(win, True)
 
     def _on_button(self, win: Any, button: int, action: int, mods: int) -> None:
         import glfw
 
+        self._dirty = True
         if action == glfw.PRESS and self._drag is None:
             self._drag = button
             self._cursor = glfw.get_cursor_pos(win)
@@ -420,6 +432,7 @@ class _Window:
         if self._drag is None or self._cursor is None:
             return
         dx, dy = x - self._cursor[0], y - self._cursor[1]
+        self._dirty = True
         self._cursor = (x, y)
         height = max(glfw.get_window_size(win)[1], 1)  # window units, not pixels (HiDPI)
         camera = self.session.camera
@@ -430,6 +443,7 @@ class _Window:
 
     def _on_scroll(self, win: Any, dx: float, dy: float) -> None:
         self.session.camera.zoom(dy)
+        self._dirty = True
 
     # -- the loop ---------------------------------------------------------------------
     def run(self) -> int:
@@ -451,13 +465,14 @@ class _Window:
             )
             fps: float | None = None
             mean_dt: float | None = None
+            last_drawn: tuple[Any, ...] = ()
             quit_after = self.cfg.quit_after
             deadline = None if quit_after is None else self.stats.started + quit_after
             while not glfw.window_should_close(win):
                 glfw.poll_events()
                 size = _fb_size(glfw, win)
                 if size[0] <= 0 or size[1] <= 0 or glfw.get_window_attrib(win, glfw.ICONIFIED):
-                    glfw.wait_events_timeout(0.1)  # minimised: sleep until something happens
+                    glfw.wait_events_timeout(IDLE_WAIT)  # minimised: sleep until something happens
                     continue
                 if size != fb_size:
                     fb_size = size
@@ -468,11 +483,22 @@ class _Window:
                 if self.session.version != built:
                     renderer.set_scene(self.session.scene)
                     built = self.session.version
-                t, dt = self.session.clock.next_frame()
-                if self.stats.first_frame is not None and dt > 0:
+                clock = self.session.clock
+                if not clock.playing:
+                    fps = mean_dt = None  # no frame rate to speak of while idle
+                self.session.refresh_hud(fps)
+                drawn = (self.session.version, self.session.options.status,
+                         self.session.options.error, fb_size)  # fmt: skip
+                if not (clock.playing or self._dirty or drawn != last_drawn):
+                    clock.next_frame()  # keep the wall clock current, time stays put
+                    glfw.wait_events_timeout(IDLE_WAIT)  # paused and unchanged: no redraw
+                    continue
+                self._dirty, last_drawn = False, drawn
+                t, dt = clock.next_frame()
+                if self.stats.first_frame is not None and dt > 0 and clock.playing:
                     mean_dt = dt if mean_dt is None else 0.9 * mean_dt + 0.1 * dt
                     fps = 1.0 / mean_dt
-                self.session.refresh_hud(fps)
+                    self.session.options.fps = fps
                 screen.viewport = (0, 0, *fb_size)
                 renderer.render(screen, t, self.session.camera, self.session.options)
                 if self.session.screenshot_requested or (

@@ -1,0 +1,246 @@
+"""The real window on a real X server (Xvfb): keys in, the window's own pixels out.
+
+Each test runs `python -m viewer.view_cli` in a subprocess on a private Xvfb (or the
+DISPLAY already set), sends real key events with xdotool (XTEST, to the focused window)
+and reads back the window's framebuffer through the viewer's own S screenshot. The
+oracle for what the pixels should be is the offscreen renderer on EGL at the time the
+viewer reports, so these tests check the window shell — keys, clock, reload, exit codes
+— while the offscreen tests carry the pixel detail. No Xvfb: skipped locally, a failure
+when CI is set.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+from xvfb import Xvfb
+
+from viewer.window import NO_DISPLAY
+
+SIZE = (480, 270)
+TIMEOUT = 30.0  # per expected line; generous for a loaded 2-core CI machine
+CI = bool(os.environ.get("CI"))
+
+
+def _require(tool: str) -> None:
+    if shutil.which(tool) is None:
+        if CI:
+            pytest.fail(f"{tool} is required for the window tests in CI (.ci/run installs it)")
+        pytest.skip(f"{tool} is not installed")
+
+
+@pytest.fixture(scope="module")
+def display() -> Iterator[str]:
+    """A DISPLAY to open windows on: the one set, else a private Xvfb for this module."""
+    _require("xdotool")
+    if os.environ.get("DISPLAY"):
+        yield os.environ["DISPLAY"]
+        return
+    _require("Xvfb")
+    with Xvfb() as name:
+        yield name
+
+
+def _viewer_env(display: str | None) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    if display is not None:
+        env["DISPLAY"] = display
+    return env
+
+
+class Viewer:
+    """A running viewer subprocess, its output lines and its X window."""
+
+    def __init__(self, display: str, scene: Path, shots: Path, *extra: str) -> None:
+        self.display = display
+        size = f"{SIZE[0]}x{SIZE[1]}"
+        cmd = [sys.executable, "-m", "viewer.view_cli", str(scene),
+               "--size", size, "--screenshot-dir", str(shots), *extra]  # fmt: skip
+        self.proc = subprocess.Popen(
+            cmd, env=_viewer_env(display), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        self.lines: queue.Queue[tuple[str, str]] = queue.Queue()
+        self.seen: list[str] = []
+        for name, stream in (("out", self.proc.stdout), ("err", self.proc.stderr)):
+            threading.Thread(target=self._pump, args=(name, stream), daemon=True).start()
+        first = self.expect(r"first frame: window (0x[0-9a-f]+)")
+        self.wid = str(int(first.group(1), 16))
+
+    def _pump(self, name: str, stream: object) -> None:
+        for line in stream:  # type: ignore[attr-defined]
+            self.lines.put((name, line.rstrip("\n")))
+
+    def expect(self, pattern: str, timeout: float = TIMEOUT) -> re.Match[str]:
+        """Wait for an output line matching `pattern` (stdout or stderr)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            left = deadline - time.monotonic()
+            try:
+                _, line = self.lines.get(timeout=max(left, 0.01))
+            except queue.Empty:
+                if left <= 0 or self.proc.poll() is not None:
+                    self.proc.kill()
+                    raise AssertionError(
+                        f"no line matching {pattern!r}; output so far:\n" + "\n".join(self.seen)
+                    ) from None
+                continue
+            self.seen.append(line)
+            match = re.search(pattern, line)
+            if match:
+                return match
+
+    def keys(self, *keys: str) -> None:
+        """Real key events: focus the window, then XTEST key presses."""
+        env = _viewer_env(self.display)
+        subprocess.run(["xdotool", "windowfocus", self.wid], env=env, check=True, timeout=10)
+        subprocess.run(["xdotool", "key", "--delay", "40", *keys], env=env, check=True,
+                       timeout=10)  # fmt: skip
+
+    def screenshot(self) -> tuple[np.ndarray, int]:
+        """Press S; the PNG the viewer wrote from its framebuffer, and the frame it shows."""
+        self.keys("s")
+        match = self.expect(r"screenshot: (.*-f(\d+)-\d+\.png)$")
+        return np.asarray(Image.open(match.group(1)).convert("RGB")), int(match.group(2))
+
+    def quit(self) -> int:
+        self.keys("q")
+        try:
+            return self.proc.wait(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+
+
+@pytest.fixture
+def scene_file(tmp_path: Path) -> Path:
+    """A private copy of the lecture scene (tests edit it)."""
+    from anim.scene import DEFAULT_SCENE
+
+    path = tmp_path / Path(DEFAULT_SCENE).name
+    shutil.copyfile(DEFAULT_SCENE, path)
+    return path
+
+
+def _offscreen(scene: object, t: float, **options: object) -> np.ndarray:
+    from viewer.offscreen import OffscreenRenderer
+    from viewer.options import ViewOptions
+
+    opts = ViewOptions(**options)  # type: ignore[arg-type]
+    with OffscreenRenderer(scene, SIZE, samples=4, options=opts) as off:  # type: ignore[arg-type]
+        return off.render_time(t)
+
+
+def _diff(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.mean(np.abs(a.astype(np.int16) - b.astype(np.int16))))
+
+
+def _error_pixels(img: np.ndarray) -> int:
+    """Pixels in the HUD's error colour (viewer.hud.ERROR_COLOR)."""
+    from viewer.hud import ERROR_COLOR
+
+    want = np.array(ERROR_COLOR[:3], dtype=np.int16)
+    return int(np.count_nonzero(np.all(np.abs(img.astype(np.int16) - want) <= 24, axis=-1)))
+
+
+def test_keys_pause_step_switch_family_resize_and_quit(
+    display: str, scene_file: Path, tmp_path: Path
+) -> None:
+    from anim.scene import load_scene
+
+    scene = load_scene(scene_file)
+    family = scene.objects[0].family
+    other = "linear" if family != "linear" else "bspline"
+    other_key = str(("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs")
+                    .index(other) + 1)  # fmt: skip
+    viewer = Viewer(display, scene_file, tmp_path)
+    try:
+        viewer.keys("i", "space")  # HUD off (its fps text changes every frame), pause
+        first, f1 = viewer.screenshot()
+        again, f2 = viewer.screenshot()
+        assert f2 == f1 and np.array_equal(first, again), "paused, yet the picture moved"
+
+        viewer.keys("Right")
+        stepped, n = viewer.screenshot()
+        assert n in (f1 + 1, f1 + 2)  # pause lands between frames; a step snaps to the grid
+        t = n / scene.fps
+        reference = _offscreen(scene, t, show_hud=False)
+        assert stepped.shape == (SIZE[1], SIZE[0], 3)
+        assert _diff(stepped, reference) < 1.0, "window pixels differ from offscreen at t"
+
+        viewer.keys(other_key)
+        switched, n2 = viewer.screenshot()
+        assert n2 == n
+        expected = _offscreen(scene.with_options(spline=other), t, show_hud=False)
+        gap = _diff(reference, expected)
+        assert gap > 0.2, "test cannot tell the families apart"
+        assert _diff(switched, expected) < 0.2 * gap < _diff(switched, reference)
+
+        viewer.keys("shift+Right")
+        _, end = viewer.screenshot()
+        assert end == scene.frame_count
+
+        subprocess.run(["xdotool", "windowsize", viewer.wid, "320", "200"],
+                       env=_viewer_env(display), check=True, timeout=10)  # fmt: skip
+        for _ in range(20):  # the resize reaches the window asynchronously
+            resized, _ = viewer.screenshot()
+            if resized.shape[:2] == (200, 320):
+                break
+        assert resized.shape[:2] == (200, 320)
+        assert resized.std() > 5  # a picture, not a cleared buffer
+
+        assert viewer.quit() == 0
+    finally:
+        viewer.close()
+
+
+def test_broken_edit_keeps_the_last_good_scene_and_shows_the_error(
+    display: str, scene_file: Path, tmp_path: Path
+) -> None:
+    good = scene_file.read_text()
+    viewer = Viewer(display, scene_file, tmp_path, "--paused")
+    try:
+        before, _ = viewer.screenshot()
+        assert _error_pixels(before) < 20
+
+        scene_file.write_text(good + "\nthis line = = is not valid\n")
+        viewer.expect(r"reload failed: .*" + re.escape(scene_file.name))
+        broken, _ = viewer.screenshot()
+        assert viewer.proc.poll() is None, "the window died on a broken scene"
+        assert _error_pixels(broken) > 200, "no error text in the HUD"
+
+        scene_file.write_text(good + "\n# fixed\n")
+        viewer.expect(r"reloaded " + re.escape(scene_file.name))
+        fixed, _ = viewer.screenshot()
+        assert _error_pixels(fixed) < 20, "the error stayed after the fix"
+        assert viewer.quit() == 0
+    finally:
+        viewer.close()
+
+
+@pytest.mark.parametrize("display_value", [None, ":4711"])
+def test_no_display_is_one_line_and_exit_2(display_value: str | None) -> None:
+    """DISPLAY unset, or naming no server: one line on stderr, exit 2, no traceback."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "viewer.view_cli", "--max-frames", "1"],
+        env=_viewer_env(display_value), capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == NO_DISPLAY
+    assert "Traceback" not in proc.stdout + proc.stderr
