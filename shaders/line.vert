@@ -2,6 +2,7 @@
 // Thick lines as screen-space quads: every polyline point is drawn twice (side = -1, +1)
 // and pushed sideways in pixels, so the width is constant on screen (glLineWidth > 1
 // is not available in a core profile). Joins are mitred from the previous/next points.
+const float MITER_LIMIT = 1.5;  // sharp corners get a shorter, slightly thinner tip
 uniform mat4 u_mvp;
 uniform vec2 u_viewport;     // framebuffer size in pixels
 uniform float u_depth_bias;  // pulls the line towards the eye (fraction of clip w)
@@ -37,7 +38,7 @@ void main() {
     t = lt > 1e-6 ? t / lt : d_in;
     vec2 n = vec2(-t.y, t.x);
     vec2 n_in = vec2(-d_in.y, d_in.x);
-    float miter = 1.0 / max(dot(n, n_in), 0.25);
+    float miter = 1.0 / max(dot(n, n_in), 1.0 / MITER_LIMIT);
     float half_w = 0.5 * in_width;
     float reach = half_w + 1.0;  // one pixel of feather for the anti-aliased edge
     vec2 offset = n * (in_side * reach * miter);

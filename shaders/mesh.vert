@@ -2,6 +2,7 @@
 // The moving object: flat-shaded triangles, posed by the model matrix.
 uniform mat4 u_mvp;
 uniform mat4 u_model;
+uniform float u_depth_bias;  // drawn over the curve it sits on
 
 in vec3 in_pos;
 in vec3 in_normal;
@@ -11,7 +12,9 @@ out vec3 v_normal;
 out float v_tint;
 
 void main() {
-    gl_Position = u_mvp * vec4(in_pos, 1.0);
+    vec4 c = u_mvp * vec4(in_pos, 1.0);
+    c.z -= u_depth_bias * c.w;
+    gl_Position = c;
     v_normal = mat3(u_model) * in_normal;  // rotation and uniform scale only
     v_tint = in_tint;
 }

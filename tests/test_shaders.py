@@ -50,6 +50,7 @@ def test_programs_compile_and_are_cached_per_context(ctx, vert, frag) -> None:
     finally:
         shaderlib.forget(other)
         other.release()
+        ctx.__enter__()  # make the module's context current again
     assert ctx.error == "GL_NO_ERROR"
 
 

@@ -93,6 +93,15 @@ def glyph_cache(font_size: int) -> GlyphCache:
     return GlyphCache(font_size)
 
 
+def panel_size(lines: Sequence[TextLine], font_size: int = 15, pad: int = 8) -> tuple[int, int]:
+    """(width, height) in pixels of the panel `draw_text_image` draws for these lines."""
+    if not lines:
+        return 0, 0
+    cache = glyph_cache(font_size)
+    width = max(cache.line_width(line.text) for line in lines)
+    return width + 2 * pad, (font_size + 4) * len(lines) + 2 * pad - 4
+
+
 def draw_text_image(
     lines: Sequence[TextLine], size: tuple[int, int], font_size: int = 15, pad: int = 8
 ) -> NDArray[np.uint8]:
@@ -106,9 +115,8 @@ def draw_text_image(
         return out
     cache = glyph_cache(font_size)
     step = font_size + 4
-    width = max(cache.line_width(line.text) for line in lines)
-    panel_w = min(w, width + 2 * pad)
-    panel_h = min(h, step * len(lines) + 2 * pad - 4)
+    pw, ph = panel_size(lines, font_size, pad)
+    panel_w, panel_h = min(w, pw), min(h, ph)
     panel = np.asarray(PANEL_COLOR, dtype=np.uint16)
     out[:panel_h, :panel_w] = PANEL_COLOR
     for i, line in enumerate(lines):
@@ -135,6 +143,7 @@ class TextLayer:
         self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self._lines: tuple[TextLine, ...] | None = None
         self.writes = 0
+        self.content_size = (0, 0)  # the visible panel, <= size
 
     def set_lines(self, lines: Sequence[TextLine]) -> bool:
         """Show `lines`; re-renders and uploads only if they differ. Returns True if written."""
@@ -142,6 +151,8 @@ class TextLayer:
         if key == self._lines:
             return False
         self._lines = key
+        pw, ph = panel_size(key, self.font_size)
+        self.content_size = (min(pw, self.size[0]), min(ph, self.size[1]))
         self.texture.write(draw_text_image(key, self.size, self.font_size).tobytes())
         self.writes += 1
         return True

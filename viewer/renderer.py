@@ -41,6 +41,7 @@ CURSOR = (1.0, 0.9, 0.3, 1.0)
 
 # Sizes in pixels
 CURVE_WIDTH = 3.0
+MITER_LIMIT = 1.5  # as in shaders/line.vert
 POLYGON_WIDTH = 1.5
 GRID_WIDTH = 1.0
 AXIS_WIDTH = 2.5
@@ -50,6 +51,7 @@ CONTROL_RADIUS = 4.5
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_RADIUS = 2.2
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
+OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
 OBJECT_SCALE = 0.07  # dart length as a fraction of the scene's bounding-box diagonal
 LIGHT = np.array([0.35, 0.85, 0.4]) / np.linalg.norm([0.35, 0.85, 0.4])
 HUD_SIZE = (640, 240)
@@ -62,6 +64,17 @@ def curve_color(color: Sequence[float]) -> tuple[float, float, float, float]:
     c = np.asarray(color, dtype=np.float64)[:3]
     r, g, b = 0.55 * c + 0.45
     return float(r), float(g), float(b), 1.0
+
+
+def key_bounds(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Box around every object's keys: grid, axes and object size depend on it, and not on
+    the spline family, so switching families changes only the curve-dependent pixels."""
+    pts = [np.asarray(o.curve.keys, dtype=np.float64)[:, :3] for o in scene.objects]
+    if not pts:
+        lo, hi = scene.bounds()
+        return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    allp = np.vstack(pts)
+    return allp.min(axis=0), allp.max(axis=0)
 
 
 def clamp_samples(ctx: moderngl.Context, samples: int) -> int:
@@ -229,7 +242,7 @@ class Renderer:
         _release_all(list(self._ticks.values()))
         self._ticks, self._tick_key = {}, "unset"
         self.scene = scene
-        lo, hi = (np.asarray(b, dtype=np.float64).reshape(3) for b in scene.bounds())
+        lo, hi = key_bounds(scene)
         self._bounds = (lo, hi)
         diag = float(np.linalg.norm(hi - lo)) or 1.0
         self._object_scale = OBJECT_SCALE * diag
@@ -430,9 +443,12 @@ class Renderer:
             self._blit(self._hud_text, 12, 12)
         if options.show_help:
             self._help_text.set_lines(hud.help_text(options.help_lines))
-            hw, hh = HELP_SIZE
+            hw, hh = self._help_text.content_size
             self._blit(self._help_text, max((w - hw) // 2, 0), max((h - hh) // 2, 0))
         ctx.copy_framebuffer(target, fbo)
+        # leave the caller's framebuffer bound: moderngl re-binds the "current" one after
+        # creating objects, which must not be our fbo once it is released (resize/release)
+        target.use()
 
     def _lines_pass(self, mvp: bytes, layers: Sequence[tuple[bool, _Lines | None, float]]) -> None:
         prog = self._line
@@ -456,6 +472,7 @@ class Renderer:
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
         _u(self._mesh, "u_light").value = tuple(float(x) for x in LIGHT)
+        _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
         _u(self._line, "u_depth_bias").value = 0.0
         for i, info in enumerate(self._info):
             model = dart.pose_matrix(positions[i], quats[i], self._object_scale)
@@ -466,6 +483,7 @@ class Renderer:
             self._mesh_vao.render(moderngl.TRIANGLES)
             if show_triad and self._triad is not None:
                 _u(self._line, "u_mvp").write(mvp)
+                _u(self._line, "u_depth_bias").value = OBJECT_DEPTH_BIAS
                 self._triad.draw()
 
     def _draw_graph(self, t: float, poses: Any) -> None:

@@ -1,0 +1,499 @@
+"""Renderer pixels on an offscreen EGL context, checked against projected anim geometry.
+
+Oracles: the camera's projection (itself checked against closed forms in test_camera),
+dense curve samples from `curve.evaluate`, arc length by scipy quadrature, connected
+components by scipy.ndimage.label.
+"""
+
+from __future__ import annotations
+
+import gc
+from collections.abc import Iterator
+from typing import Any
+
+import moderngl
+import numpy as np
+import pytest
+from scipy import integrate, ndimage
+from scipy.spatial import cKDTree
+
+from viewer import renderer as rmod
+from viewer.camera import OrbitCamera
+from viewer.options import ViewOptions
+from viewer.renderer import Renderer
+
+
+def _arclength_stand_in() -> None:
+    """TEMPORARY: until anim.arclength lands, a dense-chord ArcLength so anim.track imports."""
+    import importlib.util
+    import sys
+    import types
+
+    if importlib.util.find_spec("anim.arclength") is not None:
+        return
+
+    class ArcLength:
+        def __init__(self, curve: Any, method: str = "gauss", samples: int | None = None) -> None:
+            u0, u1 = curve.domain
+            self.uu = np.linspace(u0, u1, 40001)
+            p = np.asarray(curve.evaluate(self.uu))
+            seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
+            self.ss = np.concatenate([[0.0], np.cumsum(seg)])
+            self.length = float(self.ss[-1])
+
+        def s(self, u: Any) -> Any:
+            return np.interp(u, self.uu, self.ss)
+
+        def u(self, s: Any) -> Any:
+            return np.interp(np.clip(s, 0, self.length), self.ss, self.uu)
+
+        def equal_arc_parameters(self, n: int) -> Any:
+            return self.u(np.linspace(0, self.length, n))
+
+        def tick_parameters(self, ds: float) -> Any:
+            return self.u(np.arange(0.0, self.length * (1 + 1e-12), ds))
+
+    mod = types.ModuleType("anim.arclength")
+    mod.ArcLength = ArcLength  # type: ignore[attr-defined]
+    sys.modules["anim.arclength"] = mod
+
+
+_arclength_stand_in()
+W, H = 320, 240
+KEYS = [[0.0, 0.0, 0.0], [2.0, 0.0, 3.0], [4.0, 0.0, -1.0], [6.0, 0.0, 2.0], [8.0, 0.0, 0.0]]
+TIMES = [0.0, 2.0, 3.0, 4.0, 6.0]
+COLOR = (0.9, 0.3, 0.2)
+NOTHING = dict(
+    show_grid=False,
+    show_axes=False,
+    show_polygon=False,
+    show_curve=False,
+    show_ticks=False,
+    show_spacing=False,
+    show_graph=False,
+    show_hud=False,
+    show_object=False,
+    show_triad=False,
+)
+
+
+def scene_toml(family: str, keys: list[list[float]] = KEYS, extra: str = "") -> str:
+    rows = ",\n".join(
+        f"  {{ t = {t}, p = [{p[0]}, {p[1]}, {p[2]}] }}" for t, p in zip(TIMES, keys, strict=True)
+    )
+    return f"""
+title = "test scene"
+fps = 10
+duration = 6
+[camera]
+eye = [4.0, 11.0, 1.0]
+target = [4.0, 0.0, 0.5]
+up = [0.0, 1.0, 0.0]
+fov = 50
+[[objects]]
+name = "dart"
+spline = "{family}"
+timing = "arclength"
+color = [{COLOR[0]}, {COLOR[1]}, {COLOR[2]}]
+{extra}
+keys = [
+{rows}
+]
+"""
+
+
+def make_scene(family: str = "catmull-rom", extra: str = "") -> Any:
+    from anim.scene import loads_scene
+
+    return loads_scene(scene_toml(family, extra=extra))
+
+
+@pytest.fixture(scope="module")
+def ctx() -> Iterator[moderngl.Context]:
+    c = moderngl.create_standalone_context(backend="egl")
+    yield c
+    c.release()
+
+
+@pytest.fixture(autouse=True)
+def _no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
+    yield
+    assert ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture(scope="module")
+def target(ctx: moderngl.Context) -> moderngl.Framebuffer:
+    return ctx.framebuffer(ctx.renderbuffer((W, H), 4))
+
+
+@pytest.fixture(scope="module")
+def scene() -> Any:
+    return make_scene()
+
+
+@pytest.fixture(scope="module")
+def rend(ctx: moderngl.Context, scene: Any) -> Iterator[Renderer]:
+    r = Renderer(ctx, scene, (W, H), samples=4)
+    yield r
+    r.release()
+
+
+def grab(
+    r: Renderer, fbo: moderngl.Framebuffer, t: float, cam: OrbitCamera, opt: ViewOptions
+) -> np.ndarray:
+    """Render and read back as (H, W, 3), row 0 at the top."""
+    r.render(fbo, t, cam, opt)
+    w, h = fbo.size
+    return np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1].copy()
+
+
+def project(cam: OrbitCamera, pts: np.ndarray, size: tuple[int, int] = (W, H)) -> np.ndarray:
+    """World points → pixel coordinates (x right, y down, pixel centres at +0.5)."""
+    w, h = size
+    p = np.atleast_2d(np.asarray(pts, dtype=np.float64))
+    clip = np.column_stack([p, np.ones(len(p))]) @ cam.view_projection(w / h).T
+    ndc = clip[:, :3] / clip[:, 3:]
+    return np.column_stack([(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h])
+
+
+def lit(img: np.ndarray, background: tuple[float, float, float], tol: int = 24) -> np.ndarray:
+    bg = np.rint(np.array(background) * 255)
+    return np.abs(img.astype(int) - bg).max(axis=2) > tol
+
+
+def pixel_centres(mask: np.ndarray) -> np.ndarray:
+    ys, xs = np.nonzero(mask)
+    return np.column_stack([xs + 0.5, ys + 0.5])
+
+
+def dense_curve(track: Any, n: int = 20000) -> np.ndarray:
+    u0, u1 = track.curve.domain
+    return np.asarray(track.curve.evaluate(np.linspace(u0, u1, n)))
+
+
+def cam_of(scene: Any) -> OrbitCamera:
+    return OrbitCamera.from_scene(scene.camera)
+
+
+# ----------------------------------------------------------------------------- object
+def test_object_has_its_colour_at_its_projected_position_and_moves(rend, target, scene) -> None:
+    cam = cam_of(scene)
+    opt_off = ViewOptions(**{**NOTHING, "show_grid": True, "show_curve": True})
+    opt_on = ViewOptions(**{**NOTHING, "show_grid": True, "show_curve": True, "show_object": True})
+    centres = []
+    for t in (1.0, 4.5):
+        without = grab(rend, target, t, cam, opt_off)
+        with_obj = grab(rend, target, t, cam, opt_on)
+        diff = np.abs(with_obj.astype(int) - without.astype(int)).max(axis=2) > 10
+        assert diff.sum() > 30, "the object covers a visible patch"
+        pos = scene.evaluate(t).positions[0]
+        px, py = project(cam, pos)[0]
+        ix, iy = int(px), int(py)
+        assert diff[iy, ix], "the object is drawn where its pose projects"
+        rgb = with_obj[iy - 1 : iy + 2, ix - 1 : ix + 2].reshape(-1, 3).astype(float).mean(0)
+        cos = rgb @ np.array(COLOR) / (np.linalg.norm(rgb) * np.linalg.norm(COLOR))
+        assert cos > 0.98, f"object pixel {rgb} is not the object's colour {COLOR}"
+        centres.append(pixel_centres(diff).mean(axis=0))
+        # the patch is centred on the projected pose (within the dart's own size)
+        assert np.linalg.norm(centres[-1] - (px, py)) < np.sqrt(diff.sum())
+    moved = np.linalg.norm(centres[1] - centres[0])
+    expect = np.linalg.norm(
+        np.diff(project(cam, scene.evaluate_many([1.0, 4.5]).positions[:, 0]), axis=0)
+    )
+    assert moved == pytest.approx(expect, rel=0.25, abs=3.0)
+    assert moved > 20
+
+
+# ----------------------------------------------------------------------------- curve
+def test_curve_pixels_lie_along_the_projected_curve_and_cover_it(rend, target, scene) -> None:
+    cam = cam_of(scene)
+    opt = ViewOptions(**{**NOTHING, "show_curve": True})
+    img = grab(rend, target, 0.0, cam, opt)
+    mask = lit(img, opt.background)
+    samples = project(cam, dense_curve(scene.objects[0]))
+    tree = cKDTree(samples)
+    dist, _ = tree.query(pixel_centres(mask))
+    # constant pixel width: nothing lit farther than half the width (+ AA ramp, + pixel)
+    assert dist.max() <= rmod.CURVE_WIDTH / 2 + 1.5
+    # the line is solid: every projected sample has lit pixels next to it
+    inside = (
+        (samples[:, 0] > 2)
+        & (samples[:, 0] < W - 2)
+        & (samples[:, 1] > 2)
+        & (samples[:, 1] < H - 2)
+    )
+    back, _ = cKDTree(pixel_centres(mask)).query(samples[inside])
+    assert back.max() <= 1.0
+    # and about CURVE_WIDTH wide: lit area / projected length
+    length_px = np.linalg.norm(np.diff(samples, axis=0), axis=1).sum()
+    assert mask.sum() / length_px == pytest.approx(rmod.CURVE_WIDTH + 1, abs=1.2)
+
+
+def test_switching_family_changes_pixels_only_where_the_curves_differ(ctx) -> None:
+    a, b = make_scene("linear"), make_scene("catmull-rom")
+    cam = cam_of(a)
+    size = (2 * W, 2 * H)
+    opt = ViewOptions(**{**NOTHING, "show_curve": True, "show_grid": True})
+    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    r = Renderer(ctx, a, size, samples=4)
+    try:
+        img_a = grab(r, fbo, 0.0, cam, opt)
+        r.set_scene(b)
+        img_b = grab(r, fbo, 0.0, cam, opt)
+    finally:
+        r.release()
+        fbo.release()
+    diff = np.abs(img_a.astype(int) - img_b.astype(int)).max(axis=2) > 0
+    pa = project(cam, dense_curve(a.objects[0]), size)
+    pb = project(cam, dense_curve(b.objects[0]), size)
+    assert diff.sum() > 200, "linear and Catmull-Rom differ between the keys"
+    reach = rmod.CURVE_WIDTH / 2 + 2.0  # + feather + MSAA samples off the pixel centre
+    corner = (rmod.CURVE_WIDTH / 2 + 1.0) * rmod.MITER_LIMIT + 1.0  # mitred corners of linear
+    near_key = cKDTree(project(cam, np.array(KEYS), size)).query(pixel_centres(diff))[0] < 8
+    da, _ = cKDTree(pa).query(pixel_centres(diff))
+    db, _ = cKDTree(pb).query(pixel_centres(diff))
+    allowed = np.where(near_key, corner, reach)
+    assert np.all(np.minimum(da, db) <= allowed), "pixels changed away from both curves"
+    # where the two curves are far apart, both must show up in the difference
+    far = cKDTree(pb).query(pa)[0] > 2.5 * reach
+    assert far.any()
+    hits = cKDTree(pixel_centres(diff)).query(pa[far])[0]
+    assert np.all(hits <= 1.0)
+
+
+# ----------------------------------------------------------------------------- ticks
+def _quad_length(track: Any) -> float:
+    u0, u1 = track.curve.domain
+    br = np.asarray(track.curve.breakpoints())
+
+    def speed(u: float) -> float:
+        return float(np.linalg.norm(track.curve.derivative(u)))
+
+    return sum(
+        integrate.quad(speed, lo, hi, epsabs=1e-11, epsrel=1e-11)[0]
+        for lo, hi in zip(br[:-1], br[1:], strict=True)
+    )
+
+
+@pytest.mark.parametrize("mode", ["arclength", "parameter"])
+def test_number_of_tick_marks_is_length_over_ds(rend, target, scene, mode) -> None:
+    track = scene.objects[0]
+    length = _quad_length(track)
+    ds = length / 20.4  # 21 ticks, none exactly at the end
+    cam = cam_of(scene)
+    opt = ViewOptions(**{**NOTHING, "show_ticks": True}, tick_mode=mode, tick_ds=ds)
+    img = grab(rend, target, 0.0, cam, opt)
+    mask = lit(img, opt.background, tol=60)
+    _, count = ndimage.label(mask, structure=np.ones((3, 3)))
+    assert count == int(length // ds) + 1 == 21
+    # each mode has its own colour; the marks sit on the projected curve
+    want = np.rint(np.array(rmod.TICK_COLORS[mode][:3]) * 255)
+    ys, xs = np.nonzero(mask)
+    strong = np.abs(img[ys, xs].astype(int) - want).max(axis=1) < 40
+    assert strong.mean() > 0.3
+    d, _ = cKDTree(project(cam, dense_curve(track))).query(pixel_centres(mask))
+    assert d.max() <= rmod.TICK_HALF[0] + 2.0
+
+
+def test_tick_modes_differ_where_u_is_not_distance(rend, target, scene) -> None:
+    cam = cam_of(scene)
+    imgs = [
+        grab(
+            rend,
+            target,
+            0.0,
+            cam,
+            ViewOptions(**{**NOTHING, "show_ticks": True}, tick_mode=m, tick_ds=1.0),
+        )
+        for m in ("arclength", "parameter")
+    ]
+    masks = [lit(i, ViewOptions().background, tol=60) for i in imgs]
+    # same number of marks, but in different places
+    counts = [ndimage.label(m, structure=np.ones((3, 3)))[1] for m in masks]
+    assert counts[0] == counts[1]
+    assert (masks[0] ^ masks[1]).sum() > 0.3 * masks[0].sum()
+
+
+# ----------------------------------------------------------------------------- markers
+def test_keys_and_pure_control_points_have_distinct_markers(ctx, target) -> None:
+    scene = make_scene("bezier")
+    cam = cam_of(scene)
+    poly = scene.objects[0].curve.control_polygon()
+    opt = ViewOptions(**{**NOTHING, "show_polygon": True})
+    r = Renderer(ctx, scene, (W, H))
+    try:
+        img = grab(r, target, 0.0, cam, opt)
+    finally:
+        r.release()
+    px = project(cam, np.asarray(poly.points))
+    key_rgb = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)
+    ctl_rgb = np.rint(np.array(rmod.CONTROL_MARKER[:3]) * 255)
+    is_key = np.asarray(poly.is_key)
+    assert is_key.any() and (~is_key).any()
+    for (x, y), k in zip(px, is_key, strict=True):
+        if not (3 < x < W - 3 and 3 < y < H - 3):
+            continue
+        rgb = img[int(y), int(x)].astype(int)
+        want, other = (key_rgb, ctl_rgb) if k else (ctl_rgb, key_rgb)
+        assert np.abs(rgb - want).max() < 30, (rgb, want)
+        assert np.abs(rgb - other).max() > 60
+
+
+def test_spacing_dots_mark_the_position_at_every_frame(rend, target, scene) -> None:
+    cam = cam_of(scene)
+    opt = ViewOptions(**{**NOTHING, "show_spacing": True})
+    img = grab(rend, target, 0.0, cam, opt)
+    dots = project(cam, scene.objects[0].spacing(scene.fps))
+    want = np.rint(np.array(rmod.SPACING_DOT[:3]) * 255)
+    for x, y in dots:
+        if 2 < x < W - 2 and 2 < y < H - 2:
+            assert np.abs(img[int(y), int(x)].astype(int) - want).max() < 40
+    mask = lit(img, opt.background)
+    d, _ = cKDTree(dots).query(pixel_centres(mask))
+    assert d.max() <= rmod.SPACING_RADIUS + 1.5
+
+
+# ----------------------------------------------------------------------------- frames
+def test_frames_are_repeatable_bit_for_bit(ctx, rend, target, scene) -> None:
+    cam = cam_of(scene)
+    opt = ViewOptions(status="status line", help_lines=[("Space", "play")])
+    a = grab(rend, target, 2.5, cam, opt)
+    grab(rend, target, 0.7, cam, opt)
+    b = grab(rend, target, 2.5, cam, opt)
+    other = Renderer(ctx, scene, (W, H), samples=4)
+    try:
+        c = grab(other, target, 2.5, cam, opt)
+    finally:
+        other.release()
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(a, c)
+
+
+def _count_creations(ctx: moderngl.Context) -> tuple[dict[str, int], list[str]]:
+    counts: dict[str, int] = {}
+    names = [
+        "buffer",
+        "texture",
+        "depth_texture",
+        "texture_array",
+        "texture3d",
+        "texture_cube",
+        "renderbuffer",
+        "depth_renderbuffer",
+        "framebuffer",
+        "vertex_array",
+        "simple_vertex_array",
+        "program",
+        "sampler",
+        "query",
+        "scope",
+    ]
+    for name in names:
+        orig = getattr(ctx, name)
+
+        def wrapper(*a: Any, _orig: Any = orig, _name: str = name, **k: Any) -> Any:
+            counts[_name] = counts.get(_name, 0) + 1
+            return _orig(*a, **k)
+
+        setattr(ctx, name, wrapper)
+    return counts, names
+
+
+def _gl_objects() -> int:
+    kinds = (
+        moderngl.Buffer,
+        moderngl.VertexArray,
+        moderngl.Texture,
+        moderngl.Framebuffer,
+        moderngl.Renderbuffer,
+        moderngl.Program,
+    )
+    return sum(isinstance(o, kinds) for o in gc.get_objects())
+
+
+def test_no_gpu_object_is_created_per_frame(ctx, scene) -> None:
+    fbo = ctx.framebuffer(ctx.renderbuffer((160, 120), 4))
+    r = Renderer(ctx, scene, (160, 120), samples=4)
+    cam = cam_of(scene)
+    opt = ViewOptions(help_lines=[("H", "help")], fps=60.0)
+    r.render(fbo, 0.0, cam, opt)  # the first frame builds the tick marks
+    counts, names = _count_creations(ctx)
+    try:
+        before = _gl_objects()
+        writes = r._hud_text.writes
+        for i in range(200):
+            opt.tick_mode = "parameter" if i % 50 == 25 else opt.tick_mode
+            opt.show_help = i % 40 == 0
+            opt.status = f"frame {i // 20}"
+            cam.orbit(1.0, 0.0)
+            r.render(fbo, i * 0.03, cam, opt)
+        assert counts == {}, f"GPU objects created while rendering: {counts}"
+        assert _gl_objects() == before
+        assert r._hud_text.writes - writes == 200  # the HUD text changes every frame here
+    finally:
+        for name in names:
+            delattr(ctx, name)
+        r.release()
+        fbo.release()
+
+
+def test_hud_texture_is_written_only_when_its_text_changes(rend, target, scene) -> None:
+    cam = cam_of(scene)
+    opt = ViewOptions()
+    grab(rend, target, 1.0, cam, opt)
+    n = rend._hud_text.writes
+    grab(rend, target, 1.0, cam, opt)
+    assert rend._hud_text.writes == n
+    grab(rend, target, 1.1, cam, opt)
+    assert rend._hud_text.writes == n + 1
+
+
+def test_hud_help_status_and_error_show_up(rend, target, scene) -> None:
+    cam = cam_of(scene)
+    base = grab(rend, target, 1.0, cam, ViewOptions(show_graph=False))
+    err = grab(rend, target, 1.0, cam, ViewOptions(show_graph=False, error="scene.toml: bad key"))
+    red = (err[:, :, 0] > 200) & (err[:, :, 1] < 140) & (err[:, :, 2] < 140)
+    red0 = (base[:, :, 0] > 200) & (base[:, :, 1] < 140) & (base[:, :, 2] < 140)
+    assert red[:, : W // 2].sum() > red0[:, : W // 2].sum() + 20
+    helped = grab(
+        rend,
+        target,
+        1.0,
+        cam,
+        ViewOptions(show_graph=False, show_help=True, help_lines=[("Space", "play / pause")]),
+    )
+    assert np.abs(helped.astype(int) - base.astype(int)).max(axis=2)[H // 3 :, W // 3 :].any()
+    hidden = grab(rend, target, 1.0, cam, ViewOptions(show_graph=False, show_hud=False))
+    assert (hidden != base)[:40, :80].any()
+
+
+def test_inset_graph_cursor_follows_time(rend, target, scene) -> None:
+    cam = cam_of(scene)
+    opt = ViewOptions(**{**NOTHING, "show_graph": True})
+    imgs = [grab(rend, target, t, cam, opt) for t in (0.5, 5.5)]
+    want = np.rint(np.array(rmod.CURSOR[:3]) * 255)
+    xs = []
+    for img in imgs:
+        m = np.abs(img.astype(int) - want).max(axis=2) < 30
+        assert m.sum() > 10
+        xs.append(np.nonzero(m)[1].mean())
+    x, y, w, h = rmod.hud.graph_rect((W, H))
+    assert xs[1] - xs[0] == pytest.approx(w * 5.0 / 6.0, abs=4)
+
+
+def test_samples_are_clamped_and_resize_rebuilds(ctx, scene) -> None:
+    r = Renderer(ctx, scene, (64, 48), samples=64)
+    assert r.samples == ctx.max_samples
+    r.release()
+    r = Renderer(ctx, scene, (64, 48), samples=1)
+    assert r.samples == 0
+    r.resize((100, 60))
+    fbo = ctx.framebuffer(ctx.renderbuffer((100, 60), 4))
+    img = grab(r, fbo, 1.0, cam_of(scene), ViewOptions())
+    assert img.shape == (60, 100, 3)
+    with pytest.raises(ValueError, match="at least 1x1"):
+        r.resize((0, 10))
+    r.release()
+    r.release()  # twice is harmless
+    with pytest.raises(RuntimeError, match="after release"):
+        r.render(fbo, 0.0, cam_of(scene), ViewOptions())
