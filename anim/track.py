@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim import scene_schema as schema
+from anim._validate import did_you_mean
 from anim.arclength import ArcLength
 from anim.curves import Curve, make_curve
 from anim.easing import get_easing, get_easing_derivative
@@ -167,7 +168,7 @@ class ObjectTrack:
         ):
             if value not in allowed:
                 raise TrackError(f"object {spec.name!r}: {label} {value!r} is not one of "
-                                 f"{', '.join(allowed)}")
+                                 f"{', '.join(allowed)}{did_you_mean(str(value), allowed)}")
         if not spec.rate > 0:
             raise TrackError(f"object {spec.name!r}: rate must be > 0, got {spec.rate}")
         times = np.array([k.t for k in spec.keys], dtype=np.float64)
@@ -198,8 +199,13 @@ class ObjectTrack:
 
     @cached_property
     def _engine(self) -> Engine:
-        """The one-object evaluator (built on first use: a Scene uses its own batched one)."""
-        return Engine([self], backend="direct")
+        """The one-object evaluator, built on first use (a Scene batches its own).
+
+        Same polynomial back-end as Scene, so a track alone and inside a scene agree to
+        rounding; `anim.track_engine.DirectBackend` is the per-curve reference it is tested
+        against.
+        """
+        return Engine([self], backend="poly")
 
     # ------------------------------------------------------------------ construction
     @classmethod
