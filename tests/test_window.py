@@ -182,7 +182,9 @@ def test_keys_pause_step_switch_family_resize_and_quit(
         t = n / scene.fps
         reference = _offscreen(scene, t, show_hud=False)
         assert stepped.shape == (SIZE[1], SIZE[0], 3)
-        assert _diff(stepped, reference) < 1.0, "window pixels differ from offscreen at t"
+        moved = _diff(first, reference)  # the step moved the object (and the s(t) cursor)
+        assert moved > 0, "a frame step changed nothing"
+        assert _diff(stepped, reference) < 0.1 * moved, "window pixels differ from offscreen at t"
 
         viewer.keys(other_key)
         switched, n2 = viewer.screenshot()
