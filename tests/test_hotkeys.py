@@ -151,7 +151,9 @@ def test_help_and_readme_show_every_binding() -> None:
     text = "\n".join(help_lines())
     table = markdown_table()
     for h in HOTKEYS:
-        assert h.shown in text and h.description in text
-        assert h.shown in table
-    assert "Shift+←" in text and "F1" in text and "wheel" in table
-    assert len(help_rows()) == len(help_lines())
+        shown = "1-6" if h.key.isdigit() else h.shown  # the family keys share one row
+        assert shown in text and (h.row or h.description) in text, h
+        assert shown in table
+    assert "Shift+Left" in text and "F1" in text and "wheel" in table
+    assert len(help_rows()) == len(help_lines()) <= 26  # fits the overlay
+    assert all(line.isascii() for line in help_lines())  # the HUD font has ASCII only

@@ -21,7 +21,7 @@ FAMILY_KEYS: tuple[tuple[str, str, str], ...] = (
     ("1", "linear", "linear"),
     ("2", "hermite", "Hermite"),
     ("3", "catmull-rom", "Catmull-Rom"),
-    ("4", "bezier", "Bézier"),
+    ("4", "bezier", "Bezier"),
     ("5", "bspline", "B-spline"),
     ("6", "nurbs", "NURBS"),
 )
@@ -52,7 +52,11 @@ Action = Callable[[Controls], None]
 
 @dataclass(frozen=True)
 class Hotkey:
-    """One binding. `shift` bindings need Shift; `repeat` ones also fire on key repeat."""
+    """One binding. `shift` bindings need Shift; `repeat` ones also fire on key repeat.
+
+    Neighbouring bindings with the same `row` share one line of the help (e.g. "Left /
+    Right  one frame back / forward"), which keeps the overlay short.
+    """
 
     key: str
     action: Action
@@ -60,6 +64,7 @@ class Hotkey:
     shift: bool = False
     repeat: bool = False
     label: str = ""
+    row: str = ""
 
     @property
     def shown(self) -> str:
@@ -69,9 +74,10 @@ class Hotkey:
 
 
 _LABELS = {
-    "TAB": "Tab", "SPACE": "Space", "LEFT": "←", "RIGHT": "→", "UP": "↑", "DOWN": "↓",
+    "TAB": "Tab", "SPACE": "Space", "LEFT": "Left", "RIGHT": "Right", "UP": "Up", "DOWN": "Down",
     "LEFT_BRACKET": "[", "RIGHT_BRACKET": "]", "HOME": "Home", "ESCAPE": "Esc",
 }  # fmt: skip
+"""Key labels in plain ASCII: the HUD's bitmap font has no arrow glyphs."""
 
 
 # -- actions -----------------------------------------------------------------------
@@ -190,37 +196,43 @@ def quit_viewer(c: Controls) -> None:
     c.quit()
 
 
+_FAMILY_ROW = "spline: " + " / ".join(shown for _, _, shown in FAMILY_KEYS)
+
 HOTKEYS: tuple[Hotkey, ...] = (
-    *(Hotkey(k, _family(f), f"{shown} spline") for k, f, shown in FAMILY_KEYS),
-    Hotkey("TAB", next_family, "next spline family"),
-    Hotkey("TAB", previous_family, "previous spline family", shift=True),
+    *(Hotkey(k, _family(f), f"{shown} spline", row=_FAMILY_ROW) for k, f, shown in FAMILY_KEYS),
+    Hotkey("TAB", next_family, "next spline family", row="next / previous spline family"),
+    Hotkey("TAB", previous_family, "previous spline family", shift=True,
+           row="next / previous spline family"),
     Hotkey("A", cycle_alpha, "Catmull-Rom alpha: uniform / centripetal / chordal"),
     Hotkey("T", cycle_timing, "timing: keys / arc length / parametric"),
-    Hotkey("E", next_easing, "next easing"),
-    Hotkey("E", previous_easing, "previous easing", shift=True),
+    Hotkey("E", next_easing, "next easing", row="next / previous easing"),
+    Hotkey("E", previous_easing, "previous easing", shift=True, row="next / previous easing"),
     Hotkey("SPACE", play_pause, "play / pause"),
-    Hotkey("LEFT", frame_back, "one frame back", repeat=True),
-    Hotkey("RIGHT", frame_forward, "one frame forward", repeat=True),
-    Hotkey("LEFT", to_start, "to the start", shift=True),
-    Hotkey("RIGHT", to_end, "to the end", shift=True),
-    Hotkey("UP", next_key, "next key", repeat=True),
-    Hotkey("DOWN", previous_key, "previous key", repeat=True),
-    Hotkey("LEFT_BRACKET", slower, "slower playback (halve speed)", repeat=True),
-    Hotkey("RIGHT_BRACKET", faster, "faster playback (double speed)", repeat=True),
+    Hotkey("LEFT", frame_back, "one frame back", repeat=True, row="one frame back / forward"),
+    Hotkey("RIGHT", frame_forward, "one frame forward", repeat=True,
+           row="one frame back / forward"),
+    Hotkey("LEFT", to_start, "to the start", shift=True, row="to the start / end"),
+    Hotkey("RIGHT", to_end, "to the end", shift=True, row="to the start / end"),
+    Hotkey("UP", next_key, "next key", repeat=True, row="next / previous key"),
+    Hotkey("DOWN", previous_key, "previous key", repeat=True, row="next / previous key"),
+    Hotkey("LEFT_BRACKET", slower, "slower playback (halve speed)", repeat=True,
+           row="playback speed: halve / double"),
+    Hotkey("RIGHT_BRACKET", faster, "faster playback (double speed)", repeat=True,
+           row="playback speed: halve / double"),
     Hotkey("L", cycle_loop, "loop mode: once / loop / ping-pong"),
     Hotkey("P", toggle_polygon, "control polygon on / off"),
-    Hotkey("K", toggle_tick_mode, "ticks at equal arc length ↔ equal u"),
+    Hotkey("K", toggle_tick_mode, "ticks at equal arc length / at equal u"),
     Hotkey("D", toggle_spacing, "spacing dots (the inbetweens) on / off"),
     Hotkey("G", toggle_graph, "distance-time graph s(t) on / off"),
     Hotkey("I", toggle_hud, "HUD text on / off"),
     Hotkey("HOME", frame_all, "frame everything"),
     Hotkey("R", reload, "reload the scene file"),
     Hotkey("S", screenshot, "screenshot to PNG (path printed)"),
-    Hotkey("H", toggle_help, "this help"),
-    Hotkey("F1", toggle_help, "this help"),
-    Hotkey("ESCAPE", quit_viewer, "quit"),
-    Hotkey("Q", quit_viewer, "quit"),
-)
+    Hotkey("H", toggle_help, "this help", row="this help"),
+    Hotkey("F1", toggle_help, "this help", row="this help"),
+    Hotkey("ESCAPE", quit_viewer, "quit", row="quit"),
+    Hotkey("Q", quit_viewer, "quit", row="quit"),
+)  # fmt: skip
 
 MOUSE: tuple[tuple[str, str], ...] = (
     ("left drag", "orbit around the target"),
@@ -253,13 +265,20 @@ def dispatch(controls: Controls, key: str, shift: bool = False, repeat: bool = F
 
 
 def help_rows() -> list[tuple[str, str]]:
-    """(keys, description) rows, shared descriptions merged: ViewOptions.help_lines."""
-    rows: list[tuple[str, str]] = []
+    """(keys, description) rows, bindings sharing a `row` merged: ViewOptions.help_lines."""
+    groups: list[list[Hotkey]] = []
     for h in HOTKEYS:
-        if rows and rows[-1][1] == h.description:
-            rows[-1] = (f"{rows[-1][0]} / {h.shown}", h.description)
+        if groups and h.row and groups[-1][0].row == h.row:
+            groups[-1].append(h)
         else:
-            rows.append((h.shown, h.description))
+            groups.append([h])
+    rows: list[tuple[str, str]] = []
+    for g in groups:
+        if len(g) > 2 and all(h.key.isdigit() for h in g):
+            keys = f"{g[0].shown}-{g[-1].shown}"
+        else:
+            keys = " / ".join(h.shown for h in g)
+        rows.append((keys, g[0].row or g[0].description))
     return rows + list(MOUSE)
 
 
