@@ -10,6 +10,7 @@ contiguous slices (no gathers at all).
 from __future__ import annotations
 
 import bisect
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -42,8 +43,16 @@ class _Table:
     def __init__(self, coef: NDArray[np.float64]) -> None:
         self.order = coef.shape[1]
         self.dh = coef.shape[2]
-        self.rows = coef.transpose(0, 2, 1).tolist()  # [segment][coordinate][power]: scalars
         self.cols = np.ascontiguousarray(coef.transpose(2, 1, 0))  # (Dh, order, S) for np.take
+        self._coef = coef
+        self._rows: list[list[list[float]]] | None = None
+
+    @property
+    def rows(self) -> list[list[list[float]]]:
+        """[segment][coordinate][power] as Python floats (built on first sorted evaluation)."""
+        if self._rows is None:
+            self._rows = self._coef.transpose(0, 2, 1).tolist()
+        return self._rows
 
 
 def _differentiate(coef: NDArray[np.float64], inv_h: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -108,8 +117,15 @@ class Piecewise:
         h = np.diff(breaks)
         self.h = h
         self.inv_h = 1.0 / h
-        # Exactly uniform breaks (the common case: integers) allow an O(1) segment lookup.
-        self.uniform = bool(np.all(breaks == breaks[0] + h[0] * np.arange(s + 1)))
+        # Breaks 0, h, 2h, … with h a power of two (the common case: integers) make
+        # floor(u / h) exact in floating point, so it agrees with searchsorted for every u.
+        # Any other breaks use the grid lookup, which is exact too.
+        h0 = float(h[0])
+        self.uniform = bool(
+            self.u0 == 0.0
+            and math.frexp(h0)[0] == 0.5
+            and np.all(breaks == h0 * np.arange(s + 1))
+        )
         self._h0 = float(h[0])
         self._inv_h0 = 1.0 / self._h0
         self._inner = breaks[1:-1].copy()
@@ -136,7 +152,7 @@ class Piecewise:
         """Segment index and local w for parameters already clamped to [u0, u1]."""
         s = self.segments
         if self.uniform:
-            x = (u - self.u0) * self._inv_h0
+            x = u * self._inv_h0
             idx = x.astype(np.intp)
             np.minimum(idx, s - 1, out=idx)
             w = x - idx
@@ -161,7 +177,7 @@ class Piecewise:
         """Scalar `locate` without numpy overhead."""
         s = self.segments
         if self.uniform:
-            x = (u - self.u0) * self._inv_h0
+            x = u * self._inv_h0
             i = min(int(x), s - 1)
             return i, x - i
         i = bisect.bisect_right(self._inner_list, u)
