@@ -285,6 +285,8 @@ def capture_scene(
     rate = float(scene.fps if fps is None else fps)
     if not np.isfinite(rate) or rate <= 0:
         raise CaptureError(f"fps must be a positive number, got {fps!r}")
+    if rate != scene.fps:  # the HUD's frame numbers and the spacing dots follow the new rate
+        scene = scene.replace(fps=rate)
     frame_count = round(scene.duration * rate)
     if frames is None:
         wanted = range(frame_count)

@@ -13,7 +13,7 @@ the same machine whatever range or process it is rendered in.
 from __future__ import annotations
 
 from types import TracebackType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -89,7 +89,8 @@ class OffscreenRenderer:
                     f"size {self.size[0]}x{self.size[1]} exceeds this GL's limit of {limit} pixels"
                 )
             self.samples = supported_samples(samples, self.ctx.max_samples)
-            self.camera = OrbitCamera.from_scene(scene.camera)
+            # cast: the camera protocol wants settable fields, Scene.camera is frozen (reads only).
+            self.camera = OrbitCamera.from_scene(cast(Any, scene.camera))
             self.options = options if options is not None else ViewOptions()
             # Colour only: the renderer resolves into it with a blit, and a depth
             # attachment here would make that blit resolve depth too (several ms).
@@ -110,11 +111,13 @@ class OffscreenRenderer:
         """Draw the scene at time ``t`` into the offscreen framebuffer (no readback)."""
         if self._closed:
             raise CaptureError("OffscreenRenderer is closed")
-        self.renderer.render(self.fbo, float(t), self.camera, self.options)
+        with self.ctx:  # make our context current (another renderer may have been used)
+            self.renderer.render(self.fbo, float(t), self.camera, self.options)
 
     def read_into(self, out: NDArray[np.uint8]) -> None:
         """Copy the framebuffer into ``out`` ((H, W, 3) uint8), top row first."""
-        self.fbo.read_into(self._readback, components=3, alignment=1)
+        with self.ctx:
+            self.fbo.read_into(self._readback, components=3, alignment=1)
         np.copyto(out, self._readback[::-1])
 
     def render_into(self, n: int, out: NDArray[np.uint8]) -> None:
@@ -145,10 +148,16 @@ class OffscreenRenderer:
         if self._closed:
             return
         self._closed = True
-        self.renderer.release()
-        self.fbo.release()
-        self._color.release()
+        with self.ctx:
+            self.renderer.release()
+            self.fbo.release()
+            self._color.release()
         self.ctx.release()
+
+    def gl_error(self) -> str:
+        """This context's GL error state ("GL_NO_ERROR" when all is well)."""
+        with self.ctx:
+            return str(self.ctx.error)
 
     def __enter__(self) -> OffscreenRenderer:
         return self
