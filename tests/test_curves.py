@@ -344,3 +344,10 @@ def test_update_changes_coefficients_and_breakpoints() -> None:
     np.testing.assert_array_equal(c.coefficients[:3], before)  # local control: old spans kept
     c.update(ends="clamped")
     np.testing.assert_allclose(c.evaluate(4.0), [12.0, 1.0, 0.0], atol=1e-14)
+
+
+def test_rational_scalar_path_equals_vector_path() -> None:
+    c = make_curve("nurbs", KEYS, degree=2, weights=[1.0, 3.0, 0.5, 2.0, 1.0, 0.7])
+    u = np.linspace(*c.domain, 29)
+    np.testing.assert_allclose([c.evaluate(float(x)) for x in u], c.evaluate(u), atol=1e-13)
+    np.testing.assert_allclose([c.derivative(float(x)) for x in u], c.derivative(u), atol=1e-12)

@@ -49,7 +49,7 @@ class _Table:
 
     @property
     def rows(self) -> list[list[list[float]]]:
-        """[segment][coordinate][power] as Python floats (built on first sorted evaluation)."""
+        """[segment][coordinate][power] as Python floats (built on first use)."""
         if self._rows is None:
             self._rows = self._coef.transpose(0, 2, 1).tolist()
         return self._rows
@@ -89,6 +89,17 @@ def _segment_grid(
     first = np.searchsorted(cb, np.arange(cells), side="left").astype(np.intp)
     nxt = np.concatenate([inner, [np.inf]])  # nxt[i]: the break that ends segment i
     return inv_g, cells, first, nxt, steps
+
+
+def _horner1(rows: list[list[float]], w: float) -> list[float]:
+    """Horner's rule on Python floats, one coefficient row per coordinate."""
+    out = []
+    for cd in rows:
+        r = cd[0]
+        for x in cd[1:]:
+            r = r * w + x
+        out.append(r)
+    return out
 
 
 class Piecewise:
@@ -144,8 +155,6 @@ class Piecewise:
             self._der = _Table(np.concatenate([coef, pad], axis=2))
         else:
             self._der = _Table(self.dcoef)
-        self._pows = np.arange(order - 1, -1, -1, dtype=np.float64)
-        self._dpows = np.arange(max(order - 2, 0), -1, -1, dtype=np.float64)
 
     # ---------------------------------------------------------------- lookup
     def locate(self, u: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
@@ -280,18 +289,20 @@ class Piecewise:
         return (d2[:, :-1] - 2.0 * p1 * d1[:, -1:] - p * d2[:, -1:]) / wt
 
     def value1(self, u: float) -> NDArray[np.float64]:
-        """One point (D,) at a clamped scalar u — the per-frame path, kept lean."""
+        """One point (D,) at a clamped scalar u — the per-frame path: plain-float Horner."""
         i, w = self.locate1(u)
-        hv = (w**self._pows) @ self.coef[i]
+        hv = _horner1(self._val.rows[i], w)
         if not self.rational:
-            return hv
-        return hv[:-1] / hv[-1]
+            return np.array(hv)
+        wt = hv[-1]
+        return np.array([x / wt for x in hv[:-1]])
 
     def deriv1(self, u: float) -> NDArray[np.float64]:
-        """dP/du (D,) at a clamped scalar u."""
+        """dP/du (D,) at a clamped scalar u (quotient rule for rational curves)."""
         i, w = self.locate1(u)
-        dv = (w**self._dpows) @ self.dcoef[i]
+        v = _horner1(self._der.rows[i], w)
         if not self.rational:
-            return dv
-        hv = (w**self._pows) @ self.coef[i]
-        return (dv[:-1] - hv[:-1] / hv[-1] * dv[-1]) / hv[-1]
+            return np.array(v)
+        d = self.dim
+        wt, dwt = v[d], v[2 * d + 1]
+        return np.array([(v[d + 1 + k] - v[k] / wt * dwt) / wt for k in range(d)])
