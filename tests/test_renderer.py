@@ -8,6 +8,7 @@ components by scipy.ndimage.label.
 from __future__ import annotations
 
 import gc
+import itertools
 from collections.abc import Iterator
 from typing import Any
 
@@ -263,7 +264,6 @@ def test_switching_family_changes_pixels_only_where_the_curves_differ(ctx) -> No
 
 # ----------------------------------------------------------------------------- ticks
 def _quad_length(track: Any) -> float:
-    u0, u1 = track.curve.domain
     br = np.asarray(track.curve.breakpoints())
 
     def speed(u: float) -> float:
@@ -271,7 +271,7 @@ def _quad_length(track: Any) -> float:
 
     return sum(
         integrate.quad(speed, lo, hi, epsabs=1e-11, epsrel=1e-11)[0]
-        for lo, hi in zip(br[:-1], br[1:], strict=True)
+        for lo, hi in itertools.pairwise(br)
     )
 
 
@@ -477,7 +477,7 @@ def test_inset_graph_cursor_follows_time(rend, target, scene) -> None:
         m = np.abs(img.astype(int) - want).max(axis=2) < 30
         assert m.sum() > 10
         xs.append(np.nonzero(m)[1].mean())
-    x, y, w, h = rmod.hud.graph_rect((W, H))
+    w = rmod.hud.graph_rect((W, H))[2]
     assert xs[1] - xs[0] == pytest.approx(w * 5.0 / 6.0, abs=4)
 
 

@@ -49,10 +49,10 @@ TRIAD_WIDTH = 2.0
 KEY_RADIUS = 5.5
 CONTROL_RADIUS = 4.5
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
-SPACING_RADIUS = 2.2
+SPACING_RADIUS = 2.6  # drawn under the 3 px curve: 1 px shows each side
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
-OBJECT_SCALE = 0.07  # dart length as a fraction of the scene's bounding-box diagonal
+OBJECT_SCALE = 0.09  # dart length as a fraction of the scene's bounding-box diagonal
 LIGHT = np.array([0.35, 0.85, 0.4]) / np.linalg.norm([0.35, 0.85, 0.4])
 HUD_SIZE = (640, 240)
 HELP_SIZE = (640, 540)
@@ -251,7 +251,7 @@ class Renderer:
         gs, ge, major, step, height = geo.grid_segments(lo, hi, up)
         gcol = np.where(major[:, None], GRID_MAJOR, GRID_MINOR)
         self._grid = _Lines.build(ctx, line, geo.segment_vertices(gs, ge, GRID_WIDTH, gcol))
-        a_s, a_e, a_c = geo.axes_segments(2.0 * step, height, up)
+        a_s, a_e, a_c = geo.axes_segments(step, height, up)
         self._axes = _Lines.build(ctx, line, geo.segment_vertices(a_s, a_e, AXIS_WIDTH, a_c))
 
         curves, edges, outlines, markers, spacing, graphs = [], [], [], [], [], []
@@ -392,6 +392,12 @@ class Renderer:
         w, h = self.size
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
+        # Texture uploads first: on a tiled software rasteriser (llvmpipe) a write to a
+        # texture that the frame already uses forces a flush of the multisampled tiles.
+        if options.show_hud:
+            self._hud_text.set_lines(self._hud_lines(float(t), poses, options))
+        if options.show_help:
+            self._help_text.set_lines(hud.help_text(options.help_lines))
 
         fbo.use()
         ctx.viewport = (0, 0, w, h)
@@ -414,23 +420,21 @@ class Renderer:
         vp = camera.view_projection(w / h)
         vp_bytes = gl_bytes(vp)
 
-        self._lines_pass(
-            vp_bytes,
+        _u(self._line, "u_mvp").write(vp_bytes)
+        _u(self._sprite, "u_mvp").write(vp_bytes)
+        # back to front in depth bias: spacing dots peek out from under the curve, tick
+        # marks and markers sit on top of it
+        self._draw_layers(
             [
                 (options.show_grid, self._grid, 0.0),
                 (options.show_axes, self._axes, 1e-5),
                 (options.show_polygon, self._edges, 2e-5),
-                (options.show_curve, self._curve, 3e-5),
-            ],
-        )
-        self._sprites_pass(
-            vp_bytes,
-            [
+                (options.show_spacing, self._spacing, 3e-5),
+                (options.show_curve, self._curve, 6e-5),
                 (options.show_ticks, self._ticks.get(options.tick_mode), 2e-4),
-                (options.show_spacing, self._spacing, 3e-4),
                 (options.show_polygon, self._outlines, 4e-4),
                 (options.show_polygon, self._markers, 5e-4),
-            ],
+            ]
         )
         if options.show_object:
             self._draw_objects(vp, poses, options.show_triad)
@@ -439,10 +443,8 @@ class Renderer:
         if options.show_graph and self._graph is not None:
             self._draw_graph(float(t), poses)
         if options.show_hud:
-            self._hud_text.set_lines(self._hud_lines(float(t), poses, options))
             self._blit(self._hud_text, 12, 12)
         if options.show_help:
-            self._help_text.set_lines(hud.help_text(options.help_lines))
             hw, hh = self._help_text.content_size
             self._blit(self._help_text, max((w - hw) // 2, 0), max((h - hh) // 2, 0))
         ctx.copy_framebuffer(target, fbo)
@@ -450,21 +452,10 @@ class Renderer:
         # creating objects, which must not be our fbo once it is released (resize/release)
         target.use()
 
-    def _lines_pass(self, mvp: bytes, layers: Sequence[tuple[bool, _Lines | None, float]]) -> None:
-        prog = self._line
-        _u(prog, "u_mvp").write(mvp)
+    def _draw_layers(self, layers: Sequence[tuple[bool, _Lines | _Sprites | None, float]]) -> None:
         for show, batch, bias in layers:
             if show and batch is not None:
-                _u(prog, "u_depth_bias").value = bias
-                batch.draw()
-
-    def _sprites_pass(
-        self, mvp: bytes, layers: Sequence[tuple[bool, _Sprites | None, float]]
-    ) -> None:
-        prog = self._sprite
-        _u(prog, "u_mvp").write(mvp)
-        for show, batch, bias in layers:
-            if show and batch is not None:
+                prog = self._line if isinstance(batch, _Lines) else self._sprite
                 _u(prog, "u_depth_bias").value = bias
                 batch.draw()
 
