@@ -78,9 +78,15 @@ NOTHING = dict(
 )
 
 
-def scene_toml(family: str, keys: list[list[float]] = KEYS, extra: str = "") -> str:
+def scene_toml(
+    family: str, keys: list[list[float]] = KEYS, extra: str = "", weights: list[float] | None = None
+) -> str:
+    w = weights or [1.0] * len(keys)
     rows = ",\n".join(
-        f"  {{ t = {t}, p = [{p[0]}, {p[1]}, {p[2]}] }}" for t, p in zip(TIMES, keys, strict=True)
+        f"  {{ t = {t}, p = [{p[0]}, {p[1]}, {p[2]}], weight = {wk} }}"
+        if weights
+        else f"  {{ t = {t}, p = [{p[0]}, {p[1]}, {p[2]}] }}"
+        for t, p, wk in zip(TIMES, keys, w, strict=True)
     )
     return f"""
 title = "test scene"
@@ -103,10 +109,12 @@ keys = [
 """
 
 
-def make_scene(family: str = "catmull-rom", extra: str = "") -> Any:
+def make_scene(
+    family: str = "catmull-rom", extra: str = "", weights: list[float] | None = None
+) -> Any:
     from anim.scene import loads_scene
 
-    return loads_scene(scene_toml(family, extra=extra))
+    return loads_scene(scene_toml(family, extra=extra, weights=weights))
 
 
 @pytest.fixture(scope="module")
@@ -337,6 +345,29 @@ def test_keys_and_pure_control_points_have_distinct_markers(ctx, target) -> None
         want, other = (key_rgb, ctl_rgb) if k else (ctl_rgb, key_rgb)
         assert np.abs(rgb - want).max() < 30, (rgb, want)
         assert np.abs(rgb - other).max() > 60
+
+
+def test_nurbs_weight_shows_as_marker_size(ctx, target) -> None:
+    scene = make_scene("nurbs", weights=[1.0, 1.0, 4.0, 1.0, 1.0])
+    cam = cam_of(scene)
+    opt = ViewOptions(**{**NOTHING, "show_polygon": True})
+    r = Renderer(ctx, scene, (W, H))
+    try:
+        img = grab(r, target, 0.0, cam, opt)
+    finally:
+        r.release()
+    poly = scene.objects[0].curve.control_polygon()
+    np.testing.assert_allclose(poly.weights, [1, 1, 4, 1, 1])
+    marker = np.zeros(img.shape[:2], bool)
+    for rgb in (rmod.KEY_MARKER, rmod.CONTROL_MARKER):
+        want = np.rint(np.array(rgb[:3]) * 255)
+        marker |= np.abs(img.astype(int) - want).max(axis=2) < 40
+    labels, _ = ndimage.label(marker)
+    px = project(cam, np.asarray(poly.points)).astype(int)
+    areas = [(labels == labels[y, x]).sum() if labels[y, x] else 0 for x, y in px]
+    assert min(areas) > 0
+    # radius grows with sqrt(weight): weight 4 doubles it, about 4x the area
+    assert areas[2] / np.mean([areas[1], areas[3]]) == pytest.approx(4.0, rel=0.35)
 
 
 def test_spacing_dots_mark_the_position_at_every_frame(rend, target, scene) -> None:

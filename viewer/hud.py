@@ -157,12 +157,23 @@ class TextLayer:
         self.writes += 1
         return True
 
+    def set_font_size(self, size: int) -> None:
+        """Change the text size; the next `set_lines` re-renders."""
+        if size != self.font_size:
+            self.font_size = size
+            self._lines = None
+
     @property
     def empty(self) -> bool:
         return not self._lines
 
     def release(self) -> None:
         self.texture.release()
+
+
+def font_size_for(height: int) -> int:
+    """HUD text size for a framebuffer height: smaller text in small frames."""
+    return 15 if height >= 540 else 13 if height >= 360 else 11
 
 
 def help_text(help_lines: Sequence[tuple[str, str]]) -> list[TextLine]:

@@ -395,6 +395,7 @@ class Renderer:
         # Texture uploads first: on a tiled software rasteriser (llvmpipe) a write to a
         # texture that the frame already uses forces a flush of the multisampled tiles.
         if options.show_hud:
+            self._hud_text.set_font_size(hud.font_size_for(h))
             self._hud_text.set_lines(self._hud_lines(float(t), poses, options))
         if options.show_help:
             self._help_text.set_lines(hud.help_text(options.help_lines))
