@@ -141,11 +141,18 @@ def path_normals(points: F64, tangents: F64, up: F64) -> F64:
     return r
 
 
-def path_frame(tangent: F64, normal_guess: F64) -> F64:
-    """Quaternions from exact unit tangents and interpolated table normals (re-orthogonalised)."""
+def path_frame(tangent: F64, normal_guess: F64, up: F64) -> F64:
+    """Quaternions from exact unit tangents and interpolated table normals.
+
+    The normal is re-orthogonalised against the exact tangent and gets the same pull
+    towards `up` as the table (so where the tangent is far from `up` the model's top is
+    exactly in the plane of tangent and up, between table samples too).
+    """
     n = normal_guess - np.sum(normal_guess * tangent, -1, keepdims=True) * tangent
     ln = np.linalg.norm(n, axis=-1, keepdims=True)
     n = np.where(ln > 1e-9, n / np.where(ln > 1e-9, ln, 1.0), perpendicular(tangent))
+    target, s = up_normal(tangent, up)
+    n = _unit(_pull_towards(n, target, tangent, _pull_weight(s)))
     return frame_quat(tangent, n)
 
 

@@ -121,7 +121,7 @@ def monotone_slopes(x: ArrayLike, y: ArrayLike) -> F64:
     w1 = 2.0 * h[1:] + h[:-1]
     w2 = h[1:] + 2.0 * h[:-1]
     same = (m[:-1] * m[1:]) > 0
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         inner = (w1 + w2) / (w1 / m[:-1] + w2 / m[1:])
     d[1:-1] = np.where(same, inner, 0.0)
     d[0] = _edge_slope(h[0], h[1], m[0], m[1])

@@ -437,7 +437,7 @@ class Engine:
             ln = np.linalg.norm(dv, axis=1, keepdims=True)
             tan = np.where(ln > 1e-12, dv / np.where(ln > 1e-12, ln, 1.0), tt)
             tan /= np.linalg.norm(tan, axis=1, keepdims=True)
-            q[m] = orient.path_frame(tan, nrm)
+            q[m] = orient.path_frame(tan, nrm, self.up[c])
         m = mode == ORIENT_CODES["look-at"]
         if m.any():
             c = cols[m]

@@ -1,0 +1,167 @@
+"""anim.orientation and orientation tracks: frames, path following, slerp vs squad, look-at."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from anim.errors import QuaternionError
+from anim.orientation import (
+    check_unit_quaternions,
+    frame_quat,
+    look_at_frame,
+    matrix_to_quat,
+    path_normals,
+)
+from anim.quaternion import rotate
+from anim.track import ObjectTrack
+
+X = np.array([1.0, 0.0, 0.0])
+Y = np.array([0.0, 1.0, 0.0])
+
+
+def _angle(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Rotation angle between unit quaternions (q and −q are the same rotation)."""
+    q1 = np.where((np.sum(q0 * q1, axis=-1) < 0)[..., None], -q1, q1)
+    return 4.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))
+
+
+def test_matrix_to_quat_matches_scipy_for_random_rotations() -> None:
+    rot = Rotation.random(2000, random_state=11)
+    q = matrix_to_quat(rot.as_matrix())
+    ref = rot.as_quat()
+    ref *= np.where(ref[:, 3:] < 0, -1.0, 1.0)
+    assert np.abs(q - ref).max() < 1e-14
+    # Near-180° rotations (w ≈ 0) are where naive formulas lose accuracy.
+    axes = Rotation.random(200, random_state=2).apply(X)
+    flip = Rotation.from_rotvec(axes * np.pi)
+    q = matrix_to_quat(flip.as_matrix())
+    assert _angle(q, flip.as_quat()).max() < 1e-7
+
+
+@given(st.lists(st.floats(-1, 1), min_size=6, max_size=6))
+def test_frame_quat_maps_x_to_forward_and_y_to_normal(v: list[float]) -> None:
+    f = np.array(v[:3])
+    if np.linalg.norm(f) < 1e-3:
+        return
+    f /= np.linalg.norm(f)
+    n = np.array(v[3:]) - np.dot(v[3:], f) * f
+    if np.linalg.norm(n) < 1e-3:
+        return
+    n /= np.linalg.norm(n)
+    q = frame_quat(f[None], n[None])[0]
+    assert np.linalg.norm(q) == pytest.approx(1.0)
+    assert rotate(q, X) == pytest.approx(f, abs=1e-12)
+    assert rotate(q, Y) == pytest.approx(n, abs=1e-12)
+
+
+def _vertical_loop_track(**opts: object) -> ObjectTrack:
+    """A path that climbs straight up through vertical and comes back down the other way."""
+    pts = [[-6, 0, 0], [-2, 0, 0], [0, 2, 0], [0, 6, 0], [0, 10, 0], [2, 12, 0.5], [6, 12, 1]]
+    return ObjectTrack.from_keys(np.arange(len(pts), dtype=float) * 2.0, pts, spline="catmull-rom",
+                                 orientation="path", **opts)
+
+
+def test_path_frame_follows_tangent_and_never_flips_through_vertical() -> None:
+    tr = _vertical_loop_track()
+    t = np.linspace(0, 12, 4001)
+    poses = tr.evaluate_many(t)
+    d = tr.curve.derivative(poses.u)
+    tangent = d / np.linalg.norm(d, axis=1, keepdims=True)
+    nose = rotate(poses.quaternion, X)
+    assert np.abs(nose - tangent).max() < 1e-9
+    # Vertical is really reached (tangent parallel to up) ...
+    assert np.max(tangent @ Y) > 0.999
+    # ... and between consecutive samples the frame turns only a little: no flip anywhere.
+    step = _angle(poses.quaternion[1:], poses.quaternion[:-1])
+    assert step.max() < np.radians(2.0)
+    # Far from vertical the up vector is respected: top of the model stays in the up plane.
+    top = rotate(poses.quaternion, Y)
+    level = np.abs(tangent @ Y) < 0.3
+    side = np.cross(tangent[level], Y)
+    side /= np.linalg.norm(side, axis=1, keepdims=True)
+    assert np.abs(np.sum(top[level] * side, axis=1)).max() < 1e-6
+    assert np.all(top[level] @ Y > 0)
+
+
+def test_path_normals_stay_orthonormal_on_a_helix() -> None:
+    s = np.linspace(0, 6 * np.pi, 600)
+    pts = np.stack([np.cos(s), 0.3 * s, np.sin(s)], axis=1)[None]
+    tan = np.stack([-np.sin(s), np.full_like(s, 0.3), np.cos(s)], axis=1)[None]
+    tan /= np.linalg.norm(tan, axis=2, keepdims=True)
+    n = path_normals(pts, tan, np.array([[0.0, 1.0, 0.0]]))
+    assert np.abs(np.sum(n * tan, axis=2)).max() < 1e-12
+    assert np.abs(np.linalg.norm(n, axis=2) - 1).max() < 1e-12
+    assert np.all(np.sum(n[0, 1:] * n[0, :-1], axis=1) > 0.99)
+
+
+def _angular_speed(tr: ObjectTrack, t: np.ndarray, h: float = 1e-5) -> np.ndarray:
+    qa = tr.evaluate_many(t - h).quaternion
+    qb = tr.evaluate_many(t + h).quaternion
+    return _angle(qa, qb) / (2 * h)
+
+
+def test_squad_is_c1_across_keys_where_slerp_is_not() -> None:
+    rots = Rotation.from_euler("XYZ", [[0, 0, 0], [90, 0, 0], [90, 90, 0], [0, 90, 120],
+                                       [0, 0, 170]], degrees=True).as_quat()
+    times = np.array([0.0, 2.0, 4.0, 6.0, 8.0])
+    pts = np.stack([times, np.zeros(5), np.zeros(5)], axis=1)
+    slerp = ObjectTrack.from_keys(times, pts, rots, spline="linear", rotation="slerp")
+    squad = slerp.with_options(rotation="squad")
+    for k in (2.0, 4.0, 6.0):
+        eps = 1e-3
+        # Angular velocity vectors just before and after the key (world frame).
+        def omega(tr: ObjectTrack, t: float) -> np.ndarray:
+            q0, q1 = tr.evaluate_many([t - 1e-6, t + 1e-6]).quaternion
+            r = Rotation.from_quat(q1) * Rotation.from_quat(q0).inv()
+            return r.as_rotvec() / 2e-6
+
+        jump_slerp = np.linalg.norm(omega(slerp, k - eps) - omega(slerp, k + eps))
+        jump_squad = np.linalg.norm(omega(squad, k - eps) - omega(squad, k + eps))
+        assert jump_slerp > 0.2  # rad/s: the axis changes abruptly at the key
+        assert jump_squad < 0.01
+    # Both pass through every key orientation at its time.
+    for tr in (slerp, squad):
+        q = tr.evaluate_many(times).quaternion
+        assert _angle(q, rots).max() < 1e-9
+    # And they differ visibly in between.
+    mid = np.array([1.0, 3.0, 5.0, 7.0])
+    assert np.degrees(_angle(slerp.evaluate_many(mid).quaternion,
+                             squad.evaluate_many(mid).quaternion)).max() > 5.0
+
+
+def test_slerp_orientation_has_constant_angular_speed_inside_an_interval() -> None:
+    rots = Rotation.from_euler("Y", [[0], [120]], degrees=True).as_quat()
+    tr = ObjectTrack.from_keys([0.0, 4.0], [[0, 0, 0], [1, 0, 0]], rots, spline="linear")
+    w = _angular_speed(tr, np.linspace(0.5, 3.5, 7))
+    assert w == pytest.approx(np.radians(120) / 4.0, rel=1e-6)
+
+
+def test_look_at_points_the_nose_at_the_target() -> None:
+    target = np.array([1.0, 2.0, -3.0])
+    pts = [[-5, 0, 0], [0, 0, 5], [5, 0, 0], [0, 0, -5]]
+    tr = ObjectTrack.from_keys([0, 1, 2, 3], pts, orientation="look-at",
+                               look_at=tuple(target))
+    poses = tr.evaluate_many(np.linspace(0, 3, 31))
+    want = target - poses.position
+    want /= np.linalg.norm(want, axis=1, keepdims=True)
+    assert np.abs(rotate(poses.quaternion, X) - want).max() < 1e-12
+    # Straight above: still a valid unit frame, not NaN.
+    q = look_at_frame(np.array([[0.0, 1.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
+    assert np.isfinite(q).all() and np.linalg.norm(q) == pytest.approx(1.0)
+
+
+def test_fixed_orientation_is_identity() -> None:
+    tr = ObjectTrack.from_keys([0, 1], [[0, 0, 0], [1, 1, 1]], orientation="fixed")
+    assert tr.evaluate(0.5).quaternion == pytest.approx([0, 0, 0, 1])
+
+
+def test_check_unit_quaternions() -> None:
+    assert check_unit_quaternions([0, 0, 0, 2]) == pytest.approx([0, 0, 0, 1])
+    with pytest.raises(QuaternionError, match="non-zero"):
+        check_unit_quaternions([0, 0, 0, 0])
+    with pytest.raises(QuaternionError, match="4 components"):
+        check_unit_quaternions([0, 0, 1])

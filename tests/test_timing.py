@@ -1,0 +1,145 @@
+"""anim.timing: loop wrapping, key intervals, monotone cubics, grouped easing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
+
+from anim.easing import get_easing, get_easing_derivative
+from anim.errors import TrackError
+from anim.timing import (
+    EaseTable,
+    check_times,
+    hermite_interval,
+    key_interval,
+    loop_code,
+    monotone_slopes,
+    pad_rows,
+    wrap_time,
+)
+
+finite = st.floats(-1e4, 1e4, allow_nan=False)
+
+
+def _wrap(t: float, t0: float, t1: float, mode: str, rate: float = 1.0) -> tuple[float, float]:
+    tw, d = wrap_time(np.array([t]), np.array([t0]), np.array([t1]), np.array([rate]),
+                      np.array([loop_code(mode)]))
+    return float(tw[0, 0]), float(d[0, 0])
+
+
+@given(t=finite, k=st.integers(-1000, 1000), t0=st.floats(-5, 5), span=st.floats(0.5, 50))
+def test_loop_is_periodic_across_many_periods(t: float, k: int, t0: float, span: float) -> None:
+    a, _ = _wrap(t, t0, t0 + span, "loop")
+    b, _ = _wrap(t + k * span, t0, t0 + span, "loop")
+    assert t0 <= a <= t0 + span
+    # Equal up to wrapping at the seam (a == t0 vs t0 + span) and rounding of t + k*span.
+    d = abs(a - b)
+    assert min(d, abs(d - span)) <= 1e-9 * max(1.0, abs(t) + abs(k * span))
+
+
+@given(t=finite, t0=st.floats(-5, 5), span=st.floats(0.5, 50))
+def test_ping_pong_is_a_triangle_wave(t: float, t0: float, span: float) -> None:
+    a, d = _wrap(t, t0, t0 + span, "ping-pong")
+    # Independent closed form: the triangle wave t0 + (P/π)·arccos(cos(π(t − t0)/P)).
+    ref = t0 + span / np.pi * np.arccos(np.cos(np.pi * (t - t0) / span))
+    assert a == pytest.approx(ref, abs=1e-6 * max(1.0, abs(t)))
+    assert abs(d) == 1.0
+
+
+def test_once_holds_outside_and_rate_scales_time() -> None:
+    assert _wrap(-3.0, 0.0, 10.0, "once") == (0.0, 0.0)
+    assert _wrap(12.0, 0.0, 10.0, "once") == (10.0, 0.0)
+    assert _wrap(4.0, 0.0, 10.0, "once", rate=2.0) == (8.0, 2.0)
+    # Ping-pong runs backwards in odd periods.
+    tw, d = _wrap(13.0, 0.0, 10.0, "ping-pong")
+    assert tw == pytest.approx(7.0) and d == -1.0
+
+
+def test_loop_code_rejects_unknown_modes() -> None:
+    with pytest.raises(TrackError, match="ping-pong"):
+        loop_code("bounce")
+
+
+def test_key_interval_hits_keys_exactly_and_clips_at_ends() -> None:
+    key_t = pad_rows([[0.0, 10.0, 35.0, 50.0, 55.0, 60.0], [0.0, 1.0]])
+    n = np.array([6, 2])
+    tw = np.array([[0.0, 0.0], [10.0, 0.5], [60.0, 1.0], [54.999, 1.0]])
+    k, f = key_interval(tw, key_t, n)
+    assert k[:, 0].tolist() == [0, 1, 4, 3]
+    assert f[:, 0].tolist()[:3] == [0.0, 0.0, 1.0]
+    assert k[:, 1].tolist() == [0, 0, 0, 0] and f[1, 1] == 0.5
+
+
+def test_key_interval_large_input_path_matches_small() -> None:
+    rng = np.random.default_rng(3)
+    times = np.cumsum(rng.uniform(0.1, 1.0, 3000))
+    key_t = times[None, :]
+    tw = rng.uniform(times[0], times[-1], (2000, 1))
+    k, f = key_interval(tw, key_t, np.array([3000]))  # searchsorted branch (> 4e6 compares)
+    ref = np.searchsorted(times, tw[:, 0], side="right") - 1
+    assert np.array_equal(k[:, 0], np.clip(ref, 0, 2998))
+    assert np.all((f >= 0) & (f <= 1))
+
+
+increasing = st.lists(st.floats(0.01, 5.0), min_size=1, max_size=12).map(
+    lambda d: np.concatenate([[0.0], np.cumsum(d)])
+)
+
+
+@given(x=increasing, data=st.data())
+def test_monotone_slopes_match_scipy_pchip(x: np.ndarray, data: st.DataObject) -> None:
+    y = np.array(data.draw(st.lists(st.floats(-10, 10), min_size=len(x), max_size=len(x))))
+    d = monotone_slopes(x, y)
+    if len(x) == 2:
+        assert d == pytest.approx([(y[1] - y[0]) / (x[1] - x[0])] * 2)
+        return
+    ref = PchipInterpolator(x, y).derivative()(x)
+    assert d == pytest.approx(ref, rel=1e-9, abs=1e-9)
+
+
+@given(x=increasing, data=st.data())
+def test_monotone_cubic_never_runs_backwards(x: np.ndarray, data: st.DataObject) -> None:
+    steps = data.draw(st.lists(st.floats(0.0, 3.0), min_size=len(x) - 1, max_size=len(x) - 1))
+    y = np.concatenate([[0.0], np.cumsum(steps)])
+    d = monotone_slopes(x, y)
+    f = np.linspace(0, 1, 50)
+    for i in range(len(x) - 1):
+        v, der = hermite_interval(y[i], y[i + 1], d[i], d[i + 1], x[i + 1] - x[i], f)
+        assert np.all(np.diff(v) >= -1e-12)
+        assert np.all(der >= -1e-9)
+
+
+def test_hermite_interval_matches_scipy() -> None:
+    x = np.array([1.0, 3.5])
+    y = np.array([2.0, -1.0])
+    dy = np.array([0.7, 4.0])
+    ref = CubicHermiteSpline(x, y, dy)
+    f = np.linspace(0, 1, 11)
+    v, der = hermite_interval(y[0], y[1], dy[0], dy[1], 2.5, f)
+    assert v == pytest.approx(ref(1.0 + 2.5 * f), abs=1e-12)
+    assert der == pytest.approx(ref.derivative()(1.0 + 2.5 * f), abs=1e-12)
+
+
+def test_ease_table_groups_and_matches_direct_calls() -> None:
+    table = EaseTable()
+    names = ["linear", "sine", "quad-in", "sine"]
+    ids = np.array([table.add(n, get_easing(n), get_easing_derivative(n)) for n in names])
+    assert len(table.funcs) == 3 and ids[1] == ids[3]
+    x = np.array([[0.0, 0.25, 0.5, 1.0]])
+    g, dg = table.apply(ids[None, :], x)
+    for j, n in enumerate(names):
+        assert g[0, j] == pytest.approx(float(get_easing(n)(x[0, j])))
+        assert dg[0, j] == pytest.approx(float(get_easing_derivative(n)(x[0, j])))
+
+
+def test_check_times_rejects_nan_and_matrices() -> None:
+    assert check_times(2.0).shape == (1,)
+    with pytest.raises(TrackError, match="finite"):
+        check_times([0.0, float("nan")])
+    with pytest.raises(TrackError, match="1-D"):
+        check_times(np.zeros((2, 2)))
+    with pytest.raises(TrackError, match="numbers"):
+        check_times("soon")

@@ -1,0 +1,269 @@
+"""anim.track: keys → curve → timing → poses, checked against independent oracles."""
+
+from __future__ import annotations
+
+import functools
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from anim.easing import ease
+from anim.errors import AnimError, TrackError
+from anim.track import ObjectTrack, auto_handles, default_tangents
+from anim.track_engine import Engine
+
+TIMES = np.array([0.0, 10.0, 35.0, 50.0, 55.0, 60.0])
+KEYS = np.array([[-12, 0, 0], [-6, 3, -6], [2, 5, -3], [8, 2, 2], [4, 1, 7], [-4, 0, 5]], float)
+INTERPOLATING = [("linear", {}), ("hermite", {}), ("catmull-rom", {"alpha": 0.0}),
+                 ("catmull-rom", {"alpha": 0.5}), ("catmull-rom", {"alpha": 1.0}),
+                 ("bezier", {})]
+
+
+def lecture(**opts: object) -> ObjectTrack:
+    return ObjectTrack.from_keys(TIMES, KEYS, name="ship", **opts)
+
+
+@functools.cache
+def looping(mode: str) -> ObjectTrack:
+    """Tracks are immutable, so the property tests can share one per loop mode."""
+    return lecture(loop=mode)
+
+
+def arc(track: ObjectTrack, a: float, b: float) -> float:
+    """Independent arc length between parameters a < b (adaptive quadrature, per segment)."""
+    c = track.curve
+    br = [x for x in c.breakpoints() if a < x < b]
+    return quad(lambda u: float(np.linalg.norm(c.derivative(u))), a, b, points=br or None,
+                epsabs=1e-13, epsrel=1e-13, limit=200)[0]
+
+
+@pytest.mark.parametrize(("spline", "opts"), INTERPOLATING)
+@pytest.mark.parametrize("timing", ["keys", "keys-cubic", "arclength-keys"])
+def test_interpolating_families_hit_every_key_at_its_time(
+    spline: str, opts: dict[str, float], timing: str
+) -> None:
+    tr = lecture(spline=spline, timing=timing, **opts)
+    p = tr.evaluate_many(TIMES)
+    assert np.abs(p.position - KEYS).max() < 1e-9
+    assert p.u == pytest.approx(np.arange(6), abs=1e-9)
+    assert p.key_index.tolist() == [0, 1, 2, 3, 4, 4]
+
+
+@pytest.mark.parametrize("spline", ["bspline", "nurbs"])
+def test_approximating_families_map_key_times_to_greville_abscissae(spline: str) -> None:
+    tr = lecture(spline=spline, timing="keys")
+    p = tr.evaluate_many(TIMES)
+    g = np.clip(tr.curve.key_parameters(), *tr.curve.domain)
+    assert p.u == pytest.approx(g, abs=1e-12)
+    assert np.abs(p.position - tr.curve.evaluate(g)).max() < 1e-12
+
+
+def test_keys_timing_is_linear_in_time_between_keys() -> None:
+    tr = lecture(timing="keys")
+    t = np.linspace(10.0, 35.0, 11)
+    assert tr.evaluate_many(t).u == pytest.approx(1.0 + (t - 10.0) / 25.0, abs=1e-12)
+
+
+def test_per_key_easing_eases_each_interval() -> None:
+    tr = ObjectTrack.from_keys([0.0, 1.0, 3.0], [[0, 0, 0], [0, 4, 0], [0, 0, 0]],
+                               spline="linear", ease="linear", orientation="fixed")
+    from anim.scene_schema import EaseSpec, KeySpec
+
+    keys = list(tr.spec.keys)
+    keys[0] = KeySpec(keys[0].t, keys[0].p, ease=EaseSpec("quad-out"))
+    keys[1] = KeySpec(keys[1].t, keys[1].p, ease=EaseSpec("quad-in"))
+    import dataclasses
+
+    ball = ObjectTrack(dataclasses.replace(tr.spec, keys=tuple(keys)))
+    t = np.array([0.25, 0.5, 1.5, 2.5])
+    u = ball.evaluate_many(t).u
+    want = [ease("quad-out", 0.25), ease("quad-out", 0.5), 1 + ease("quad-in", 0.25),
+            1 + ease("quad-in", 0.75)]
+    assert u == pytest.approx(want, abs=1e-12)
+    # Slow at the top (key 1), fast at the floor: the bouncing-ball profile.
+    sp = ball.evaluate_many([0.01, 0.99, 1.02, 2.98]).speed
+    assert sp[0] > 5 * sp[1] and sp[3] > 5 * sp[2]
+
+
+@pytest.mark.parametrize("spline", ["catmull-rom", "bspline", "nurbs", "bezier", "linear"])
+def test_arclength_timing_moves_at_constant_speed(spline: str) -> None:
+    tr = lecture(spline=spline, timing="arclength", ease="linear")
+    frames = np.arange(0, 61) * 1.0  # one frame per second
+    u = tr.evaluate_many(frames).u
+    d = np.array([arc(tr, a, b) for a, b in itertools.pairwise(u)])
+    assert np.abs(d / d.mean() - 1).max() < 1e-9
+    assert d.sum() == pytest.approx(arc(tr, *tr.curve.domain), rel=1e-12)
+    assert tr.evaluate_many(frames).speed[:-1] == pytest.approx(tr.length / 60.0, rel=1e-9)
+
+
+def test_arclength_with_easing_follows_the_easing_in_distance() -> None:
+    tr = lecture(timing="arclength", ease="sine")
+    t = np.linspace(0, 60, 13)
+    p = tr.evaluate_many(t)
+    assert p.s == pytest.approx(tr.length * ease("sine", t / 60.0), abs=1e-9)
+    # s reported is the true arc length to u.
+    for ui, si in zip(p.u[1:-1:3], p.s[1:-1:3], strict=True):
+        assert si == pytest.approx(arc(tr, 0.0, ui), rel=1e-10)
+
+
+def test_arclength_keys_reaches_each_key_with_constant_speed_between() -> None:
+    tr = lecture(timing="arclength-keys")
+    p = tr.evaluate_many(TIMES)
+    assert np.abs(p.position - KEYS).max() < 1e-9
+    t = np.linspace(10.0, 35.0, 6)
+    s = tr.evaluate_many(t).s
+    assert np.diff(s) == pytest.approx(np.full(5, np.diff(s).mean()), rel=1e-9)
+
+
+@given(st.lists(st.floats(0.05, 5.0), min_size=2, max_size=8), st.data())
+def test_keys_cubic_never_runs_backwards(gaps: list[float], data: st.DataObject) -> None:
+    n = len(gaps) + 1
+    times = np.concatenate([[0.0], np.cumsum(gaps)])
+    pts = np.array(data.draw(st.lists(st.tuples(*[st.floats(-10, 10)] * 3), min_size=n,
+                                      max_size=n)))
+    tr = ObjectTrack.from_keys(times, pts, spline="catmull-rom", timing="keys-cubic",
+                               orientation="fixed")
+    t = np.linspace(times[0], times[-1], 400)
+    p = tr.evaluate_many(t)
+    assert np.all(np.diff(p.u) >= -1e-12)
+    assert np.all(np.diff(p.s) >= -1e-9)
+    assert tr.evaluate_many(times).u == pytest.approx(np.arange(n), abs=1e-9)
+
+
+def test_parametric_timing_is_u_proportional_to_t() -> None:
+    tr = lecture(timing="parametric")
+    t = np.linspace(0, 60, 7)
+    assert tr.evaluate_many(t).u == pytest.approx(5.0 * t / 60.0, abs=1e-12)
+
+
+@given(t=st.floats(-500, 500), k=st.integers(-50, 50))
+def test_loop_wraps_across_many_periods(t: float, k: int) -> None:
+    tr = looping("loop")
+    a, b = tr.evaluate(t), tr.evaluate(t + 60.0 * k)
+    if abs(t % 60.0) < 1e-6 or abs((t % 60.0) - 60.0) < 1e-6:
+        return  # at the seam either end is right
+    assert np.abs(a.position - b.position).max() < 1e-7
+
+
+@given(x=st.floats(0.0, 60.0), k=st.integers(-20, 20))
+def test_ping_pong_mirrors_and_wraps(x: float, k: int) -> None:
+    tr = looping("ping-pong")
+    fwd = tr.evaluate(x + 120.0 * k)
+    back = tr.evaluate(120.0 - x + 120.0 * k)
+    assert np.abs(fwd.position - back.position).max() < 1e-7
+    assert fwd.speed == pytest.approx(back.speed, rel=1e-6, abs=1e-9)
+
+
+def test_large_time_steps_and_once_holds() -> None:
+    once = lecture(loop="once")
+    assert once.evaluate(-100.0).position == pytest.approx(KEYS[0])
+    assert once.evaluate(1e6).position == pytest.approx(KEYS[-1])
+    assert once.evaluate(1e6).speed == 0.0
+    loop = lecture(loop="loop")
+    t = np.arange(0.0, 1e5, 7919.0)  # huge jumps between samples
+    assert np.abs(loop.evaluate_many(t).position
+                  - loop.evaluate_many(np.mod(t, 60.0)).position).max() < 1e-6
+
+
+def test_rate_is_a_playback_speed() -> None:
+    slow, fast = lecture(), lecture(rate=2.0)
+    assert fast.evaluate(5.0).position == pytest.approx(slow.evaluate(10.0).position)
+    assert fast.evaluate(5.0).speed == pytest.approx(2 * slow.evaluate(10.0).speed)
+
+
+def test_speed_is_the_time_derivative_of_distance() -> None:
+    for timing in ("keys", "keys-cubic", "arclength", "parametric"):
+        tr = lecture(timing=timing, ease="sine")
+        t = np.array([3.0, 17.0, 42.0, 52.5])
+        h = 1e-5
+        ds = (tr.evaluate_many(t + h).s - tr.evaluate_many(t - h).s) / (2 * h)
+        assert tr.evaluate_many(t).speed == pytest.approx(ds, rel=1e-5), timing
+
+
+def test_poly_engine_matches_the_direct_curve_reference() -> None:
+    for spline in ("catmull-rom", "bspline", "nurbs", "hermite", "bezier", "linear"):
+        for timing in ("keys", "arclength"):
+            tr = lecture(spline=spline, timing=timing)
+            t = np.linspace(-5, 65, 71)
+            a = tr.evaluate_many(t)
+            ref = Engine([tr], backend="direct").evaluate(t)
+            assert np.abs(a.position - ref.position[:, 0]).max() < 1e-8
+            assert np.abs(a.s - ref.s[:, 0]).max() < 1e-8
+            assert np.abs(a.speed - ref.speed[:, 0]).max() < 1e-7
+
+
+def test_s_agrees_with_anim_arclength() -> None:
+    tr = lecture(spline="nurbs")
+    p = tr.evaluate_many(np.linspace(0, 60, 31))
+    assert p.s == pytest.approx(tr.arclength.s(p.u), abs=1e-8)
+
+
+def test_with_options_rebuilds_and_leaves_the_original_alone() -> None:
+    tr = lecture()
+    b = tr.with_options(spline="bspline", timing="arclength", ease="sine", loop="loop")
+    assert (b.family, b.timing, b.ease, b.loop) == ("bspline", "arclength", "sine", "loop")
+    assert b.curve is not tr.curve and b.curve.family == "bspline"
+    assert tr.curve.family == "catmull-rom" and tr.timing == "keys"
+    assert b.length == pytest.approx(b.arclength.length)
+    assert b.length != pytest.approx(tr.length)
+    c = tr.with_options(alpha="centripetal")
+    assert "centripetal" in c.curve.describe()
+    with pytest.raises(TrackError, match="did you mean 'nurbs'"):
+        tr.with_options(spline="nurb")
+    with pytest.raises(TrackError, match="unknown track option"):
+        tr.with_options(colour=(1, 0, 0))
+    with pytest.raises(AnimError):
+        tr.with_options(ease="wobbly")
+
+
+def test_drawing_helpers() -> None:
+    tr = lecture()
+    line = tr.polyline(16)
+    assert line.shape == (5 * 16 + 1, 3)
+    assert np.abs(line[::16] - KEYS).max() < 1e-12
+    pos, tan = tr.ticks("arclength", count=11)
+    s = tr.arclength.s(np.array([tr.arclength.u(0.0)]))
+    assert s[0] == pytest.approx(0.0, abs=1e-12)
+    gaps = [arc(tr, a, b) for a, b in zip(tr.arclength.equal_arc_parameters(11)[:-1],
+                                          tr.arclength.equal_arc_parameters(11)[1:],
+                                          strict=True)]
+    assert gaps == pytest.approx([tr.length / 10] * 10, rel=1e-8)
+    assert pos.shape == (11, 3) and np.linalg.norm(tan, axis=1) == pytest.approx(1.0)
+    upos, _ = tr.ticks("parameter", count=6)
+    assert np.abs(upos - KEYS).max() < 1e-12
+    ds_pos, _ = tr.ticks("arclength", ds=5.0)
+    assert len(ds_pos) == int(tr.length // 5.0) + 1
+    sp = tr.spacing(30.0)
+    assert sp.shape == (1801, 3)  # frames 0..1800 inclusive: first key to last key
+    assert np.abs(sp[[0, 300, 1050, 1500, 1650, 1800]] - KEYS).max() < 1e-9
+    t, s = tr.distance_graph(64)
+    assert t[0] == 0.0 and t[-1] == 60.0 and np.all(np.diff(s) >= 0)
+    with pytest.raises(TrackError):
+        tr.ticks("random")
+
+
+def test_hermite_tangents_and_bezier_handles_from_keys() -> None:
+    p = KEYS
+    r = default_tangents(p)
+    assert r[0] == pytest.approx(p[1] - p[0]) and r[2] == pytest.approx((p[3] - p[1]) / 2)
+    h = auto_handles(p)
+    assert h[1, 0] == pytest.approx(p[1] + (p[2] - p[0]) / 6)
+    assert h[1, 1] == pytest.approx(p[2] - (p[3] - p[1]) / 6)
+
+
+def test_bad_track_input_raises_track_error() -> None:
+    with pytest.raises(TrackError, match="increasing"):
+        ObjectTrack.from_keys([0, 0], [[0, 0, 0], [1, 1, 1]])
+    with pytest.raises(TrackError, match=r"\(N, 3\)"):
+        ObjectTrack.from_keys([0, 1], [[0, 0], [1, 1]])
+    with pytest.raises(TrackError, match="zero"):
+        ObjectTrack.from_keys([0, 1], [[0, 0, 0], [1, 1, 1]], [[0, 0, 0, 0], [0, 0, 0, 1]])
+    tr = lecture()
+    with pytest.raises(TrackError, match="finite"):
+        tr.evaluate(float("nan"))
+    with pytest.raises(TrackError, match="rate"):
+        tr.with_options(rate=0.0)
