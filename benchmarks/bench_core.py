@@ -162,8 +162,8 @@ def bench_arclength(table: Table, m: int, repeat: int, rng: np.random.Generator)
     s = rng.uniform(0.0, gauss.length, m)
     t_gauss = best(lambda: gauss.u(s), repeat)
     t_fwd = best(lambda: forward.u(s), repeat)
-    # "speed-up" < 1 means the accurate default costs more than the plain table lookup.
-    table.add(case, t_gauss, t_fwd, "forward table", None)
+    # Issue 2: the accurate default may cost at most about twice the plain table lookup.
+    table.add(case, t_gauss, t_fwd, "forward table", 0.5)
 
 
 def bench_scalar(table: Table, repeat: int) -> None:

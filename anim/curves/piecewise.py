@@ -133,9 +133,7 @@ class Piecewise:
         # Any other breaks use the grid lookup, which is exact too.
         h0 = float(h[0])
         self.uniform = bool(
-            self.u0 == 0.0
-            and math.frexp(h0)[0] == 0.5
-            and np.all(breaks == h0 * np.arange(s + 1))
+            self.u0 == 0.0 and math.frexp(h0)[0] == 0.5 and np.all(breaks == h0 * np.arange(s + 1))
         )
         self._h0 = float(h[0])
         self._inv_h0 = 1.0 / self._h0
@@ -167,7 +165,8 @@ class Piecewise:
             w = x - idx
         else:
             idx = self._search(u)
-            w = (u - self.breaks[idx]) * self.inv_h[idx]
+            w = u - self.breaks.take(idx, mode="clip")
+            w *= self.inv_h.take(idx, mode="clip")
         return idx, w
 
     def _search(self, u: NDArray[np.float64]) -> NDArray[np.intp]:
@@ -177,9 +176,9 @@ class Piecewise:
         inv_g, cells, first, nxt, steps = self._grid
         c = ((u - self.u0) * inv_g).astype(np.intp)
         np.minimum(c, cells - 1, out=c)
-        idx = first[c]
+        idx = first.take(c, mode="clip")
         for _ in range(steps):
-            idx += nxt[idx] <= u
+            idx += nxt.take(idx, mode="clip") <= u
         return idx
 
     def locate1(self, u: float) -> tuple[int, float]:
@@ -247,10 +246,10 @@ class Piecewise:
             for d in range(tab.dh):
                 cd = tab.cols[d]
                 r = buf[d, :n]
-                np.take(cd[0], idx, out=r)
+                cd[0].take(idx, out=r, mode="clip")  # not 'raise': that buffers `out`
                 for k in range(1, tab.order):
                     r *= w
-                    np.take(cd[k], idx, out=t)
+                    cd[k].take(idx, out=t, mode="clip")
                     r += t
             blk = buf[:, :n]
             out[a:b] = (blk if finish is None else finish(blk)).T
