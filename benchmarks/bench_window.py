@@ -32,12 +32,16 @@ STATS = re.compile(r"stats: frames=(\d+) fps=([\d.na]+) mean_ms=([\d.na]+) p50_m
                    r"p99_ms=([\d.na]+) max_ms=([\d.na]+) first_frame_s=([\d.na]+)")  # fmt: skip
 
 
-def one_run(display: str, size: str, seconds: float, samples: int, vsync: bool) -> dict[str, float]:
+def one_run(
+    display: str, size: str, seconds: float, samples: int | None, vsync: bool
+) -> dict[str, float]:
     """Start the viewer, time its first frame from outside, parse its own stats line."""
     env = {**os.environ, "DISPLAY": display}
     env.pop("WAYLAND_DISPLAY", None)
-    cmd = [sys.executable, "-m", "viewer.view_cli", "--size", size, "--samples", str(samples),
+    cmd = [sys.executable, "-m", "viewer.view_cli", "--size", size,
            "--quit-after", str(seconds), "--stats", "--no-watch"]  # fmt: skip
+    if samples is not None:
+        cmd += ["--samples", str(samples)]
     if not vsync:
         cmd.append("--no-vsync")
     start = time.perf_counter()
@@ -45,9 +49,12 @@ def one_run(display: str, size: str, seconds: float, samples: int, vsync: bool) 
     assert proc.stdout is not None
     outside = float("nan")
     stats: re.Match[str] | None = None
+    samples_used = float("nan")
     for line in proc.stdout:
         if line.startswith("first frame") and math.isnan(outside):
             outside = time.perf_counter() - start
+            found = re.search(r"samples (\d+)", line)
+            samples_used = float(found.group(1)) if found else samples_used
         stats = STATS.search(line) or stats
     proc.wait(timeout=seconds + 60)
     if proc.returncode != 0 or stats is None:
@@ -55,6 +62,7 @@ def one_run(display: str, size: str, seconds: float, samples: int, vsync: bool) 
     names = ("frames", "fps", "mean_ms", "p50_ms", "p99_ms", "max_ms", "first_frame_s")
     out = {n: float(v) for n, v in zip(names, stats.groups(), strict=True)}
     out["outside_s"] = outside
+    out["samples"] = samples_used
     return out
 
 
@@ -73,12 +81,18 @@ def main() -> int:
         xvfb = Xvfb(screen="1920x1080x24")
         display = xvfb.start()
     try:
-        configs = [("swap interval 1, 4x MSAA", 4, True), ("swap interval 0, 4x MSAA", 4, False),
-                   ("swap interval 1, no MSAA", 0, True)]  # fmt: skip
+        configs: list[tuple[str, int | None, bool]] = [
+            ("default (auto samples)", None, True),
+            ("4x MSAA", 4, True),
+            ("no MSAA, swap interval 0", 0, False),
+        ]
         print(f"inbetween view, default scene, {args.size}, {args.seconds:g} s per run, "
               f"{args.runs} runs each, DISPLAY={display}, {os.cpu_count()} CPUs")  # fmt: skip
-        header = (f"{'configuration':<26} {'fps':>7} {'mean ms':>8} {'p50 ms':>7} {'p99 ms':>7} "
-                  f"{'max ms':>7} {'1st frame (in)':>15} {'1st frame (out)':>16}")  # fmt: skip
+        cols = ("configuration", "MSAA", "fps", "mean ms", "p50 ms", "p99 ms", "max ms",
+                "1st frame (in)", "1st frame (out)")  # fmt: skip
+        widths = (26, 4, 7, 8, 7, 7, 7, 15, 16)
+        header = " ".join(c.rjust(w) if i else c.ljust(w)
+                          for i, (c, w) in enumerate(zip(cols, widths, strict=True)))  # fmt: skip
         print(header)
         print("-" * len(header))
         for name, samples, vsync in configs:
@@ -88,10 +102,13 @@ def main() -> int:
             def med(key: str, rs: list[dict[str, float]] = runs) -> float:
                 return statistics.median(r[key] for r in rs)
 
-            print(f"{name:<26} {med('fps'):7.1f} {med('mean_ms'):8.2f} {med('p50_ms'):7.2f} "
-                  f"{med('p99_ms'):7.2f} {med('max_ms'):7.2f} {med('first_frame_s'):13.3f} s "
-                  f"{med('outside_s'):14.3f} s")  # fmt: skip
-        print("medians over runs; goals: fps >= 60, first frame <= 1.5 s")
+            cells = [f"{med('samples'):.0f}", f"{med('fps'):.1f}", f"{med('mean_ms'):.2f}",
+                     f"{med('p50_ms'):.2f}", f"{med('p99_ms'):.2f}", f"{med('max_ms'):.2f}",
+                     f"{med('first_frame_s'):.3f} s", f"{med('outside_s'):.3f} s"]  # fmt: skip
+            print(" ".join([name.ljust(widths[0])]
+                           + [c.rjust(w) for c, w in zip(cells, widths[1:], strict=True)]))  # fmt: skip
+        print("medians over runs; goals: fps >= 60, first frame <= 1.5 s; "
+              f"load average now {os.getloadavg()[0]:.2f} (others' work slows these runs)")
     finally:
         if xvfb is not None:
             xvfb.stop()

@@ -75,8 +75,9 @@ class Viewer:
         self.seen: list[str] = []
         for name, stream in (("out", self.proc.stdout), ("err", self.proc.stderr)):
             threading.Thread(target=self._pump, args=(name, stream), daemon=True).start()
-        first = self.expect(r"first frame: window (0x[0-9a-f]+)")
+        first = self.expect(r"first frame: window (0x[0-9a-f]+) .* samples (\d+)")
         self.wid = str(int(first.group(1), 16))
+        self.samples = int(first.group(2))  # what the window chose; the oracle uses the same
 
     def _pump(self, name: str, stream: object) -> None:
         for line in stream:  # type: ignore[attr-defined]
@@ -138,12 +139,12 @@ def scene_file(tmp_path: Path) -> Path:
     return path
 
 
-def _offscreen(scene: object, t: float, **options: object) -> np.ndarray:
+def _offscreen(scene: object, t: float, samples: int, **options: object) -> np.ndarray:
     from viewer.offscreen import OffscreenRenderer
     from viewer.options import ViewOptions
 
     opts = ViewOptions(**options)  # type: ignore[arg-type]
-    with OffscreenRenderer(scene, SIZE, samples=4, options=opts) as off:  # type: ignore[arg-type]
+    with OffscreenRenderer(scene, SIZE, samples=samples, options=opts) as off:  # type: ignore[arg-type]
         return off.render_time(t)
 
 
@@ -180,7 +181,7 @@ def test_keys_pause_step_switch_family_resize_and_quit(
         stepped, n = viewer.screenshot()
         assert n in (f1 + 1, f1 + 2)  # pause lands between frames; a step snaps to the grid
         t = n / scene.fps
-        reference = _offscreen(scene, t, show_hud=False)
+        reference = _offscreen(scene, t, viewer.samples, show_hud=False)
         assert stepped.shape == (SIZE[1], SIZE[0], 3)
         moved = _diff(first, reference)  # the step moved the object (and the s(t) cursor)
         assert moved > 0, "a frame step changed nothing"
@@ -189,7 +190,7 @@ def test_keys_pause_step_switch_family_resize_and_quit(
         viewer.keys(other_key)
         switched, n2 = viewer.screenshot()
         assert n2 == n
-        expected = _offscreen(scene.with_options(spline=other), t, show_hud=False)
+        expected = _offscreen(scene.with_options(spline=other), t, viewer.samples, show_hud=False)
         gap = _diff(reference, expected)
         assert gap > 0.2, "test cannot tell the families apart"
         assert _diff(switched, expected) < 0.2 * gap < _diff(switched, reference)

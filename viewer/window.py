@@ -256,7 +256,7 @@ class WindowConfig:
     """How to run the window (the CLI's options; defaults are the interactive ones)."""
 
     size: tuple[int, int] = (1280, 720)
-    samples: int = 4
+    samples: int | None = None  # None: auto_samples (4 on a GPU, 0 on software GL)
     start: float = 0.0
     paused: bool = False
     speed: float = 1.0
@@ -364,6 +364,7 @@ class _Window:
         self._cursor: tuple[float, float] | None = None
         self._keys: dict[int, str] = {}
         self._dirty = True  # input arrived since the last frame: draw even when paused
+        self._samples = 0
 
     # -- setup ------------------------------------------------------------------------
     def _open(self) -> Any:
@@ -455,7 +456,11 @@ class _Window:
         try:
             ctx = moderngl.create_context(require=330)
             fb_size = _fb_size(glfw, win)
-            renderer = _make_renderer(ctx, self.session.scene, fb_size, self.cfg.samples)
+            samples = self.cfg.samples
+            if samples is None:
+                samples = auto_samples(str(ctx.info.get("GL_RENDERER", "")))
+            self._samples = samples
+            renderer = _make_renderer(ctx, self.session.scene, fb_size, samples)
             built = self.session.version
             screen = ctx.detect_framebuffer(0)
             watcher = (
@@ -538,6 +543,7 @@ class _Window:
             age = self._first_frame_age
             print(
                 f"first frame: window {wid} {ws[0]}x{ws[1]} framebuffer {fb_size[0]}x{fb_size[1]}"
+                f" samples {self._samples}"
                 + (f" after {age:.3f} s" if age is not None else ""),
                 flush=True,
             )
@@ -567,30 +573,21 @@ def _window_id(glfw: Any, win: Any) -> str:
         return "?"
 
 
-class _ClearRenderer:
-    """Stand-in until viewer.renderer lands: clears to a colour that shows the state."""
-
-    def __init__(self, ctx: Any, scene: Scene, size: tuple[int, int], samples: int = 4) -> None:
-        self.ctx = ctx
-
-    def set_scene(self, scene: Scene) -> None:
-        pass
-
-    def resize(self, size: tuple[int, int]) -> None:
-        pass
-
-    def render(self, target: Any, t: float, camera: OrbitCamera, options: ViewOptions) -> None:
-        target.use()
-        shade = (t % 10.0) / 10.0
-        self.ctx.clear(0.8 if options.error else 0.1, shade, 0.3 if options.playing else 0.9)
-
-    def release(self) -> None:
-        pass
-
-
 def _make_renderer(ctx: Any, scene: Scene, size: tuple[int, int], samples: int) -> Any:
-    try:
-        from viewer.renderer import Renderer
-    except ImportError:
-        return _ClearRenderer(ctx, scene, size, samples)
+    from viewer.renderer import Renderer
+
     return Renderer(ctx, scene, size, samples=samples)
+
+
+SOFTWARE_GL = ("llvmpipe", "softpipe", "swrast", "software")
+
+
+def auto_samples(renderer_name: str) -> int:
+    """MSAA for the window when not asked: 4 on a GPU, 0 on a software rasteriser.
+
+    On llvmpipe 4x MSAA about doubles the CPU time of a 1280x720 frame (the resolve is
+    done in software) and costs the 60 fps goal; the renderer's lines are antialiased
+    in their shaders anyway. Offscreen capture keeps its own default (quality over speed).
+    """
+    name = renderer_name.lower()
+    return 0 if any(word in name for word in SOFTWARE_GL) else 4
