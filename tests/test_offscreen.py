@@ -67,7 +67,7 @@ def project(scene: Scene, point: NDArray[np.float64], size: tuple[int, int]) -> 
     w, h = size
     x_ndc = f / (w / h) * (d @ right) / depth
     y_ndc = f * (d @ true_up) / depth
-    return (x_ndc + 1.0) / 2.0 * w, (1.0 - y_ndc) / 2.0 * h
+    return float((x_ndc + 1.0) / 2.0 * w), float((1.0 - y_ndc) / 2.0 * h)
 
 
 def object_pixels(img: NDArray[np.uint8], background: NDArray[np.uint8]) -> NDArray[np.intp]:
