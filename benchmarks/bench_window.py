@@ -105,8 +105,8 @@ def main() -> int:
             cells = [f"{med('samples'):.0f}", f"{med('fps'):.1f}", f"{med('mean_ms'):.2f}",
                      f"{med('p50_ms'):.2f}", f"{med('p99_ms'):.2f}", f"{med('max_ms'):.2f}",
                      f"{med('first_frame_s'):.3f} s", f"{med('outside_s'):.3f} s"]  # fmt: skip
-            print(" ".join([name.ljust(widths[0])]
-                           + [c.rjust(w) for c, w in zip(cells, widths[1:], strict=True)]))  # fmt: skip
+            row = [c.rjust(w) for c, w in zip(cells, widths[1:], strict=True)]
+            print(" ".join([name.ljust(widths[0]), *row]))
         print("medians over runs; goals: fps >= 60, first frame <= 1.5 s; "
               f"load average now {os.getloadavg()[0]:.2f} (others' work slows these runs)")
     finally:
