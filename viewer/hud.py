@@ -93,12 +93,22 @@ def glyph_cache(font_size: int) -> GlyphCache:
     return GlyphCache(font_size)
 
 
+@lru_cache(maxsize=512)
+def text_alpha(text: str, font_size: int) -> NDArray[np.uint8]:
+    """Coverage (glyph height, text width) of one line, cached: HUD lines that did not
+    change since the last frame cost nothing to redraw."""
+    cache = glyph_cache(font_size)
+    alpha = np.zeros((cache.height, max(cache.line_width(text), 1) + 4), dtype=np.uint8)
+    cache.paste(alpha, text, 0, 0)
+    alpha.flags.writeable = False
+    return alpha
+
+
 def panel_size(lines: Sequence[TextLine], font_size: int = 15, pad: int = 8) -> tuple[int, int]:
     """(width, height) in pixels of the panel `draw_text_image` draws for these lines."""
     if not lines:
         return 0, 0
-    cache = glyph_cache(font_size)
-    width = max(cache.line_width(line.text) for line in lines)
+    width = max(text_alpha(line.text, font_size).shape[1] - 4 for line in lines)
     return width + 2 * pad, (font_size + 4) * len(lines) + 2 * pad - 4
 
 
@@ -113,7 +123,6 @@ def draw_text_image(
     out = np.zeros((h, w, 4), dtype=np.uint8)
     if not lines:
         return out
-    cache = glyph_cache(font_size)
     step = font_size + 4
     pw, ph = panel_size(lines, font_size, pad)
     panel_w, panel_h = min(w, pw), min(h, ph)
@@ -123,13 +132,15 @@ def draw_text_image(
         y = pad + i * step
         if y >= panel_h:
             break
-        y1 = min(y + cache.height, panel_h)
-        alpha = np.zeros((y1 - y, panel_w), dtype=np.uint8)
-        cache.paste(alpha, line.text, pad, 0)
-        a = alpha.astype(np.uint16)[:, :, None]
+        alpha = text_alpha(line.text, font_size)
+        y1 = min(y + alpha.shape[0], panel_h)
+        x1 = min(pad + alpha.shape[1], panel_w)
+        if x1 <= pad:
+            continue
+        a = alpha[: y1 - y, : x1 - pad].astype(np.uint16)[:, :, None]
         color = np.array([*line.color[:3], 255], dtype=np.uint16)
         # integer "over": (panel * (255 - a) + color * a + 127) // 255, same on every machine
-        out[y:y1, :panel_w] = ((panel * (255 - a) + color * a + 127) // 255).astype(np.uint8)
+        out[y:y1, pad:x1] = ((panel * (255 - a) + color * a + 127) // 255).astype(np.uint8)
     return out
 
 
