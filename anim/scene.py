@@ -22,7 +22,7 @@ from anim.errors import AnimError, SceneError
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
 from anim.timing import check_times
 from anim.track import ObjectTrack
-from anim.track_engine import Engine
+from anim.track_engine import Engine, PolyBackend
 
 F64 = NDArray[np.float64]
 
@@ -150,9 +150,13 @@ class Scene:
 
     def bounds(self) -> tuple[F64, F64]:
         """(min (3,), max (3,)) over every curve and every control point."""
-        pts = []
+        backend = self._engine.backend
+        if isinstance(backend, PolyBackend):
+            lo, hi = backend.bounds()
+            pts = [lo[None], hi[None]]
+        else:
+            pts = [o.polyline(256) for o in self.objects]
         for o in self.objects:
-            pts.append(o.polyline(32))
             pts.append(np.asarray(o.curve.control_polygon().points, dtype=np.float64)[:, :3])
         allp = np.vstack(pts)
         return allp.min(axis=0), allp.max(axis=0)

@@ -179,7 +179,6 @@ class ObjectTrack:
         self.key_times.flags.writeable = False
         points = np.array([k.p for k in spec.keys], dtype=np.float64)
         self.curve: Curve = make_curve(spec.spline, points, **curve_options(spec, points))
-        self.arclength = ArcLength(self.curve)
         ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
         if ku.shape != times.shape:
             raise TrackError(f"object {spec.name!r}: the {spec.spline} curve reports "
@@ -196,6 +195,11 @@ class ObjectTrack:
         self.interval_ease_funcs = [
             _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in spec.keys[:-1]
         ]
+
+    @cached_property
+    def arclength(self) -> ArcLength:
+        """The curve's arc-length table (anim.arclength), built on first use."""
+        return ArcLength(self.curve)
 
     @cached_property
     def _engine(self) -> Engine:

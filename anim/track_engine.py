@@ -168,6 +168,35 @@ class PolyBackend:
         da = self._horner(self.dcoef, g, w)
         return np.sqrt(np.einsum("ij,ij->i", da, da)) / self.seg_h[g]
 
+    def bounds(self) -> tuple[F64, F64]:
+        """Exact (min, max) of every curve: segment ends plus the roots of dP/dw per axis.
+
+        Polynomial pieces up to cubic get their interior extrema from the quadratic formula;
+        rational pieces (NURBS with weights) and higher orders fall back to 256 samples per
+        segment.
+        """
+        nseg = self.coef.shape[0]
+        g = np.arange(nseg)
+        w = [np.zeros(nseg), np.ones(nseg)]
+        if not self.rational and self.order <= 4:
+            c = np.zeros((nseg, 4, 3))
+            c[:, 4 - self.order :] = self.coef[:, :, :3]
+            a, b, cc = 3 * c[:, 0], 2 * c[:, 1], c[:, 2]  # dP/dw = a w² + b w + cc
+            disc = b * b - 4 * a * cc
+            sq = np.sqrt(np.maximum(disc, 0.0))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r1 = np.where(np.abs(a) > 1e-300, (-b + sq) / (2 * a), -cc / b)
+                r2 = np.where(np.abs(a) > 1e-300, (-b - sq) / (2 * a), -cc / b)
+            for r in (r1, r2):
+                for ax in range(3):
+                    w.append(np.where((disc[:, ax] >= 0) & (r[:, ax] > 0) & (r[:, ax] < 1),
+                                      r[:, ax], 0.0))
+        else:
+            w.extend(np.full(nseg, x) for x in np.linspace(0.0, 1.0, 257)[1:-1])
+        ww = np.concatenate(w)
+        p = self._eval_gw(np.tile(g, len(w)), np.nan_to_num(ww))[0]
+        return p.min(axis=0), p.max(axis=0)
+
     # ------------------------------------------------------------------ arc length
     def _build_arclength(self) -> None:
         x, wts = np.polynomial.legendre.leggauss(GL_NODES)
