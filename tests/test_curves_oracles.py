@@ -209,3 +209,30 @@ def test_large_inputs_cross_kernel_chunks(order: str, n: int) -> None:
     np.testing.assert_allclose(nu.evaluate(u), a[:, :3] / a[:, 3:], rtol=0, atol=1e-13)
     ref_d = (da[:, :3] - a[:, :3] / a[:, 3:] * da[:, 3:]) / a[:, 3:]
     np.testing.assert_allclose(nu.derivative(u), ref_d, rtol=0, atol=1e-11)
+
+
+@pytest.mark.parametrize("order", ["sorted", "shuffled"])
+def test_large_inputs_non_uniform_knots(order: str) -> None:
+    # Non-uniform breaks: sorted input takes runs cut by searchsorted, shuffled the grid lookup.
+    rng = np.random.default_rng(42)
+    n = 12
+    keys = rng.normal(size=(n, 3))
+    w = rng.uniform(0.3, 3.0, n)
+    inner = np.sort(rng.uniform(0.1, 8.9, n - 4))
+    t = np.concatenate([[0.1] * 4, inner, [8.9] * 4])
+    u = np.concatenate([np.linspace(0.1, 8.9, 60_000), np.unique(t)])
+    u.sort()
+    if order == "shuffled":
+        u = rng.permutation(u)
+    c = make_curve("nurbs", keys, weights=w, knots=t)
+    hom = BSpline(t, np.hstack([keys * w[:, None], w[:, None]]), 3)
+    a = hom(u)
+    np.testing.assert_allclose(c.evaluate(u), a[:, :3] / a[:, 3:], rtol=0, atol=1e-12)
+
+
+def test_derivative_at_a_join_is_the_right_segments() -> None:
+    keys = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 4.0]])
+    c = make_curve("linear", keys)
+    np.testing.assert_array_equal(c.derivative(1.0), [0.0, 4.0])
+    np.testing.assert_array_equal(c.derivative(np.array([1.0, 2.0])), [[0.0, 4.0], [0.0, 4.0]])
+    np.testing.assert_array_equal(c.derivative(float(np.nextafter(1.0, 0.0))), [2.0, 0.0])
