@@ -368,7 +368,7 @@ class _Window:
 
     # -- setup ------------------------------------------------------------------------
     def _open(self) -> Any:
-        import glfw
+        glfw = import_glfw()
 
         errors: list[str] = []
         glfw.ERROR_REPORTING = "ignore"
@@ -448,7 +448,7 @@ class _Window:
 
     # -- the loop ---------------------------------------------------------------------
     def run(self) -> int:
-        import glfw
+        glfw = import_glfw()
         import moderngl
 
         win = self._open()
@@ -555,6 +555,36 @@ class _Window:
         save_png(path, read_framebuffer(screen, fb_size))
         session.screenshots.append(path)
         session.say(f"screenshot: {path.resolve()}")
+
+
+def import_glfw() -> Any:
+    """Import glfw, pointing it straight at its bundled library on Linux.
+
+    Left to itself, pyGLFW checks each candidate library's version in a child Python
+    process (about 0.2 s of start-up). PYGLFW_LIBRARY skips that search; we name the
+    same file it would pick (its x11 or wayland build, by its own rule), and only if
+    the user has not named one and the file is there.
+    """
+    import importlib.util
+
+    if sys.platform.startswith("linux") and not os.environ.get("PYGLFW_LIBRARY"):
+        spec = importlib.util.find_spec("glfw")
+        dirs = list(spec.submodule_search_locations or []) if spec else []
+        variant = os.environ.get("PYGLFW_LIBRARY_VARIANT", "").lower()
+        if variant not in ("x11", "wayland"):
+            variant = "wayland" if os.environ.get("XDG_SESSION_TYPE") == "wayland" else "x11"
+        for d in dirs:
+            lib = Path(d) / variant / "libglfw.so"
+            if lib.is_file():
+                os.environ["PYGLFW_LIBRARY"] = str(lib)
+                try:
+                    import glfw
+                finally:
+                    del os.environ["PYGLFW_LIBRARY"]
+                return glfw
+    import glfw
+
+    return glfw
 
 
 def _text(text: Any) -> str:
