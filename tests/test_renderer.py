@@ -23,43 +23,6 @@ from viewer.camera import OrbitCamera
 from viewer.options import ViewOptions
 from viewer.renderer import Renderer
 
-
-def _arclength_stand_in() -> None:
-    """TEMPORARY: until anim.arclength lands, a dense-chord ArcLength so anim.track imports."""
-    import importlib.util
-    import sys
-    import types
-
-    if importlib.util.find_spec("anim.arclength") is not None:
-        return
-
-    class ArcLength:
-        def __init__(self, curve: Any, method: str = "gauss", samples: int | None = None) -> None:
-            u0, u1 = curve.domain
-            self.uu = np.linspace(u0, u1, 40001)
-            p = np.asarray(curve.evaluate(self.uu))
-            seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-            self.ss = np.concatenate([[0.0], np.cumsum(seg)])
-            self.length = float(self.ss[-1])
-
-        def s(self, u: Any) -> Any:
-            return np.interp(u, self.uu, self.ss)
-
-        def u(self, s: Any) -> Any:
-            return np.interp(np.clip(s, 0, self.length), self.ss, self.uu)
-
-        def equal_arc_parameters(self, n: int) -> Any:
-            return self.u(np.linspace(0, self.length, n))
-
-        def tick_parameters(self, ds: float) -> Any:
-            return self.u(np.arange(0.0, self.length * (1 + 1e-12), ds))
-
-    mod = types.ModuleType("anim.arclength")
-    mod.ArcLength = ArcLength  # type: ignore[attr-defined]
-    sys.modules["anim.arclength"] = mod
-
-
-_arclength_stand_in()
 W, H = 320, 240
 KEYS = [[0.0, 0.0, 0.0], [2.0, 0.0, 3.0], [4.0, 0.0, -1.0], [6.0, 0.0, 2.0], [8.0, 0.0, 0.0]]
 TIMES = [0.0, 2.0, 3.0, 4.0, 6.0]
