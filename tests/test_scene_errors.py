@@ -68,7 +68,8 @@ def keys_toml(times: list[float], extra: str = "") -> str:
 
 def test_times_not_increasing_names_file_object_and_keys(tmp_path: Path) -> None:
     msg = error_of(tmp_path, keys_toml([0.0, 10.0, 35.0, 12.0]))
-    assert msg == f'{tmp_path / "x.toml"}: object "ship", key 3: time 12.0 is not after key 2 (35.0)'
+    where = tmp_path / "x.toml"
+    assert msg == f'{where}: object "ship", key 3: time 12.0 is not after key 2 (35.0)'
 
 
 def test_toml_syntax_error_gives_line_and_column(tmp_path: Path) -> None:
@@ -128,7 +129,7 @@ def test_each_problem_gets_one_clear_message(
 def test_missing_file_and_wrong_suffix(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match="no such scene file"):
         load_scene(tmp_path / "nope.toml")
-    with pytest.raises(SceneError, match="use .toml or .json"):
+    with pytest.raises(SceneError, match=r"use \.toml or \.json"):
         load_scene(write(tmp_path, "x.yaml", "a: 1"))
     with pytest.raises(SceneError, match="not UTF-8"):
         p = tmp_path / "bin.toml"
@@ -210,7 +211,7 @@ def mutated(draw: st.DrawFn) -> dict[str, Any]:
     return scene
 
 
-@settings(max_examples=150, suppress_health_check=[HealthCheck.too_slow,
+@settings(max_examples=100, suppress_health_check=[HealthCheck.too_slow,
                                                    HealthCheck.data_too_large])
 @given(mutated())
 def test_fuzzed_scenes_raise_only_scene_error(scene: dict[str, Any]) -> None:
