@@ -41,6 +41,7 @@ CURSOR = (1.0, 0.9, 0.3, 1.0)
 
 # Sizes in pixels
 CURVE_WIDTH = 3.0
+CURVE_SAMPLES = 2048  # points per curve (see curve_samples)
 MITER_LIMIT = 1.5  # as in shaders/line.vert
 POLYGON_WIDTH = 1.5
 GRID_WIDTH = 1.0
@@ -75,6 +76,16 @@ def key_bounds(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
     allp = np.vstack(pts)
     return allp.min(axis=0), allp.max(axis=0)
+
+
+def curve_samples(
+    track: Any, total: int = CURVE_SAMPLES, min_per_segment: int = 32
+) -> NDArray[np.float64]:
+    """The polyline drawn for a track's spline: about `total` points from
+    `track.polyline`, at least `min_per_segment` per segment, so no chord shows as a facet."""
+    segs = max(int(track.curve.segment_count), 1)
+    spp = int(min(1024, max(min_per_segment, math.ceil(total / segs))))
+    return np.asarray(track.polyline(spp), dtype=np.float64)
 
 
 def clamp_samples(ctx: moderngl.Context, samples: int) -> int:
@@ -258,10 +269,8 @@ class Renderer:
         self._info: list[_ObjectInfo] = []
         for track in scene.objects:
             color = tuple(float(c) for c in track.color)[:3]
-            segs = max(int(track.curve.segment_count), 1)
-            spp = int(min(512, max(32, math.ceil(2048 / segs))))
             curves.append(
-                geo.polyline_vertices(track.polyline(spp), CURVE_WIDTH, curve_color(color))
+                geo.polyline_vertices(curve_samples(track), CURVE_WIDTH, curve_color(color))
             )
             poly = track.curve.control_polygon()
             pts = np.asarray(poly.points, dtype=np.float64)
