@@ -473,7 +473,10 @@ class _Window:
             last_drawn: tuple[Any, ...] = ()
             quit_after = self.cfg.quit_after
             deadline = None if quit_after is None else self.stats.started + quit_after
+            may_idle = self.cfg.max_frames is None  # --max-frames counts drawn frames
             while not glfw.window_should_close(win):
+                if deadline is not None and time.perf_counter() >= deadline:
+                    break
                 glfw.poll_events()
                 size = _fb_size(glfw, win)
                 if size[0] <= 0 or size[1] <= 0 or glfw.get_window_attrib(win, glfw.ICONIFIED):
@@ -494,7 +497,7 @@ class _Window:
                 self.session.refresh_hud(fps)
                 drawn = (self.session.version, self.session.options.status,
                          self.session.options.error, fb_size)  # fmt: skip
-                if not (clock.playing or self._dirty or drawn != last_drawn):
+                if may_idle and not (clock.playing or self._dirty or drawn != last_drawn):
                     clock.next_frame()  # keep the wall clock current, time stays put
                     glfw.wait_events_timeout(IDLE_WAIT)  # paused and unchanged: no redraw
                     continue
@@ -515,8 +518,6 @@ class _Window:
                 if self.cfg.screenshot is not None:
                     break
                 if self._done():
-                    break
-                if deadline is not None and time.perf_counter() >= deadline:
                     break
         finally:
             if renderer is not None:
