@@ -1,0 +1,247 @@
+"""The `inbetween` command line: exit codes, one-line errors, sample output, viewer wiring."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from anim import cli
+from anim.scene import DEFAULT_SCENE, load_scene, scene_path
+
+LECTURE = str(DEFAULT_SCENE)
+BAD = """
+[[objects]]
+name = "ship"
+keys = [{ t = 0.0, p = [0, 0, 0] }, { t = 35.0, p = [1, 0, 0] }, { t = 12.0, p = [2, 0, 0] }]
+"""
+
+
+def run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    code = cli.main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture
+def bad_scene(tmp_path: Path) -> Path:
+    p = tmp_path / "bad.toml"
+    p.write_text(BAD)
+    return p
+
+
+def test_check_ok_and_bad(capsys: pytest.CaptureFixture[str], bad_scene: Path) -> None:
+    code, out, err = run(["check", LECTURE, str(scene_path("crowd.json"))], capsys)
+    assert code == 0 and err == ""
+    assert out.count(": ok") == 2 and "1800 frames" in out
+    code, out, err = run(["check", LECTURE, str(bad_scene)], capsys)
+    assert code == 2
+    assert out.count(": ok") == 1
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert 'object "ship", key 2: time 12.0 is not after key 1 (35.0)' in err
+
+
+def test_debug_adds_the_traceback(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    p = tmp_path / "x.toml"
+    p.write_text("fps = -1\n")
+    code, _, err = run(["info", str(p)], capsys)
+    assert code == 2 and err.count("\n") == 1 and "fps must be > 0" in err
+    code, _, err = run(["--debug", "info", str(p)], capsys)
+    assert code == 2 and "Traceback" in err and "fps must be > 0" in err
+    code, _, err = run(["info", "--debug", str(p)], capsys)
+    assert code == 2 and "Traceback" in err
+
+
+def test_info_reports_objects_keys_families_and_the_lecture_count(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code, out, _ = run(["info", LECTURE], capsys)
+    assert code == 0
+    assert "1800 frames (6 on keys, 1794 inbetweens)" in out
+    assert "6 keys at t = 0, 10, 35, 50, 55, 60" in out
+    for fam in ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs"):
+        assert fam in out
+    code, out, _ = run(["info", "--json", LECTURE], capsys)
+    info = json.loads(out)
+    ship = info["objects"][0]
+    assert info["frames"] == 1800 and info["inbetweens"] == 1794
+    lengths = {r["family"]: r["length"] for r in ship["families"]}
+    sc = load_scene(DEFAULT_SCENE)
+    assert lengths["bspline"] == pytest.approx(
+        sc.objects[0].with_options(spline="bspline").arclength.length)
+    assert {r["family"]: r["continuity"] for r in ship["families"]}["linear"] == "C0"
+
+
+def test_sample_csv_columns_and_half_open_frames(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = run(["sample", LECTURE, "--frames", "298:302"], capsys)
+    assert code == 0 and err == ""
+    rows = list(csv.reader(io.StringIO(out)))
+    assert tuple(rows[0]) == cli.COLUMNS
+    assert [int(r[0]) for r in rows[1:]] == [298, 299, 300, 301]
+    r300 = rows[3]
+    assert float(r300[1]) == 10.0 and r300[2] == "starfighter"
+    # Frame 300 is key P2 at t = 10 s: exactly the key's position.
+    assert [float(x) for x in r300[3:6]] == pytest.approx([-6.0, 3.0, -6.0], abs=1e-12)
+    sc = load_scene(DEFAULT_SCENE)
+    ref = sc.evaluate(10.0)
+    assert [float(x) for x in r300[6:13]] == pytest.approx(
+        [*ref.quaternions[0], ref.u[0], ref.s[0], ref.speed[0]], rel=1e-15)
+
+
+def test_sample_options_json_fps_and_objects(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(["sample", LECTURE, "--fps", "2", "--frames", ":3", "--format", "json",
+                        "--spline", "bspline", "--timing", "arclength"], capsys)
+    assert code == 0
+    rows = json.loads(out)
+    assert [r["frame"] for r in rows] == [0, 1, 2] and rows[1]["t"] == 0.5
+    sc = load_scene(DEFAULT_SCENE).with_options(spline="bspline", timing="arclength")
+    assert rows[2]["s"] == pytest.approx(sc.evaluate(1.0).s[0])
+    code, out, _ = run(["sample", str(scene_path("bouncing_ball.toml")), "--frames", "5",
+                        "--object", "ball (linear)"], capsys)
+    lines = out.strip().split("\n")
+    assert len(lines) == 2 and lines[1].startswith("5,")
+    code, out, _ = run(["sample", LECTURE], capsys)
+    assert code == 0 and out.count("\n") == 1 + 1800
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["sample", LECTURE, "--frames", "0:2000"], "need 0 <= A < B <= 1800"),
+        (["sample", LECTURE, "--frames", "a:b"], "expected A:B"),
+        (["sample", LECTURE, "--spline", "bsplin"], "did you mean 'bspline'"),
+        (["sample", LECTURE, "--timing", "fast"], "timing 'fast'"),
+        (["sample", LECTURE, "--fps", "0"], "--fps"),
+        (["sample", LECTURE, "--object", "nobody"], "no such object"),
+        (["sample", LECTURE, "--format", "xml"], "invalid choice"),
+        (["frobnicate"], "invalid choice"),
+        (["check"], "required"),
+        (["info", "/does/not/exist.toml"], "no such scene file"),
+    ],
+)
+def test_bad_input_and_usage_exit_2_with_one_line(
+    capsys: pytest.CaptureFixture[str], args: list[str], needle: str
+) -> None:
+    code, _, err = run(args, capsys)
+    assert code == 2
+    assert needle in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_help_everywhere(capsys: pytest.CaptureFixture[str]) -> None:
+    for args in (["--help"], ["check", "--help"], ["info", "--help"], ["sample", "--help"]):
+        code, out, _ = run(args, capsys)
+        assert code == 0 and "usage:" in out
+    code, out, _ = run(["--version"], capsys)
+    assert code == 0 and "inbetween" in out
+
+
+def _fake_viewer(monkeypatch: pytest.MonkeyPatch, name: str) -> list[argparse.Namespace]:
+    calls: list[argparse.Namespace] = []
+    mod = types.ModuleType(name)
+
+    def add_arguments(parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("scene", nargs="?", default=None)
+        parser.add_argument("--size", default="640x360")
+
+    def run_(args: argparse.Namespace) -> int:
+        calls.append(args)
+        return 0
+
+    mod.add_arguments = add_arguments  # type: ignore[attr-defined]
+    mod.run = run_  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, name, mod)
+    return calls
+
+
+def test_no_arguments_views_the_default_scene(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    calls = _fake_viewer(monkeypatch, "viewer.view_cli")
+    code, _, _ = run([], capsys)
+    assert code == 0 and len(calls) == 1
+    assert Path(calls[0].scene) == DEFAULT_SCENE
+    calls.clear()
+    run(["view", LECTURE, "--size", "320x200"], capsys)
+    assert calls[0].size == "320x200"
+
+
+def test_render_subcommand_dispatches_to_viewer(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    calls = _fake_viewer(monkeypatch, "viewer.render_cli")
+    code, _, _ = run(["render", LECTURE], capsys)
+    assert code == 0 and calls[0].scene == LECTURE
+
+
+def test_viewer_anim_errors_exit_2_and_missing_viewer_exits_1(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from anim.errors import AnimError
+
+    mod = types.ModuleType("viewer.render_cli")
+    mod.add_arguments = lambda p: p.add_argument("scene", nargs="?")  # type: ignore[attr-defined]
+
+    def boom(args: argparse.Namespace) -> int:
+        raise AnimError("--out: the file exists; use --overwrite")
+
+    mod.run = boom  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "viewer.render_cli", mod)
+    code, _, err = run(["render"], capsys)
+    assert code == 2 and err == "inbetween: --out: the file exists; use --overwrite\n"
+    monkeypatch.setitem(cli.VIEWER_COMMANDS, "view", ("viewer.no_such_module", "x"))
+    code, _, err = run([], capsys)
+    assert code == 1 and "viewer.no_such_module" in err and err.count("\n") == 1
+
+
+def test_internal_errors_exit_1_and_interrupts_130(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def crash(args: argparse.Namespace) -> int:
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(cli, "cmd_info", crash)
+    code, _, err = run(["info", LECTURE], capsys)
+    assert code == 1 and "internal error: RuntimeError: kaboom" in err and err.count("\n") == 1
+    code, _, err = run(["--debug", "info", LECTURE], capsys)
+    assert code == 1 and "Traceback" in err
+
+    def interrupt(args: argparse.Namespace) -> int:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "cmd_info", interrupt)
+    code, _, _ = run(["info", LECTURE], capsys)
+    assert code == 130
+
+
+def test_real_process_exit_codes_and_no_gl_imports(bad_scene: Path) -> None:
+    code = (
+        "import sys\n"
+        "from anim.cli import main\n"
+        f"rc = main(['check', {LECTURE!r}])\n"
+        f"rc2 = main(['sample', {LECTURE!r}, '--frames', '0:2'])\n"
+        "assert 'moderngl' not in sys.modules and 'glfw' not in sys.modules, 'GL imported'\n"
+        "sys.exit(rc + rc2)\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr
+    p = subprocess.run([sys.executable, "-m", "anim", "check", str(bad_scene)],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1
+
+
+def test_sample_rows_match_scene_evaluate_many() -> None:
+    sc = load_scene(scene_path("slerp_vs_squad.toml"))
+    rows = list(cli.sample_rows(sc, range(10, 20), sc.fps, chunk=3))
+    assert len(rows) == 20
+    r = sc.evaluate_many(np.arange(10, 20) / sc.fps)
+    got = np.array([row[3:6] for row in rows]).reshape(10, 2, 3)
+    assert np.array_equal(got, r.positions)
