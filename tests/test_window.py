@@ -139,12 +139,16 @@ def scene_file(tmp_path: Path) -> Path:
     return path
 
 
-def _offscreen(scene: object, t: float, samples: int, **options: object) -> np.ndarray:
+def _offscreen(
+    scene: object, t: float, samples: int, camera: object = None, **options: object
+) -> np.ndarray:
     from viewer.offscreen import OffscreenRenderer
     from viewer.options import ViewOptions
 
     opts = ViewOptions(**options)  # type: ignore[arg-type]
     with OffscreenRenderer(scene, SIZE, samples=samples, options=opts) as off:  # type: ignore[arg-type]
+        if camera is not None:
+            off.camera = camera  # type: ignore[assignment]
         return off.render_time(t)
 
 
@@ -194,6 +198,21 @@ def test_keys_pause_step_switch_family_resize_and_quit(
         gap = _diff(reference, expected)
         assert gap > 0.2, "test cannot tell the families apart"
         assert _diff(switched, expected) < 0.2 * gap < _diff(switched, reference)
+
+        # Left-drag orbits (180 degrees per window height), the wheel zooms (0.9 per step).
+        env = _viewer_env(display)
+        subprocess.run(["xdotool", "mousemove", "--window", viewer.wid, "240", "135",
+                        "mousedown", "1", "mousemove", "--window", viewer.wid, "300", "155",
+                        "mouseup", "1", "click", "4"], env=env, check=True, timeout=10)  # fmt: skip
+        dragged, _ = viewer.screenshot()
+        from viewer.camera import OrbitCamera
+
+        camera = OrbitCamera.from_scene(scene.camera)  # type: ignore[arg-type]
+        camera.orbit(-60 * 180 / SIZE[1], 20 * 180 / SIZE[1])
+        camera.zoom(1)
+        turned = _offscreen(scene.with_options(spline=other), t, viewer.samples, camera,
+                            show_hud=False)  # fmt: skip
+        assert _diff(dragged, turned) < 0.1 * _diff(switched, turned), "drag/wheel missed"
 
         viewer.keys("shift+Right")
         _, end = viewer.screenshot()
