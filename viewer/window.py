@@ -18,7 +18,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -72,6 +72,15 @@ def _scene_loop(scene: Scene) -> str:
     return "once"
 
 
+def _orbit_camera(scene: Scene) -> OrbitCamera:
+    """The scene file's camera as an orbit camera.
+
+    (cast: anim.scene.Camera is a frozen dataclass, viewer.camera.SceneCameraLike asks for
+    settable attributes; the protocol is stricter than from_scene needs.)
+    """
+    return OrbitCamera.from_scene(cast(Any, scene.camera))
+
+
 def _same_camera(a: Any, b: Any) -> bool:
     try:
         names = ("eye", "target", "up", "fov")
@@ -110,7 +119,7 @@ class Session:
         self.scene = self.base
         self.clock = Clock(self.base.duration, self.base.fps, loop=_scene_loop(self.base),
                            now=self.now)  # fmt: skip
-        self.camera = OrbitCamera.from_scene(self.base.camera)
+        self.camera = _orbit_camera(self.base)
         self.options = ViewOptions(help_lines=hotkeys.help_rows())
 
     # -- what is shown ----------------------------------------------------------------
@@ -226,7 +235,7 @@ class Session:
         self.clock.set_timeline(base.duration, base.fps)
         self.clock.set_loop(_scene_loop(self.scene))
         if camera_moved:
-            self.camera = OrbitCamera.from_scene(base.camera)
+            self.camera = _orbit_camera(base)
         self.say(f"reloaded {self.path.name}" + (" (changed on disk)" if automatic else ""))
         return True
 
