@@ -372,7 +372,8 @@ class Mp4Sink:
         """Convert to yuv420p (BT.709) and encode; pts counts from the first frame."""
         if self._first_index is None:
             self._first_index = index
-        rgb = self._av.VideoFrame.from_ndarray(frame, format="rgb24")
+        # A view of the caller's buffer, no copy: swscale reads it once, right here.
+        rgb = self._av.VideoFrame.from_numpy_buffer(np.ascontiguousarray(frame), format="rgb24")
         yuv = rgb.reformat(format="yuv420p", dst_colorspace=self._colorspace)
         yuv.pts = index - self._first_index
         for packet in self._stream.encode(yuv):
