@@ -163,3 +163,27 @@ def test_text_image_is_repeatable_and_only_inside_its_panel() -> None:
     red = (err[:, :, 0] > 200) & (err[:, :, 1] < 150)
     assert red.sum() > 20
     assert not hud.draw_text_image([], (10, 10)).any()
+
+
+@given(st.floats(0.1, 100.0), st.floats(1e-5, 1e-2))
+def test_thin_polyline_keeps_circle_chords_within_tolerance(radius, rel_tol) -> None:
+    a = np.linspace(0, 2 * np.pi, 20001)
+    circle = radius * np.column_stack([np.cos(a), np.sin(a), np.zeros_like(a)])
+    tol = rel_tol * radius
+    kept = geo.thin_polyline(circle, tol, max_chord=10 * radius)
+    ang = np.unwrap(np.arctan2(kept[:, 1], kept[:, 0]))
+    sagitta = radius * (1 - np.cos(np.diff(ang) / 2))  # closed form for a chord of a circle
+    assert sagitta.max() <= tol * 1.05
+    # and it is thinned: within a factor of ~2 of the fewest chords that can do it
+    fewest = 2 * np.pi / (2 * np.arccos(1 - min(tol / radius, 1.0)))
+    assert len(kept) - 1 <= 2.2 * fewest + 2
+    np.testing.assert_array_equal(kept[[0, -1]], circle[[0, -1]])
+
+
+def test_thin_polyline_keeps_corners_and_caps_chord_length() -> None:
+    t = np.linspace(0, 1, 1001)[:, None]
+    path = np.vstack([t * [10.0, 0, 0], [10.0, 0, 0] + t[1:] * [0, 10.0, 0]])
+    kept = geo.thin_polyline(path, 1e-3, max_chord=2.5)
+    assert any(np.allclose(k, [10, 0, 0]) for k in kept)  # the corner
+    assert np.linalg.norm(np.diff(kept, axis=0), axis=1).max() <= 2.5 + 0.011
+    assert len(kept) <= 12

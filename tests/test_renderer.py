@@ -202,35 +202,41 @@ def test_curve_pixels_lie_along_the_projected_curve_and_cover_it(rend, target, s
     assert mask.sum() / length_px == pytest.approx(rmod.CURVE_WIDTH + 1, abs=1.2)
 
 
-@pytest.mark.parametrize("family", ["catmull-rom", "bspline", "nurbs", "bezier"])
-def test_no_facet_shows_at_1280x720(family) -> None:
+@pytest.mark.parametrize(
+    ("name", "family"),
+    [("lecture", f) for f in ("catmull-rom", "bspline", "nurbs", "bezier", "linear")]
+    + [("nurbs_circle", "nurbs"), ("catmull_rom_cusp", "catmull-rom")],
+)
+def test_no_facet_shows_at_1280x720(name, family) -> None:
     """The drawn polyline stays within a quarter pixel of the true curve on screen."""
     from anim.scene import load_scene
 
-    scene = load_scene(Path(__file__).resolve().parent.parent / "scenes" / "lecture.toml")
+    scene = load_scene(Path(__file__).resolve().parent.parent / "scenes" / f"{name}.toml")
     scene = scene.with_options(spline=family)
     cam = cam_of(scene)
     size = (1280, 720)
     track = scene.objects[0]
     truth = project(cam, dense_curve(track, 200_000), size)
-    assert _chord_error(project(cam, rmod.curve_samples(track), size), truth) < 0.25
+    diag = float(np.linalg.norm(np.subtract(*rmod.key_bounds(scene))))
+    drawn = rmod.curve_samples(track, diag)
+    assert _chord_error(project(cam, drawn, size), truth) < 0.25
+    assert len(drawn) < 400  # thinned: few triangles for a software rasteriser
     # the check can fail: a coarse polyline shows its facets
-    coarse = rmod.curve_samples(track, total=8, min_per_segment=2)
-    assert _chord_error(project(cam, coarse, size), truth) > 2.0
+    if family != "linear":
+        coarse = rmod.curve_samples(track, diag, tol=3e-3)
+        assert _chord_error(project(cam, coarse, size), truth) > 1.0
 
 
 def _chord_error(drawn: np.ndarray, truth: np.ndarray) -> float:
-    """Largest distance from a true curve point to the nearest drawn chord, pixels."""
-    a, b = drawn[:-1], drawn[1:]
-    _, near = cKDTree(drawn).query(truth)
-    best = np.full(len(truth), np.inf)
-    for off in (-1, 0):
-        k = np.clip(near + off, 0, len(a) - 1)
-        ab = b[k] - a[k]
-        dot = np.einsum("ij,ij->i", truth - a[k], ab)
-        w = np.clip(dot / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
-        best = np.minimum(best, np.linalg.norm(truth - (a[k] + w[:, None] * ab), axis=1))
-    return float(best.max())
+    """Largest distance (pixels) from a true curve point to the drawn polyline, measured
+    against the polyline resampled every 1/20 pixel."""
+    seg = np.diff(drawn, axis=0)
+    n = np.maximum(np.ceil(np.linalg.norm(seg, axis=1) * 20).astype(int), 1)
+    w = np.concatenate([np.arange(k) / k for k in n])
+    fine = np.vstack(
+        [np.repeat(drawn[:-1], n, axis=0) + w[:, None] * np.repeat(seg, n, axis=0), drawn[-1:]]
+    )
+    return float(cKDTree(fine).query(truth)[0].max())
 
 
 def test_switching_family_changes_pixels_only_where_the_curves_differ(ctx) -> None:

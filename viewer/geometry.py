@@ -80,6 +80,40 @@ def polyline_vertices(
     return verts.astype("f4"), idx
 
 
+def thin_polyline(points: ArrayLike, tol: float, max_chord: float) -> NDArray[np.float64]:
+    """Keep just enough of a dense polyline that chords stay within `tol` of it.
+
+    A chord c across an arc of curvature k bulges by about c^2 k / 8, so the allowed step
+    is sqrt(8 tol / k); points are kept where the running count of allowed steps
+    (integral of ds / step, also at least ds / max_chord) passes a whole number. Ends are
+    always kept. Vectorised; this is what keeps triangle counts low on a software
+    rasteriser without letting facets show.
+    """
+    p = _points(points, "polyline")
+    if len(p) <= 2 or not tol > 0.0:
+        return p
+    d = np.diff(p, axis=0)
+    seg = np.linalg.norm(d, axis=1)
+    unit = d / np.where(seg > 0, seg, 1.0)[:, None]
+    # turning angle at each interior point, spread over half of each neighbouring segment
+    cosang = np.clip(np.einsum("ij,ij->i", unit[:-1], unit[1:]), -1.0, 1.0)
+    turn = np.arccos(cosang)
+    ds_mid = 0.5 * (seg[:-1] + seg[1:])
+    kappa = np.where(ds_mid > 0, turn / np.where(ds_mid > 0, ds_mid, 1.0), 0.0)
+    # steps per unit length at every segment (curvature at its two ends, the larger)
+    k_seg = np.zeros(len(seg))
+    k_seg[:-1] = kappa
+    k_seg[1:] = np.maximum(k_seg[1:], kappa)
+    rate = np.maximum(np.sqrt(k_seg / (8.0 * tol)), 1.0 / max_chord)
+    count = np.concatenate([[0.0], np.cumsum(rate * seg)])
+    keep = np.zeros(len(p), dtype=bool)
+    keep[1:] = np.floor(count[1:]) > np.floor(count[:-1])
+    keep[0] = keep[-1] = True
+    # corners (a turn of more than 2 degrees at one sample) are never cut
+    keep[1:-1] |= turn > np.radians(2.0)
+    return p[keep]
+
+
 def segment_vertices(
     a: ArrayLike, b: ArrayLike, width: float | ArrayLike, color: ArrayLike
 ) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:

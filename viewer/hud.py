@@ -164,7 +164,10 @@ class TextLayer:
         self._lines = key
         pw, ph = panel_size(key, self.font_size)
         self.content_size = (min(pw, self.size[0]), min(ph, self.size[1]))
-        self.texture.write(draw_text_image(key, self.size, self.font_size).tobytes())
+        if self.content_size[0] > 0 and self.content_size[1] > 0:
+            # only the panel's pixels are uploaded and drawn (see `uv_scale`)
+            img = draw_text_image(key, self.content_size, self.font_size)
+            self.texture.write(img.tobytes(), viewport=(0, 0, *self.content_size))
         self.writes += 1
         return True
 
@@ -176,7 +179,12 @@ class TextLayer:
 
     @property
     def empty(self) -> bool:
-        return not self._lines
+        return not self._lines or min(self.content_size) <= 0
+
+    @property
+    def uv_scale(self) -> tuple[float, float]:
+        """The part of the texture the current panel fills."""
+        return self.content_size[0] / self.size[0], self.content_size[1] / self.size[1]
 
     def release(self) -> None:
         self.texture.release()

@@ -41,7 +41,7 @@ CURSOR = (1.0, 0.9, 0.3, 1.0)
 
 # Sizes in pixels
 CURVE_WIDTH = 3.0
-CURVE_SAMPLES = 2048  # points per curve (see curve_samples)
+CURVE_TOLERANCE = 1.5e-4  # chord error / scene diagonal: < 1/4 px at 1280x720
 MITER_LIMIT = 1.5  # as in shaders/line.vert
 POLYGON_WIDTH = 1.5
 GRID_WIDTH = 1.0
@@ -79,13 +79,16 @@ def key_bounds(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
 
 def curve_samples(
-    track: Any, total: int = CURVE_SAMPLES, min_per_segment: int = 32
+    track: Any,
+    scale: float,
+    tol: float = CURVE_TOLERANCE,
+    per_segment: int = 256,
 ) -> NDArray[np.float64]:
-    """The polyline drawn for a track's spline: about `total` points from
-    `track.polyline`, at least `min_per_segment` per segment, so no chord shows as a facet."""
-    segs = max(int(track.curve.segment_count), 1)
-    spp = int(min(1024, max(min_per_segment, math.ceil(total / segs))))
-    return np.asarray(track.polyline(spp), dtype=np.float64)
+    """The polyline drawn for a track's spline: `per_segment` samples per segment from
+    `track.polyline`, thinned so chords stay within `tol * scale` of the curve (scale =
+    the scene's size) and no chord is longer than scale / 16."""
+    dense = np.asarray(track.polyline(per_segment), dtype=np.float64)
+    return geo.thin_polyline(dense, tol * scale, scale / 16.0)
 
 
 def clamp_samples(ctx: moderngl.Context, samples: int) -> int:
@@ -270,7 +273,7 @@ class Renderer:
         for track in scene.objects:
             color = tuple(float(c) for c in track.color)[:3]
             curves.append(
-                geo.polyline_vertices(curve_samples(track), CURVE_WIDTH, curve_color(color))
+                geo.polyline_vertices(curve_samples(track, diag), CURVE_WIDTH, curve_color(color))
             )
             poly = track.curve.control_polygon()
             pts = np.asarray(poly.points, dtype=np.float64)
@@ -291,7 +294,8 @@ class Renderer:
                 geo.sprite_instances(track.spacing(scene.fps), SPACING_RADIUS, SPACING_DOT)
             )
             gt, gsv = track.distance_graph()
-            graphs.append(geo.polyline_vertices(hud.graph_points(gt, gsv), 2.0, color))
+            g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)  # unit square
+            graphs.append(geo.polyline_vertices(g, 2.0, color))
             self._info.append(
                 _ObjectInfo(
                     float(track.arclength.length),
@@ -519,8 +523,9 @@ class Renderer:
         """Draw a text layer at (x, y) pixels from the top left, pixel for pixel."""
         if layer.empty:
             return
-        lw, lh = layer.size
+        lw, lh = layer.content_size
         _u(self._hud, "u_rect").value = (float(x), float(y), float(lw), float(lh))
+        _u(self._hud, "u_uv_scale").value = layer.uv_scale
         layer.texture.use(0)
         _u(self._hud, "u_texture").value = 0
         self._hud_vao.render(moderngl.TRIANGLE_STRIP)
