@@ -348,7 +348,7 @@ class BrokenSink:
 def test_writer_error_reaches_the_caller(tmp_path: Path) -> None:
     sink = BrokenSink(tmp_path / "x")
     source = FakeSource()
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(CaptureError, match="disk full"):
         capture(source, sink, range(1000), queue_depth=2)
     assert sink.aborted
     assert len(source.rendered) < 50  # the capture stopped soon after the failure
@@ -402,8 +402,10 @@ SCRIPT = textwrap.dedent(
 )
 
 
-def interrupt_capture(tmp_path: Path, out: Path, total: int) -> tuple[int, str]:
-    """Start a capture in a subprocess, wait until it renders, send it SIGINT."""
+def interrupt_capture(
+    tmp_path: Path, out: Path, total: int, sig: int = signal.SIGINT
+) -> tuple[int, str]:
+    """Start a capture in a subprocess, wait until it renders, send it ``sig``."""
     script = tmp_path / "slow_capture.py"
     script.write_text(SCRIPT)
     proc = subprocess.Popen(
@@ -415,16 +417,19 @@ def interrupt_capture(tmp_path: Path, out: Path, total: int) -> tuple[int, str]:
     assert proc.stdout is not None
     assert proc.stdout.readline().strip() == "rendering"
     time.sleep(0.3)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     return proc.returncode, err
 
 
-@pytest.mark.parametrize("name", ["cut.mp4", "cut.gif"])
-def test_ctrl_c_leaves_a_playable_shorter_video(tmp_path: Path, name: str) -> None:
+@pytest.mark.parametrize(
+    ("name", "sig"),
+    [("cut.mp4", signal.SIGINT), ("cut.gif", signal.SIGINT), ("term.mp4", signal.SIGTERM)],
+)
+def test_ctrl_c_leaves_a_playable_shorter_video(tmp_path: Path, name: str, sig: int) -> None:
     out = tmp_path / name
     total = 100_000
-    code, err = interrupt_capture(tmp_path, out, total)
+    code, err = interrupt_capture(tmp_path, out, total, sig)
     assert code == 130, err
     words = err.split()
     assert words[0] == "interrupted:"
@@ -454,3 +459,22 @@ def test_ctrl_c_png_keeps_only_complete_frames(tmp_path: Path) -> None:
 
 def test_capture_interrupted_is_a_keyboard_interrupt() -> None:
     assert issubclass(CaptureInterrupted, KeyboardInterrupt)
+
+
+def test_unwritable_output_is_a_capture_error() -> None:
+    """/proc accepts no new files, not even from root."""
+    for name in ("inbetween-test.mp4", "inbetween-test.gif"):
+        with pytest.raises(CaptureError, match="cannot write there"):
+            open_sink(Path("/proc") / name, range(3), (64, 48), 30.0)
+
+
+class FullDiskSink(BrokenSink):
+    def write(self, index: int, frame: NDArray[np.uint8]) -> None:
+        raise OSError(28, "No space left on device")
+
+
+def test_disk_full_is_one_clear_error(tmp_path: Path) -> None:
+    sink = FullDiskSink(tmp_path / "x.mp4")
+    with pytest.raises(CaptureError, match=r"writing .*x\.mp4.* failed: No space left on device"):
+        capture(FakeSource(), sink, range(10))
+    assert sink.aborted

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, Protocol, TextIO
 import numpy as np
 from numpy.typing import NDArray
 
-from viewer.writers import CaptureError, FrameSink, open_sink
+from viewer.writers import CaptureError, FrameSink, describe_os_error, open_sink
 
 if TYPE_CHECKING:
     from anim.scene import Scene
@@ -168,15 +168,43 @@ class _Writer(threading.Thread):
 
 @contextlib.contextmanager
 def _sigint_ignored() -> Iterator[None]:
-    """Hold off Ctrl-C while finishing the file, so the finish cannot be cut in half."""
+    """Hold off Ctrl-C (and SIGTERM) while finishing the file, so it cannot be cut in half."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _as_capture_error(exc: BaseException, path: Path) -> BaseException:
+    """OS failures while writing (disk full, permissions) become one clear CaptureError."""
+    if isinstance(exc, OSError):
+        error = CaptureError(f"writing {str(path)!r} failed: {describe_os_error(exc)}")
+        error.__cause__ = exc
+        return error
+    return exc
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """During a capture SIGTERM (``kill``, ``timeout``, a farm's scheduler) acts like Ctrl-C:
+    the frames finished so far are published."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def capture(
@@ -202,25 +230,29 @@ def capture(
     writer.start()
     try:
         try:
-            for n in frames:
-                buf = pool.get()
-                if writer.error is not None:
-                    break
-                source.render_into(n, buf)
-                work.put((n, buf))
-                if progress is not None:
-                    progress.update(len(writer.written))
+            with _sigterm_as_interrupt():
+                for n in frames:
+                    buf = pool.get()
+                    if writer.error is not None:
+                        break
+                    source.render_into(n, buf)
+                    work.put((n, buf))
+                    if progress is not None:
+                        progress.update(len(writer.written))
         except KeyboardInterrupt:
             interrupted = True
         with _sigint_ignored():
             work.put(None)
             writer.join()
-            if writer.error is not None:
-                raise writer.error
             if progress is not None:
                 progress.update(len(writer.written), force=True)
                 progress.finish()
-            published = sink.close()
+            if writer.error is not None:
+                raise _as_capture_error(writer.error, sink.path)
+            try:
+                published = sink.close()
+            except OSError as exc:
+                raise _as_capture_error(exc, sink.path) from exc
     except BaseException:
         with _sigint_ignored():
             if writer.is_alive():  # let it finish what is queued, so nothing writes after abort

@@ -33,6 +33,7 @@ __all__ = [
     "GifSink",
     "Mp4Sink",
     "PngSequenceSink",
+    "describe_os_error",
     "frame_filename",
     "open_sink",
     "output_kind",
@@ -347,10 +348,13 @@ class Mp4Sink:
         self._first_index: int | None = None
         self._colorspace = Colorspace.ITU709
         rate = Fraction(fps).limit_denominator(1001)
-        self._container: Any = av.open(
-            str(self._tmp), mode="w", format="mp4", options={"movflags": "+faststart"}
-        )
+        self._container: Any = None
+        with open(self._tmp, "wb"):  # fail now, before rendering, if we cannot write here
+            pass
         try:
+            self._container = av.open(
+                str(self._tmp), mode="w", format="mp4", options={"movflags": "+faststart"}
+            )
             stream = self._container.add_stream("libx264", rate=rate)
             stream.width = width
             stream.height = height
@@ -423,8 +427,18 @@ def open_sink(
     """The sink for ``path`` (folder → PNG, ``*.gif``, ``*.mp4``), checked before rendering."""
     target = Path(path)
     kind = output_kind(target)
-    if kind == "png":
-        return PngSequenceSink(target, frames, overwrite=overwrite, **encoder)
-    if kind == "gif":
-        return GifSink(target, size, fps, overwrite=overwrite)
-    return Mp4Sink(target, size, fps, overwrite=overwrite, **encoder)
+    try:
+        if kind == "png":
+            return PngSequenceSink(target, frames, overwrite=overwrite, **encoder)
+        if kind == "gif":
+            return GifSink(target, size, fps, overwrite=overwrite)
+        return Mp4Sink(target, size, fps, overwrite=overwrite, **encoder)
+    except OSError as exc:  # permissions, read-only file system, ...
+        raise CaptureError(
+            f"output {str(target)!r}: cannot write there: {describe_os_error(exc)}"
+        ) from exc
+
+
+def describe_os_error(exc: OSError) -> str:
+    """The OS's reason ("No space left on device") without the noise of the repr."""
+    return str(exc.strerror or exc)
