@@ -204,7 +204,7 @@ HOTKEYS: tuple[Hotkey, ...] = (
     Hotkey("TAB", previous_family, "previous spline family", shift=True,
            row="next / previous spline family"),
     Hotkey("A", cycle_alpha, "Catmull-Rom alpha: uniform / centripetal / chordal"),
-    Hotkey("T", cycle_timing, "timing: keys / arc length / parametric"),
+    Hotkey("T", cycle_timing, "timing mode: keys / arc length / parametric / ..."),
     Hotkey("E", next_easing, "next easing", row="next / previous easing"),
     Hotkey("E", previous_easing, "previous easing", shift=True, row="next / previous easing"),
     Hotkey("SPACE", play_pause, "play / pause"),

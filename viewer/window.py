@@ -36,6 +36,7 @@ NO_DISPLAY = 'no display: use "inbetween render" for offscreen capture'
 FAMILIES: tuple[str, ...] = tuple(f for _, f, _ in hotkeys.FAMILY_KEYS)
 ALPHAS: tuple[tuple[float, str], ...] = ((0.0, "uniform"), (0.5, "centripetal"), (1.0, "chordal"))
 TIMINGS: tuple[str, ...] = ("keys", "arclength", "parametric")
+"""The contract's timing modes; the T key cycles anim's full list when it has one."""
 IDLE_WAIT = 0.05
 """Seconds to sleep in GLFW's event wait when paused with nothing to redraw (or minimised)."""
 MESSAGE_SECONDS = 3.0
@@ -53,6 +54,15 @@ def _easing_names() -> tuple[str, ...]:
     except ImportError:  # pragma: no cover - anim.easing is part of the package
         return ("linear",)
     return tuple(EASINGS)
+
+
+def _timing_names() -> tuple[str, ...]:
+    """Timing modes in anim's order (beyond the contract: keys-cubic, arclength-keys)."""
+    try:
+        from anim.scene_schema import TIMINGS as names
+    except ImportError:  # not part of the contract: fall back to its three modes
+        return TIMINGS
+    return tuple(names) or TIMINGS
 
 
 def _key_times(scene: Scene) -> np.ndarray:
@@ -173,9 +183,10 @@ class Session:
             self.say(f"alpha: {name} ({alpha:g}){note}")
 
     def cycle_timing(self) -> None:
+        names = _timing_names()
         now = self.current("timing")
-        i = TIMINGS.index(now) if now in TIMINGS else -1
-        timing = TIMINGS[(i + 1) % len(TIMINGS)]
+        i = names.index(now) if now in names else -1
+        timing = names[(i + 1) % len(names)]
         if self._apply(timing=timing):
             self.say(f"timing: {timing}")
 
@@ -432,18 +443,21 @@ class _Window:
         self._dirty = True
         if action == glfw.PRESS and self._drag is None:
             self._drag = button
-            self._cursor = glfw.get_cursor_pos(win)
+            # Where the pointer was when this press was queued (the last motion event),
+            # not where it is now: querying would race a fast drag.
+            if self._cursor is None:
+                self._cursor = glfw.get_cursor_pos(win)
         elif action == glfw.RELEASE and button == self._drag:
             self._drag = None
 
     def _on_cursor(self, win: Any, x: float, y: float) -> None:
         import glfw
 
-        if self._drag is None or self._cursor is None:
+        last, self._cursor = self._cursor, (x, y)
+        if self._drag is None or last is None:
             return
-        dx, dy = x - self._cursor[0], y - self._cursor[1]
+        dx, dy = x - last[0], y - last[1]
         self._dirty = True
-        self._cursor = (x, y)
         height = max(glfw.get_window_size(win)[1], 1)  # window units, not pixels (HiDPI)
         camera = self.session.camera
         if self._drag == glfw.MOUSE_BUTTON_LEFT:
@@ -470,7 +484,7 @@ class _Window:
                 samples = auto_samples(str(ctx.info.get("GL_RENDERER", "")))
             self._samples = samples
             renderer = _make_renderer(ctx, self.session.scene, fb_size, samples)
-            built = self.session.version
+            built, shown = self.session.version, self.session.scene
             screen = ctx.detect_framebuffer(0)
             watcher = (
                 FileWatcher(self.session.path)
@@ -498,7 +512,13 @@ class _Window:
                 if watcher is not None and watcher.changed():
                     self.session.reload(automatic=True)
                 if self.session.version != built:
-                    renderer.set_scene(self.session.scene)
+                    try:
+                        renderer.set_scene(self.session.scene)
+                        shown = self.session.scene
+                    except (AnimError, ValueError) as err:  # anim took it, the renderer not
+                        self.session.scene = shown
+                        self.session.say(f"cannot draw that: {err}")
+                        renderer.set_scene(shown)
                     built = self.session.version
                 clock = self.session.clock
                 if not clock.playing:
