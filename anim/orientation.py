@@ -38,8 +38,25 @@ UP_PULL_LO = 0.15
 UP_PULL_HI = 0.5
 
 
+
+def cross3(a: F64, b: F64) -> F64:
+    """Cross product of (…, 3) arrays (np.cross without its axis bookkeeping: hot path)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
+
+
+def dot3(a: F64, b: F64) -> F64:
+    """Row-wise dot product of (…, 3) arrays."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
 def _unit(v: F64, axis: int = -1) -> F64:
-    n = np.linalg.norm(v, axis=axis, keepdims=True)
+    n = np.sqrt(np.sum(v * v, axis=axis, keepdims=True))
     return v / np.where(n > 0, n, 1.0)
 
 
@@ -67,7 +84,7 @@ def matrix_to_quat(m: F64) -> F64:
 
 def frame_quat(forward: F64, normal: F64) -> F64:
     """Quaternion taking local +x to `forward` and local +y to `normal` (⊥ forward, unit)."""
-    side = np.cross(forward, normal)
+    side = cross3(forward, normal)
     m = np.stack([forward, normal, side], axis=-1)
     return matrix_to_quat(m)
 
@@ -77,18 +94,18 @@ def perpendicular(t: F64) -> F64:
     axis = np.zeros_like(t)
     idx = np.argmin(np.abs(t), axis=-1)
     np.put_along_axis(axis, idx[..., None], 1.0, axis=-1)
-    return _unit(np.cross(t, axis))
+    return _unit(cross3(t, axis))
 
 
 def up_normal(t: F64, up: F64) -> tuple[F64, F64]:
     """Normal from projecting `up` off the tangent, and |t × up| (0 where they are parallel)."""
-    n = up - np.sum(up * t, axis=-1, keepdims=True) * t
-    s = np.linalg.norm(np.cross(t, up), axis=-1)
-    return _unit(n), s
+    n = up - dot3(up, t)[..., None] * t
+    c = cross3(t, up)
+    return _unit(n), np.sqrt(dot3(c, c))
 
 
 def _pull_weight(s: F64) -> F64:
-    x = np.clip((s - UP_PULL_LO) / (UP_PULL_HI - UP_PULL_LO), 0.0, 1.0)
+    x = np.minimum(np.maximum((s - UP_PULL_LO) / (UP_PULL_HI - UP_PULL_LO), 0.0), 1.0)
     return x * x * (3.0 - 2.0 * x)
 
 
@@ -96,12 +113,12 @@ def _rotate_about(v: F64, axis: F64, angle: F64) -> F64:
     """Rodrigues rotation of v about unit axis by angle (all batched)."""
     c = np.cos(angle)[..., None]
     s = np.sin(angle)[..., None]
-    return v * c + np.cross(axis, v) * s + axis * np.sum(axis * v, axis=-1, keepdims=True) * (1 - c)
+    return v * c + cross3(axis, v) * s + axis * dot3(axis, v)[..., None] * (1 - c)
 
 
 def _pull_towards(r: F64, target: F64, t: F64, w: F64) -> F64:
     """Rotate normal r about tangent t by fraction w of the signed angle to target."""
-    ang = np.arctan2(np.sum(np.cross(r, target) * t, axis=-1), np.sum(r * target, axis=-1))
+    ang = np.arctan2(dot3(cross3(r, target), t), dot3(r, target))
     return _rotate_about(r, t, w * ang)
 
 
@@ -148,9 +165,12 @@ def path_frame(tangent: F64, normal_guess: F64, up: F64) -> F64:
     towards `up` as the table (so where the tangent is far from `up` the model's top is
     exactly in the plane of tangent and up, between table samples too).
     """
-    n = normal_guess - np.sum(normal_guess * tangent, -1, keepdims=True) * tangent
-    ln = np.linalg.norm(n, axis=-1, keepdims=True)
-    n = np.where(ln > 1e-9, n / np.where(ln > 1e-9, ln, 1.0), perpendicular(tangent))
+    n = normal_guess - dot3(normal_guess, tangent)[..., None] * tangent
+    ln = np.sqrt(dot3(n, n))[..., None]
+    bad = ln <= 1e-9
+    n = n / np.where(bad, 1.0, ln)
+    if bad.any():
+        n = np.where(bad, perpendicular(tangent), n)
     target, s = up_normal(tangent, up)
     n = _unit(_pull_towards(n, target, tangent, _pull_weight(s)))
     return frame_quat(tangent, n)

@@ -8,6 +8,7 @@ One track is simply the case O = 1, so a single track and a 100-object scene sha
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +22,11 @@ TIMING_MODES = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric
 INTERVAL_TIMINGS = ("keys", "keys-cubic", "arclength-keys")
 
 EaseFn = Callable[[F64], "F64 | float"]
+
+
+def clip(x: ArrayLike, lo: ArrayLike, hi: ArrayLike) -> NDArray[Any]:
+    """np.clip as two ufunc calls (np.clip's wrapper costs more than the work on small arrays)."""
+    return np.minimum(np.maximum(x, lo), hi)
 
 
 def loop_code(mode: str) -> int:
@@ -56,7 +62,7 @@ def wrap_time(
     x = t[:, None] * rate[None, :]
     period = t1 - t0
     rel = x - t0[None, :]
-    tw = np.clip(x, t0, t1)
+    tw = clip(x, t0, t1)
     moving = (x >= t0) & (x < t1)
     dtw = np.where(moving, rate[None, :], 0.0)
     if np.any(loop == 1):
@@ -95,11 +101,11 @@ def key_interval(tw: F64, key_t: F64, n_keys: NDArray[np.int_]) -> tuple[NDArray
         cnt = np.empty((nt, no), dtype=np.intp)
         for o in range(no):
             cnt[:, o] = np.searchsorted(key_t[o, : n_keys[o]], tw[:, o], side="right")
-    k = np.clip(cnt - 1, 0, n_keys[None, :] - 2).astype(np.intp)
+    k = clip(cnt - 1, 0, n_keys[None, :] - 2).astype(np.intp)
     cols = np.arange(no)[None, :]
     ta = key_t[cols, k]
     tb = key_t[cols, k + 1]
-    f = np.clip((tw - ta) / (tb - ta), 0.0, 1.0)
+    f = clip((tw - ta) / (tb - ta), 0.0, 1.0)
     return k, f
 
 
@@ -178,7 +184,7 @@ class EaseTable:
     def apply(self, ids: NDArray[np.intp], x: F64) -> tuple[F64, F64]:
         """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped)."""
         if len(self.funcs) == 1:
-            xe = np.clip(x, 0.0, 1.0)
+            xe = clip(x, 0.0, 1.0)
             func, deriv = self.funcs[0]
             return (np.asarray(func(xe), dtype=np.float64).reshape(x.shape),
                     np.asarray(deriv(xe), dtype=np.float64).reshape(x.shape))
@@ -188,7 +194,7 @@ class EaseTable:
             mask = ids == e
             if not mask.any():
                 continue
-            xe = np.clip(x[mask], 0.0, 1.0)
+            xe = clip(x[mask], 0.0, 1.0)
             g[mask] = func(xe)
             dg[mask] = deriv(xe)
         return g, dg

@@ -23,6 +23,7 @@ from anim.timing import (
     INTERVAL_TIMINGS,
     TIMING_MODES,
     EaseTable,
+    clip,
     hermite_interval,
     key_interval,
     loop_code,
@@ -135,7 +136,7 @@ class PolyBackend:
     def _locate(self, oi: I64, u: F64) -> tuple[I64, F64]:
         b = self.breaks[oi]  # (M, Smax+1)
         seg = np.sum(b <= u[:, None], axis=1) - 1
-        seg = np.clip(seg, 0, self.seg_n[oi] - 1)
+        seg = clip(seg, 0, self.seg_n[oi] - 1)
         g = self.seg_off[oi] + seg
         w = (u - self.seg_b0[g]) / self.seg_h[g]
         return g, w
@@ -164,7 +165,8 @@ class PolyBackend:
     def _speed_gw(self, g: I64, w: F64) -> F64:
         """|dP/du| at (segment, local w); only the derivative table unless rational."""
         if self.rational:
-            return np.linalg.norm(self._eval_gw(g, w)[1], axis=1)
+            d = self._eval_gw(g, w)[1]
+            return np.sqrt(orient.dot3(d, d))
         da = self._horner(self.dcoef, g, w)
         return np.sqrt(np.einsum("ij,ij->i", da, da)) / self.seg_h[g]
 
@@ -220,8 +222,8 @@ class PolyBackend:
         with np.errstate(divide="ignore", invalid="ignore"):
             m0 = sub_len / (delta * self.seg_h[:, None] * edge_sp[:, :-1] / self.seg_h[:, None])
             m1 = sub_len / (delta * self.seg_h[:, None] * edge_sp[:, 1:] / self.seg_h[:, None])
-        self._m0 = np.nan_to_num(np.clip(m0, 0.0, 3.0), nan=1.0).ravel()
-        self._m1 = np.nan_to_num(np.clip(m1, 0.0, 3.0), nan=1.0).ravel()
+        self._m0 = np.nan_to_num(clip(m0, 0.0, 3.0), nan=1.0).ravel()
+        self._m1 = np.nan_to_num(clip(m1, 0.0, 3.0), nan=1.0).ravel()
         cums, lengths = [], []
         for o in range(self.seg_off.shape[0]):
             a, b = self.seg_off[o], self.seg_off[o] + self.seg_n[o]
@@ -241,7 +243,7 @@ class PolyBackend:
 
     def _sub_of(self, g: I64, w: F64) -> tuple[I64, F64]:
         n = SUB_PER_SEGMENT
-        j = np.clip(np.floor(w * n).astype(np.intp), 0, n - 1)
+        j = clip(np.floor(w * n).astype(np.intp), 0, n - 1)
         return g * n + j, j / n
 
     def _partial_and_speed(self, g: I64, wa: F64, w: F64) -> tuple[F64, F64]:
@@ -261,28 +263,28 @@ class PolyBackend:
 
     def u_of_s(self, oi: I64, s: F64) -> F64:
         """Inverse arc length: table lookup, linear guess, then Newton (kept in the bracket)."""
-        s = np.clip(s, 0.0, self.length[oi])
+        s = clip(s, 0.0, self.length[oi])
         idx = np.searchsorted(self._glob, s + self._base[oi], side="right") - 1
         lo = self._sub_off[oi]
         hi = lo + self.seg_n[oi] * SUB_PER_SEGMENT - 1
-        sub = np.clip(idx, lo, hi)
+        sub = clip(idx, lo, hi)
         g = sub // SUB_PER_SEGMENT  # objects are concatenated in order: sub = seg·n + j
         wa = (sub % SUB_PER_SEGMENT) / SUB_PER_SEGMENT
         wb = wa + 1.0 / SUB_PER_SEGMENT
         s0 = self._cum[sub]
         ds = self._cum_end[sub] - s0
-        x = np.clip(np.where(ds > 0, (s - s0) / np.where(ds > 0, ds, 1.0), 0.0), 0.0, 1.0)
+        x = clip(np.where(ds > 0, (s - s0) / np.where(ds > 0, ds, 1.0), 0.0), 0.0, 1.0)
         m0, m1 = self._m0[sub], self._m1[sub]
         x2 = x * x
         y = (x2 * x - 2 * x2 + x) * m0 + (3 * x2 - 2 * x2 * x) + (x2 * x - x2) * m1
-        w = wa + np.clip(y, 0.0, 1.0) / SUB_PER_SEGMENT
+        w = wa + clip(y, 0.0, 1.0) / SUB_PER_SEGMENT
         tol = 1e-10 * max(1.0, float(self.length.max()))  # the step after this is ~tol²
         for _ in range(NEWTON_STEPS):
             part, sp = self._partial_and_speed(g, wa, w)
             err = s0 + part - s
             sp = sp * self.seg_h[g]
             step = np.where(sp > 1e-300, err / np.where(sp > 1e-300, sp, 1.0), 0.0)
-            w = np.clip(w - step, wa, wb)
+            w = clip(w - step, wa, wb)
             if not np.any(np.abs(err) > tol):
                 break
         return self.seg_b0[g] + w * self.seg_h[g]
@@ -331,11 +333,12 @@ class Engine:
                 self.ease_int[o, i] = self.eases.add(k, f, d)
         # s at each key, for the per-key arc-length timing.
         oi = np.repeat(np.arange(self.n), self.n_keys)
-        ku = np.concatenate([np.clip(t.key_u, t.curve.domain[0], t.curve.domain[1])
+        ku = np.concatenate([clip(t.key_u, t.curve.domain[0], t.curve.domain[1])
                              for t in tracks])
         self.key_s = pad_rows(np.split(self.backend.s_of_u(oi, ku), np.cumsum(self.n_keys)[:-1]),
                               fill=np.nan)
         self._build_orientation(tracks)
+        self._columns()
 
     # ------------------------------------------------------------------ orientation tables
     def _build_orientation(self, tracks: Sequence[ObjectTrack]) -> None:
@@ -357,7 +360,7 @@ class Engine:
         path = np.flatnonzero(self.orient == ORIENT_CODES["path"])
         self.frame_objs = path
         if path.size:
-            g = [int(np.clip(FRAME_SAMPLES_PER_SEGMENT * tracks[int(o)].curve.segment_count,
+            g = [int(clip(FRAME_SAMPLES_PER_SEGMENT * tracks[int(o)].curve.segment_count,
                              64, 4096)) for o in path]
             gmax = max(g)
             self.frame_n = np.array(g, dtype=np.intp)
@@ -375,105 +378,117 @@ class Engine:
             self.frame_slot[path] = np.arange(path.size)
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, times: F64, objects: I64 | None = None) -> EngineResult:
+    def _columns(self) -> None:
+        """Object indices per timing mode and per orientation mode (only the modes in use)."""
+        self.timing_cols = {m: np.flatnonzero(self.timing == m)
+                            for m in range(len(TIMING_MODES)) if np.any(self.timing == m)}
+        self.orient_cols = {m: np.flatnonzero(self.orient == m)
+                            for m in ORIENT_CODES.values() if np.any(self.orient == m)}
+        arc = np.isin(self.timing, [2, 3])
+        self.arc_cols = np.flatnonzero(arc)
+        self.nonarc_cols = np.flatnonzero(~arc)
+        self.all_interval = bool(self.interval_based.all())
+        self.no_interval = not bool(self.interval_based.any())
+
+    def evaluate(self, times: F64) -> EngineResult:
         """Evaluate clock times (T,) for every object → (T, O, …) arrays."""
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
         tw, dtw = wrap_time(t, self.t0, self.t1, self.rate, self.loop)
         k, f = key_interval(tw, self.key_t, self.n_keys)
-        cols = np.broadcast_to(np.arange(O)[None, :], (T, O))
-        ta, tb = self.key_t[cols, k], self.key_t[cols, k + 1]
-        dt = tb - ta
+        cols = np.arange(O)[None, :]
+        k1 = k + 1
+        dt = self.key_t[cols, k1] - self.key_t[cols, k]
         span = self.t1 - self.t0
-        tau = np.clip((tw - self.t0) / span, 0.0, 1.0)
-        interval = np.broadcast_to(self.interval_based[None, :], (T, O))
-        ids = np.where(interval, self.ease_int[cols, k], self.ease_glob[None, :])
-        x = np.where(interval, f, tau)
+        tau = clip((tw - self.t0) / span, 0.0, 1.0)
+        if self.all_interval:
+            ids, x = self.ease_int[cols, k], f
+        elif self.no_interval:
+            ids, x = np.broadcast_to(self.ease_glob, (T, O)), tau
+        else:
+            ids = np.where(self.interval_based, self.ease_int[cols, k], self.ease_glob)
+            x = np.where(self.interval_based, f, tau)
         g, dg = self.eases.apply(ids, x)
 
         u = np.empty((T, O))
         dudt = np.zeros((T, O))
-        s = np.full((T, O), np.nan)
+        s = np.empty((T, O))
         dsdt = np.zeros((T, O))
-        mode = np.broadcast_to(self.timing[None, :], (T, O))
-        ua, ub = self.key_u[cols, k], self.key_u[cols, k + 1]
-        # keys: u linear in eased time between key parameters.
-        m = mode == 0
-        if m.any():
-            u[m] = ua[m] + (ub[m] - ua[m]) * g[m]
-            dudt[m] = (ub[m] - ua[m]) * dg[m] / dt[m] * dtw[m]
-        # keys-cubic: monotone cubic u(t') with t' the eased time in the interval.
-        m = mode == 1
-        if m.any():
-            da, db = self.slopes[cols, k][m], self.slopes[cols, k + 1][m]
-            val, der = hermite_interval(ua[m], ub[m], da, db, dt[m], g[m])
-            u[m] = val
-            dudt[m] = der * dg[m] * dtw[m]
-        # parametric: u proportional to (eased) time over the whole track.
-        m = mode == 4
-        if m.any():
-            du = np.broadcast_to(self.u1 - self.u0, (T, O))
-            u[m] = np.broadcast_to(self.u0, (T, O))[m] + du[m] * g[m]
-            dudt[m] = du[m] * dg[m] / np.broadcast_to(span, (T, O))[m] * dtw[m]
-        # arclength: distance s = L·ease(τ); per-key: s between key distances, eased.
-        m2, m3 = mode == 2, mode == 3
-        if m2.any():
-            L = np.broadcast_to(self.length, (T, O))
-            s[m2] = L[m2] * g[m2]
-            dsdt[m2] = L[m2] * dg[m2] / np.broadcast_to(span, (T, O))[m2] * dtw[m2]
-        if m3.any():
-            sa, sb = self.key_s[cols, k], self.key_s[cols, k + 1]
-            s[m3] = sa[m3] + (sb[m3] - sa[m3]) * g[m3]
-            dsdt[m3] = (sb[m3] - sa[m3]) * dg[m3] / dt[m3] * dtw[m3]
-        arc = m2 | m3
-        oi = cols.ravel()
-        u = np.clip(u, self.u0, self.u1)
-        if arc.any():
-            u[arc] = self.backend.u_of_s(cols[arc], s[arc])
-        p, d = self.backend.eval(oi, u.ravel())
+        for mode, c in self.timing_cols.items():
+            kc, k1c, gc, dgc, dtw_c = k[:, c], k1[:, c], g[:, c], dg[:, c], dtw[:, c]
+            if mode == 0:  # keys: u linear in eased time between key parameters
+                ua, ub = self.key_u[c, kc], self.key_u[c, k1c]
+                u[:, c] = ua + (ub - ua) * gc
+                dudt[:, c] = (ub - ua) * dgc / dt[:, c] * dtw_c
+            elif mode == 1:  # keys-cubic: monotone cubic u(t') at the eased time t'
+                val, der = hermite_interval(self.key_u[c, kc], self.key_u[c, k1c],
+                                            self.slopes[c, kc], self.slopes[c, k1c],
+                                            dt[:, c], gc)
+                u[:, c] = val
+                dudt[:, c] = der * dgc * dtw_c
+            elif mode == 2:  # arclength: s = L·ease(τ)
+                s[:, c] = self.length[c] * gc
+                dsdt[:, c] = self.length[c] * dgc / span[c] * dtw_c
+            elif mode == 3:  # arclength-keys: s between the keys' distances, eased
+                sa, sb = self.key_s[c, kc], self.key_s[c, k1c]
+                s[:, c] = sa + (sb - sa) * gc
+                dsdt[:, c] = (sb - sa) * dgc / dt[:, c] * dtw_c
+            else:  # parametric: u proportional to (eased) time over the whole track
+                du = self.u1[c] - self.u0[c]
+                u[:, c] = self.u0[c] + du * gc
+                dudt[:, c] = du * dgc / span[c] * dtw_c
+        ac, nc = self.arc_cols, self.nonarc_cols
+        if ac.size:
+            u[:, ac] = self.backend.u_of_s(np.tile(ac, T), s[:, ac].ravel()).reshape(T, -1)
+        if nc.size:
+            u[:, nc] = clip(u[:, nc], self.u0[nc], self.u1[nc])
+        p, d = self.backend.eval(np.tile(np.arange(O), T), u.ravel())
         p = p.reshape(T, O, 3)
         d = d.reshape(T, O, 3)
-        notarc = ~arc
-        if notarc.any():
-            s[notarc] = self.backend.s_of_u(cols[notarc], u[notarc])
-        speed = np.where(arc, np.abs(dsdt), np.linalg.norm(d, axis=2) * np.abs(dudt))
-        h = np.where(interval, g, f)
-        q = self._orientation(cols, k, h, u, p, d)
+        speed = np.empty((T, O))
+        if nc.size:
+            s[:, nc] = self.backend.s_of_u(np.tile(nc, T), u[:, nc].ravel()).reshape(T, -1)
+            dn = d[:, nc]
+            speed[:, nc] = np.sqrt(orient.dot3(dn, dn)) * np.abs(dudt[:, nc])
+        if ac.size:
+            speed[:, ac] = np.abs(dsdt[:, ac])
+        h = g if self.all_interval else (f if self.no_interval else
+                                         np.where(self.interval_based, g, f))
+        q = self._orientation(k, h, u, p, d)
         return EngineResult(p, q, u, s, speed, k)
 
-    def _orientation(self, cols: I64, k: I64, h: F64, u: F64, p: F64, d: F64) -> F64:
+    def _orientation(self, k: I64, h: F64, u: F64, p: F64, d: F64) -> F64:
         T, O = u.shape  # noqa: E741
-        q = np.zeros((T, O, 4))
-        q[..., 3] = 1.0
-        mode = np.broadcast_to(self.orient[None, :], (T, O))
-        m = mode == ORIENT_CODES["keys"]
-        if m.any():
-            # slerp objects carry a = q, so one squad pass serves both (squad with a = q is slerp).
-            c, kk, hh = cols[m], k[m], h[m]
-            q[m] = orient.squad_eval(self.rq[c, kk], self.rq[c, kk + 1], self.ra[c, kk],
-                                     self.ra[c, kk + 1], hh)
-        m = mode == ORIENT_CODES["path"]
-        if m.any():
-            c = cols[m]
-            slot = self.frame_slot[c]
-            gn = self.frame_n[slot]
-            x = (u[m] - self.u0[c]) / (self.u1[c] - self.u0[c]) * (gn - 1)
-            j = np.clip(np.floor(x).astype(np.intp), 0, gn - 2)
-            fr = np.clip(x - j, 0.0, 1.0)[:, None]
-            nrm = (1 - fr) * self.frame_nrm[slot, j] + fr * self.frame_nrm[slot, j + 1]
-            tt = (1 - fr) * self.frame_tan[slot, j] + fr * self.frame_tan[slot, j + 1]
-            dv = d[m]
-            ln = np.linalg.norm(dv, axis=1, keepdims=True)
-            tan = np.where(ln > 1e-12, dv / np.where(ln > 1e-12, ln, 1.0), tt)
-            tan /= np.linalg.norm(tan, axis=1, keepdims=True)
-            q[m] = orient.path_frame(tan, nrm, self.up[c])
-        m = mode == ORIENT_CODES["look-at"]
-        if m.any():
-            c = cols[m]
-            fwd = self.look[c] - p[m]
-            ln = np.linalg.norm(fwd, axis=1, keepdims=True)
-            fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
-            q[m] = orient.look_at_frame(fwd, self.up[c])
+        q = np.empty((T, O, 4))
+        for mode, c in self.orient_cols.items():
+            if mode == ORIENT_CODES["keys"]:
+                # slerp objects carry a = q: one squad pass serves both (squad, a = q, is slerp).
+                kc, hc = k[:, c], h[:, c]
+                q[:, c] = orient.squad_eval(self.rq[c, kc], self.rq[c, kc + 1], self.ra[c, kc],
+                                            self.ra[c, kc + 1], hc)
+            elif mode == ORIENT_CODES["path"]:
+                slot = self.frame_slot[c]
+                gn = self.frame_n[slot]
+                x = (u[:, c] - self.u0[c]) / (self.u1[c] - self.u0[c]) * (gn - 1)
+                j = clip(np.floor(x).astype(np.intp), 0, gn - 2)
+                fr = clip(x - j, 0.0, 1.0)[..., None]
+                nrm = (1 - fr) * self.frame_nrm[slot, j] + fr * self.frame_nrm[slot, j + 1]
+                dv = d[:, c]
+                ln = np.sqrt(orient.dot3(dv, dv))[..., None]
+                ok = ln > 1e-12
+                tan = dv / np.where(ok, ln, 1.0)
+                if not ok.all():
+                    tt = (1 - fr) * self.frame_tan[slot, j] + fr * self.frame_tan[slot, j + 1]
+                    tan = np.where(ok, tan, tt)
+                    tan /= np.sqrt(orient.dot3(tan, tan))[..., None]
+                q[:, c] = orient.path_frame(tan, nrm, self.up[c])
+            elif mode == ORIENT_CODES["look-at"]:
+                fwd = self.look[c] - p[:, c]
+                ln = np.sqrt(orient.dot3(fwd, fwd))[..., None]
+                fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
+                q[:, c] = orient.look_at_frame(fwd, self.up[c])
+            else:
+                q[:, c] = (0.0, 0.0, 0.0, 1.0)
         return q
 
 
@@ -488,7 +503,7 @@ def _fill_tangents(d: F64) -> F64:
             continue
         idx = np.arange(d.shape[1])
         good = idx[ok]
-        near = good[np.clip(np.searchsorted(good, idx), 0, good.size - 1)]
+        near = good[clip(np.searchsorted(good, idx), 0, good.size - 1)]
         out[o] = d[o, near] / ln[o, near][:, None]
     return out
 
