@@ -131,6 +131,23 @@ def test_mp4_matches_the_png_frames(tmp_path: Path) -> None:
         assert np.abs(png.astype(int) - video.astype(int)).mean() < 4
 
 
+def test_gif_matches_the_png_frames(tmp_path: Path) -> None:
+    """256 colours per frame, composited rectangles: still the same pictures as the PNGs."""
+    seq, gif = tmp_path / "seq", tmp_path / "v.gif"
+    args = ("--size", "160x90", "--frames", "1200:1206")
+    assert run_cli("--out", str(seq), *args) == 0
+    assert run_cli("--out", str(gif), *args) == 0
+    with Image.open(gif) as im:
+        decoded = []
+        for i in range(getattr(im, "n_frames", 1)):
+            im.seek(i)
+            decoded.append(np.asarray(im.convert("RGB")).astype(int))
+    pngs = list(png_frames(seq).values())
+    assert len(decoded) == len(pngs) == 6
+    for png, frame in zip(pngs, decoded, strict=True):
+        assert np.abs(png.astype(int) - frame).mean() < 3
+
+
 def test_range_split_equals_one_full_run(tmp_path: Path) -> None:
     full, split = tmp_path / "full", tmp_path / "split"
     common = ("--size", "96x54")

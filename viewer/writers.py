@@ -217,8 +217,9 @@ def gif_delays_cs(count: int, fps: float, start: int = 0) -> list[int]:
 class GifSink:
     """Animated GIF written frame by frame (constant memory), looping forever.
 
-    Every frame gets its own 256-colour palette (a local colour table); after the first,
-    only the rectangle that changed since the previous frame is stored.
+    Every frame gets its own 256-colour palette (a local colour table, fast octree
+    quantisation, no dithering: flat colours stay flat); after the first, only the
+    rectangle that changed since the previous frame is stored.
     """
 
     def __init__(self, path: Path, size: tuple[int, int], fps: float, overwrite: bool = False):
@@ -238,7 +239,7 @@ class GifSink:
         from PIL import Image
 
         return Image.fromarray(np.ascontiguousarray(rgb), "RGB").quantize(
-            256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+            256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE
         )
 
     def write(self, index: int, frame: NDArray[np.uint8]) -> None:
