@@ -498,7 +498,7 @@ def parse_scene(data: Mapping[str, Any], where: str, path: Path | None = None) -
     for i, n in enumerate(names):
         if n in names[:i]:
             raise ctx.at(obj=json.dumps(n)).fail("object names must be unique; this one repeats")
-    last = max(o.keys[-1].t for o in objects)
+    last = max(o.keys[-1].t / o.rate for o in objects)
     if "duration" in data:
         duration = _positive(ctx, data["duration"], "duration")
     else:
