@@ -132,6 +132,11 @@ def test_existing_folder_with_dot_is_png(tmp_path: Path) -> None:
     assert output_kind(tmp_path / "v1.0") == "png"
 
 
+def test_trailing_slash_names_a_folder(tmp_path: Path) -> None:
+    sink = open_sink(f"{tmp_path / 'renders.v2'}/", range(2), (W, H), 30.0)
+    assert isinstance(sink, PngSequenceSink) and (tmp_path / "renders.v2").is_dir()
+
+
 def test_check_frames() -> None:
     assert check_frames(range(3, 9), 10) == range(3, 9)
     for bad in (range(5, 5), range(-1, 3), range(0, 11), range(0, 10, 2)):

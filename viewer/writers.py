@@ -71,7 +71,7 @@ class FrameSink(Protocol):
 def output_kind(path: Path) -> str:
     """The output kind judged from the path: "png" (a folder), "gif" or "mp4"; else CaptureError."""
     suffix = path.suffix.lower()
-    if path.is_dir() or str(path).endswith(os.sep):
+    if path.is_dir():
         return "png"
     if suffix in (".gif", ".mp4"):
         return suffix[1:]
@@ -427,7 +427,8 @@ def open_sink(
 ) -> FrameSink:
     """The sink for ``path`` (folder → PNG, ``*.gif``, ``*.mp4``), checked before rendering."""
     target = Path(path)
-    kind = output_kind(target)
+    # "renders.v2/" names a folder even though Path() drops the trailing slash.
+    kind = "png" if str(path).endswith(("/", os.sep)) else output_kind(target)
     try:
         if kind == "png":
             return PngSequenceSink(target, frames, overwrite=overwrite, **encoder)
