@@ -29,7 +29,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 from xvfb import Xvfb  # noqa: E402  (the test helper, found next to the tests)
 
 STATS = re.compile(r"stats: frames=(\d+) fps=([\d.na]+) mean_ms=([\d.na]+) p50_ms=([\d.na]+) "
-                   r"p99_ms=([\d.na]+) max_ms=([\d.na]+) first_frame_s=([\d.na]+)")  # fmt: skip
+                   r"p99_ms=([\d.na]+) max_ms=([\d.na]+) first_frame_s=([\d.na]+) "
+                   r"cpu_ms=([\d.na]+)")  # fmt: skip
 
 
 def one_run(
@@ -59,7 +60,7 @@ def one_run(
     proc.wait(timeout=seconds + 60)
     if proc.returncode != 0 or stats is None:
         raise SystemExit(f"viewer run failed (exit {proc.returncode}): {' '.join(cmd)}")
-    names = ("frames", "fps", "mean_ms", "p50_ms", "p99_ms", "max_ms", "first_frame_s")
+    names = ("frames", "fps", "mean_ms", "p50_ms", "p99_ms", "max_ms", "first_frame_s", "cpu_ms")
     out = {n: float(v) for n, v in zip(names, stats.groups(), strict=True)}
     out["outside_s"] = outside
     out["samples"] = samples_used
@@ -89,8 +90,8 @@ def main() -> int:
         print(f"inbetween view, default scene, {args.size}, {args.seconds:g} s per run, "
               f"{args.runs} runs each, DISPLAY={display}, {os.cpu_count()} CPUs")  # fmt: skip
         cols = ("configuration", "MSAA", "fps", "mean ms", "p50 ms", "p99 ms", "max ms",
-                "1st frame (in)", "1st frame (out)")  # fmt: skip
-        widths = (26, 4, 7, 8, 7, 7, 7, 15, 16)
+                "CPU ms/frame", "1st frame (in)", "1st frame (out)")  # fmt: skip
+        widths = (26, 4, 7, 8, 7, 7, 7, 12, 15, 16)
         header = " ".join(c.rjust(w) if i else c.ljust(w)
                           for i, (c, w) in enumerate(zip(cols, widths, strict=True)))  # fmt: skip
         print(header)
@@ -104,6 +105,7 @@ def main() -> int:
 
             cells = [f"{med('samples'):.0f}", f"{med('fps'):.1f}", f"{med('mean_ms'):.2f}",
                      f"{med('p50_ms'):.2f}", f"{med('p99_ms'):.2f}", f"{med('max_ms'):.2f}",
+                     f"{med('cpu_ms'):.2f}",
                      f"{med('first_frame_s'):.3f} s", f"{med('outside_s'):.3f} s"]  # fmt: skip
             row = [c.rjust(w) for c, w in zip(cells, widths[1:], strict=True)]
             print(" ".join([name.ljust(widths[0]), *row]))

@@ -291,10 +291,15 @@ class WindowConfig:
 
 @dataclass
 class FrameStats:
-    """Wall time of every frame, for --stats and the benchmark."""
+    """Wall time of every frame, for --stats and the benchmark.
+
+    `cpu_ms` is the process CPU time per frame after the first (all threads, llvmpipe's
+    included): unlike fps it hardly depends on what else the machine is running.
+    """
 
     started: float
     first_frame: float | None = None
+    first_cpu: float | None = None
     frame_times: list[float] = field(default_factory=list)
 
     def summary(self, since_process_start: float | None) -> str:
@@ -303,11 +308,17 @@ class FrameStats:
         fps = (len(ft) / total) if total > 0 else math.nan
         first = since_process_start if since_process_start is not None else math.nan
         ms = {name: 1e3 * float(np.percentile(ft, q)) for name, q in (("p50", 50), ("p99", 99))}
+        frames_after = len(self.frame_times) - 1
+        cpu_ms = (
+            1e3 * (time.process_time() - self.first_cpu) / frames_after
+            if self.first_cpu is not None and frames_after > 0
+            else math.nan
+        )
         return (
             f"stats: frames={len(self.frame_times)} fps={fps:.1f} "
             f"mean_ms={1e3 * float(np.mean(ft)):.2f} p50_ms={ms['p50']:.2f} "
             f"p99_ms={ms['p99']:.2f} max_ms={1e3 * float(np.max(ft)):.2f} "
-            f"first_frame_s={first:.3f}"
+            f"first_frame_s={first:.3f} cpu_ms={cpu_ms:.2f}"
         )
 
 
@@ -567,6 +578,7 @@ class _Window:
         self.stats.frame_times.append(dt)
         if self.stats.first_frame is None:
             self.stats.first_frame = time.perf_counter()
+            self.stats.first_cpu = time.process_time()
             self._first_frame_age = process_age()
             wid = _window_id(glfw, win)
             ws = glfw.get_window_size(win)
