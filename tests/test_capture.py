@@ -483,3 +483,47 @@ def test_disk_full_is_one_clear_error(tmp_path: Path) -> None:
     with pytest.raises(CaptureError, match=r"writing .*x\.mp4.* failed: No space left on device"):
         capture(FakeSource(), sink, range(10))
     assert sink.aborted
+
+
+class InterruptAt(FakeSource):
+    """Behaves as if Ctrl-C arrived while frame ``at`` was rendering."""
+
+    def __init__(self, at: int, size: tuple[int, int] = (64, 48)) -> None:
+        super().__init__(size=size)
+        self.at = at
+
+    def render_into(self, n: int, out: NDArray[np.uint8]) -> None:
+        if n == self.at:
+            raise KeyboardInterrupt
+        super().render_into(n, out)
+
+
+@pytest.mark.parametrize("name", ["k.mp4", "k.gif", "kseq"])
+def test_interrupt_publishes_exactly_the_finished_frames(tmp_path: Path, name: str) -> None:
+    out = tmp_path / name
+    frames = range(10, 40)
+    with pytest.raises(CaptureInterrupted) as info:
+        capture(InterruptAt(23), open_sink(out, frames, (64, 48), 30.0), frames)
+    result = info.value.result
+    assert result.interrupted and result.published
+    assert (result.frames_written, result.first, result.last) == (13, 10, 22)
+    assert "wrote 13 frames (frames 10-22)" in result.summary()
+    if name.endswith(".mp4"):
+        assert len(decode_mp4(out)[0]) == 13
+    elif name.endswith(".gif"):
+        decoded, _ = gif_frames(out)
+        assert len(decoded) == 13
+        np.testing.assert_array_equal(decoded[-1], fake_frame(22, (64, 48)))
+    else:
+        assert sorted(os.listdir(out)) == [frame_filename(n) for n in range(10, 23)]
+    assert leftovers(tmp_path) == [] and leftovers(out.parent) == []
+
+
+@pytest.mark.parametrize("name", ["none.mp4", "none.gif"])
+def test_interrupt_before_any_frame_creates_no_file(tmp_path: Path, name: str) -> None:
+    out = tmp_path / name
+    with pytest.raises(CaptureInterrupted) as info:
+        capture(InterruptAt(0), open_sink(out, range(5), (64, 48), 30.0), range(5))
+    assert info.value.result.frames_written == 0 and not info.value.result.published
+    assert "no frames written" in info.value.result.summary()
+    assert list(tmp_path.iterdir()) == []

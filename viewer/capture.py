@@ -66,7 +66,7 @@ class CaptureResult:
     def summary(self) -> str:
         """One line for the terminal."""
         if self.frames_written == 0:
-            return f"no frames written; {str(self.path)!r} not created"
+            return f"no frames written to {str(self.path)!r}"
         span = f"frames {self.first}-{self.last}"
         rate = self.frames_written / self.seconds if self.seconds > 0 else float("inf")
         text = f"wrote {self.frames_written} frames ({span}) to {str(self.path)!r}"
