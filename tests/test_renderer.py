@@ -529,3 +529,26 @@ def test_samples_are_clamped_and_resize_rebuilds(ctx, scene) -> None:
     r.release()  # twice is harmless
     with pytest.raises(RuntimeError, match="after release"):
         r.render(fbo, 0.0, cam_of(scene), ViewOptions())
+
+
+def test_frame_dots_stop_at_the_budget_and_the_hud_says_so(ctx, target, monkeypatch) -> None:
+    from anim.scene import loads_scene
+
+    one = scene_toml("catmull-rom")
+    obj = one[one.index("[[objects]]") :]
+    scene = loads_scene(one + obj.replace('name = "dart"', 'name = "second"'))
+    assert len(scene.objects) == 2
+    frames = len(scene.objects[0].spacing(scene.fps))
+    monkeypatch.setattr(rmod, "SPACING_BUDGET", frames)  # room for the first object only
+    r = Renderer(ctx, scene, (W, H))
+    try:
+        assert r.spacing_objects == 1
+        assert r._spacing is not None and r._spacing.count == frames
+        text = [line.text for line in r._hud_lines(0.0, scene.evaluate(0.0), ViewOptions())]
+        assert "frame dots: first 1 of 2 objects" in text
+        monkeypatch.setattr(rmod, "SPACING_BUDGET", 10 * frames)
+        r.set_scene(scene)
+        assert r.spacing_objects == 2 and r._spacing.count == 2 * frames
+        grab(r, target, 1.0, cam_of(scene), ViewOptions())
+    finally:
+        r.release()

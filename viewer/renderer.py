@@ -51,6 +51,8 @@ KEY_RADIUS = 5.5
 CONTROL_RADIUS = 4.5
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_RADIUS = 2.6  # drawn under the 3 px curve: 1 px shows each side
+SPACING_BUDGET = 6_000  # frame dots are drawn for objects until this many are placed
+GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
 OBJECT_SCALE = 0.09  # dart length as a fraction of the scene's bounding-box diagonal
@@ -268,8 +270,15 @@ class Renderer:
         a_s, a_e, a_c = geo.axes_segments(step, height, up)
         self._axes = _Lines.build(ctx, line, geo.segment_vertices(a_s, a_e, AXIS_WIDTH, a_c))
 
-        curves, edges, outlines, markers, spacing, graphs = [], [], [], [], [], []
+        LineData = tuple[NDArray[np.float32], NDArray[np.uint32]]
+        curves: list[LineData] = []
+        edges: list[LineData] = []
+        graphs: list[LineData] = []
+        outlines: list[NDArray[np.float32]] = []
+        markers: list[NDArray[np.float32]] = []
+        spacing: list[NDArray[np.float32]] = []
         self._info: list[_ObjectInfo] = []
+        dots, self.spacing_objects = 0, 0
         for track in scene.objects:
             color = tuple(float(c) for c in track.color)[:3]
             curves.append(
@@ -290,18 +299,19 @@ class Renderer:
             mcol = np.where(is_key[:, None], KEY_MARKER, CONTROL_MARKER)
             outlines.append(geo.sprite_instances(pts, radius + 1.5, MARKER_OUTLINE, shape))
             markers.append(geo.sprite_instances(pts, radius, mcol, shape))
-            spacing.append(
-                geo.sprite_instances(track.spacing(scene.fps), SPACING_RADIUS, SPACING_DOT)
-            )
-            gt, gsv = track.distance_graph()
-            g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)  # unit square
-            graphs.append(geo.polyline_vertices(g, 2.0, color))
+            if dots < SPACING_BUDGET:
+                frames = track.spacing(scene.fps)
+                dots += len(frames)
+                spacing.append(geo.sprite_instances(frames, SPACING_RADIUS, SPACING_DOT))
+                self.spacing_objects += 1
+            t_range = (0.0, 0.0)
+            if len(graphs) < GRAPH_OBJECTS:
+                gt, gsv = track.distance_graph()
+                t_range = (float(np.min(gt)), float(np.max(gt)))
+                g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)  # unit square
+                graphs.append(geo.polyline_vertices(g, 2.0, color))
             self._info.append(
-                _ObjectInfo(
-                    float(track.arclength.length),
-                    (float(np.min(gt)), float(np.max(gt))),
-                    (color[0], color[1], color[2]),
-                )
+                _ObjectInfo(float(track.arclength.length), t_range, (color[0], color[1], color[2]))
             )
         self._curve = _Lines.build(ctx, line, geo.merge_lines(curves))
         self._edges = _Lines.build(ctx, line, geo.merge_lines(edges))
@@ -566,6 +576,13 @@ class Renderer:
         if options.speed != 1.0:
             extra.append(f"x{options.speed:g}")
         lines.append(hud.TextLine(f"ticks: {tick}{ds}   " + "   ".join(extra), hud.DIM_COLOR))
+        if options.show_spacing and self.spacing_objects < len(scene.objects):
+            lines.append(
+                hud.TextLine(
+                    f"frame dots: first {self.spacing_objects} of {len(scene.objects)} objects",
+                    hud.DIM_COLOR,
+                )
+            )
         if options.status:
             lines.append(hud.TextLine(options.status, hud.STATUS_COLOR))
         if options.error:
