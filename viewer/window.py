@@ -157,11 +157,11 @@ class Session:
             self.clock.set_loop(_scene_loop(scene))
         return True
 
-    def say(self, text: str) -> None:
-        """A transient HUD message (and one line on stdout, for people and tests)."""
+    def say(self, text: str, *, error: bool = False) -> None:
+        """A transient HUD message (and one line on stdout, or stderr for an error)."""
         self.message = text
         self._message_until = self.now() + MESSAGE_SECONDS
-        print(text, flush=True)
+        print(text, file=sys.stderr if error else sys.stdout, flush=True)
 
     # -- hotkey verbs (viewer.hotkeys.Controls) ------------------------------------------
     def set_family(self, family: str) -> None:
@@ -396,6 +396,7 @@ class _Window:
         self._keys: dict[int, str] = {}
         self._dirty = True  # input arrived since the last frame: draw even when paused
         self._samples = 0
+        self._exit_code = 0
 
     # -- setup ------------------------------------------------------------------------
     def _open(self) -> Any:
@@ -528,7 +529,7 @@ class _Window:
                         shown = self.session.scene
                     except (AnimError, ValueError) as err:  # anim took it, the renderer not
                         self.session.scene = shown
-                        self.session.say(f"cannot draw that: {err}")
+                        self.session.say(f"cannot draw that: {err}", error=True)
                         renderer.set_scene(shown)
                     built = self.session.version
                 clock = self.session.clock
@@ -566,7 +567,7 @@ class _Window:
             glfw.terminate()
         if self.cfg.stats:
             print(self.stats.summary(self._first_frame_age), flush=True)
-        return 0
+        return self._exit_code
 
     _first_frame_age: float | None = None
 
@@ -594,7 +595,12 @@ class _Window:
         session = self.session
         session.screenshot_requested = False
         path = self.cfg.screenshot or session.next_screenshot_path()
-        save_png(path, read_framebuffer(screen, fb_size))
+        try:
+            save_png(path, read_framebuffer(screen, fb_size))
+        except (OSError, ValueError) as err:  # unwritable directory, bad extension, disk full
+            session.say(f"screenshot failed: {path}: {err}", error=True)
+            self._exit_code = 2 if self.cfg.screenshot is not None else self._exit_code
+            return
         session.screenshots.append(path)
         session.say(f"screenshot: {path.resolve()}")
 
