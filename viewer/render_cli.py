@@ -86,7 +86,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--spline", default=None, metavar="FAMILY", help="override spline family")
     parser.add_argument("--timing", default=None, metavar="MODE", help="override timing mode")
     parser.add_argument(
-        "--samples", type=int, default=4, metavar="N", help="MSAA samples (clamped to GL max)"
+        "--samples",
+        type=int,
+        default=4,
+        metavar="N",
+        help="MSAA samples, clamped to the GL maximum (default 4; 0 renders about twice as fast "
+        "and only the dart's outline loses anti-aliasing)",
     )
     parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
     parser.add_argument(
@@ -117,7 +122,6 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from anim.scene import DEFAULT_SCENE, load_scene
-
     from viewer.capture import CaptureInterrupted, capture_scene
 
     size = parse_size(args.size)
