@@ -228,8 +228,8 @@ HOTKEYS: tuple[Hotkey, ...] = (
     Hotkey("HOME", frame_all, "frame everything"),
     Hotkey("R", reload, "reload the scene file"),
     Hotkey("S", screenshot, "screenshot to PNG (path printed)"),
-    Hotkey("H", toggle_help, "this help", row="this help"),
-    Hotkey("F1", toggle_help, "this help", row="this help"),
+    Hotkey("H", toggle_help, "help overlay on / off", row="help overlay on / off"),
+    Hotkey("F1", toggle_help, "help overlay on / off", row="help overlay on / off"),
     Hotkey("ESCAPE", quit_viewer, "quit", row="quit"),
     Hotkey("Q", quit_viewer, "quit", row="quit"),
 )  # fmt: skip

@@ -418,8 +418,7 @@ class _Window:
         glfw.window_hint(glfw.SAMPLES, 0)
         glfw.window_hint(glfw.DEPTH_BITS, 0)
         glfw.window_hint(glfw.STENCIL_BITS, 0)
-        title = f"inbetween — {getattr(self.session.scene, 'title', '') or 'scene'}"
-        win = glfw.create_window(*self.cfg.size, title, None, None)
+        win = glfw.create_window(*self.cfg.size, _title(self.session.scene), None, None)
         if not win:
             glfw.terminate()
             reason = errors[-1] if errors else "unknown reason"
@@ -527,6 +526,7 @@ class _Window:
                     try:
                         renderer.set_scene(self.session.scene)
                         shown = self.session.scene
+                        glfw.set_window_title(win, _title(shown))
                     except (AnimError, ValueError) as err:  # anim took it, the renderer not
                         self.session.scene = shown
                         self.session.say(f"cannot draw that: {err}", error=True)
@@ -633,6 +633,10 @@ def import_glfw() -> Any:
     import glfw
 
     return glfw
+
+
+def _title(scene: Scene) -> str:
+    return f"inbetween — {getattr(scene, 'title', '') or 'scene'}"
 
 
 def _text(text: Any) -> str:
