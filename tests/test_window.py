@@ -270,3 +270,16 @@ def test_no_display_is_one_line_and_exit_2(display_value: str | None, command: l
     assert proc.returncode == 2
     assert proc.stderr.strip() == NO_DISPLAY
     assert "Traceback" not in proc.stdout + proc.stderr
+
+
+def test_a_paused_window_with_no_input_draws_once_and_idles(display: str, scene_file: Path) -> None:
+    """Paused and untouched, the loop waits for events instead of redrawing (no spinning
+    core); --quit-after still ends it, with exit 0."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "viewer.view_cli", str(scene_file), "--size", "160x90",
+         "--paused", "--quit-after", "1.5", "--stats", "--no-watch"],
+        env=_viewer_env(display), capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    match = re.search(r"stats: frames=(\d+)", proc.stdout)
+    assert match and int(match.group(1)) == 1, proc.stdout
