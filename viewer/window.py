@@ -346,7 +346,7 @@ def save_png(path: Path, rgb: np.ndarray) -> None:
     from PIL import Image
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(rgb, "RGB").save(path)
+    Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8)).save(path)
 
 
 def read_framebuffer(fb: Any, size: tuple[int, int]) -> np.ndarray:
