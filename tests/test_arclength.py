@@ -1,0 +1,350 @@
+"""anim.arclength against scipy quad, closed forms, the lecture's worked example, hypothesis."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from scipy.integrate import IntegrationWarning, quad
+
+from anim.arclength import ArcLength
+from anim.curves import FAMILIES, Curve, make_curve
+from anim.curves.cubic import BezierCurve
+from anim.errors import AnimError, ArcLengthError
+
+# the lecture scene's six keys, lifted to 3-D
+KEYS = np.array(
+    [[0, 0, 0], [1, 2, 0.5], [3, 3, 1], [4, 0, 2], [6, 1, 0], [7, 3, 3.0]], dtype=np.float64
+)
+
+
+class QuadOracle:
+    """s(u) of a curve by scipy's adaptive quadrature, segment by segment (joins are kinks)."""
+
+    def __init__(self, curve: Curve) -> None:
+        self.c = curve
+        self.b = curve.breakpoints()
+        self.seg = [self._quad(self.b[i], self.b[i + 1]) for i in range(len(self.b) - 1)]
+        self.length = math.fsum(self.seg)
+
+    def _quad(self, lo: float, hi: float) -> float:
+        def speed(x: float) -> float:
+            return float(np.linalg.norm(self.c.derivative(x)))
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IntegrationWarning)
+            return quad(speed, lo, hi, epsabs=1e-15, epsrel=1e-14, limit=400)[0]
+
+    def s(self, u: float) -> float:
+        i = min(int(np.searchsorted(self.b, u, side="right")) - 1, len(self.seg) - 1)
+        return math.fsum(self.seg[:i]) + self._quad(self.b[i], u)
+
+
+def _curve(family: str, keys: np.ndarray = KEYS) -> Curve:
+    if family == "nurbs":
+        w = np.linspace(0.5, 2.0, keys.shape[0])
+        return make_curve("nurbs", keys, weights=w)
+    return make_curve(family, keys)
+
+
+# ------------------------------------------------------------------ accuracy vs oracles
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_gauss_meets_error_bounds_against_quad(family: str) -> None:
+    c = _curve(family)
+    oracle = QuadOracle(c)
+    a = ArcLength(c)
+    assert abs(a.length - oracle.length) <= 1e-9 * oracle.length
+    u0, u1 = c.domain
+    us = np.random.default_rng(1).uniform(u0, u1, 40)
+    ref = np.array([oracle.s(float(u)) for u in us])
+    assert np.abs(a.s(us) - ref).max() <= 1e-9 * oracle.length
+    # inverse: the u that the oracle says is at distance ref is recovered
+    assert np.abs(a.u(ref) - us).max() <= 1e-9 * (u1 - u0)
+
+
+@pytest.mark.parametrize("family", ["catmull-rom", "bspline"])
+def test_forward_is_much_worse_but_underestimates(family: str) -> None:
+    c = _curve(family)
+    oracle = QuadOracle(c)
+    f = ArcLength(c, method="forward")
+    rel = (oracle.length - f.length) / oracle.length
+    assert 1e-7 < rel < 1e-2  # chords are shorter than arcs: always below, and visibly so
+
+
+def test_parabola_closed_form() -> None:
+    """P(t) = (t, t²) as a cubic Bézier: s(t) = (t√(1+4t²) + asinh(2t)/2)/2."""
+    c = BezierCurve.from_control_points([[0, 0], [1 / 3, 0], [2 / 3, 1 / 3], [1, 1]])
+    a = ArcLength(c)
+    t = np.linspace(0, 1, 201)
+    exact = (t * np.sqrt(1 + 4 * t * t) + np.arcsinh(2 * t) / 2) / 2
+    np.testing.assert_allclose(a.s(t), exact, rtol=0, atol=1e-10 * exact[-1])
+    assert abs(a.length - exact[-1]) <= 1e-14 * exact[-1]
+    np.testing.assert_allclose(a.u(exact), t, rtol=0, atol=1e-10)
+
+
+def test_nurbs_circle_length_is_two_pi_r() -> None:
+    s = np.sqrt(0.5)
+    pts = 2.5 * np.array(
+        [[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0.0]]
+    )
+    w = np.array([1, s, 1, s, 1, s, 1, s, 1])
+    t = np.array([0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4.0])
+    c = make_curve("nurbs", pts, degree=2, weights=w, knots=t)
+    a = ArcLength(c)
+    assert abs(a.length - 2 * np.pi * 2.5) <= 1e-13 * a.length
+    # a quarter circle per knot span, by symmetry
+    np.testing.assert_allclose(a.s(np.arange(5.0)), np.arange(5) * np.pi * 2.5 / 2, atol=1e-12)
+
+
+def test_straight_line_with_uneven_speed() -> None:
+    """A straight Bézier with bunched handles: length is the distance, u(s) is not linear."""
+    c = BezierCurve.from_control_points([[0, 0, 0], [0.05, 0, 0], [0.1, 0, 0], [3, 0, 0]])
+    a = ArcLength(c)
+    assert abs(a.length - 3.0) <= 1e-14
+    u = np.linspace(0, 1, 101)
+    x = c.evaluate(u)[:, 0]
+    np.testing.assert_allclose(a.s(u), x, atol=1e-10)
+    np.testing.assert_allclose(c.evaluate(a.u(x))[:, 0], x, atol=1e-9)
+
+
+# ------------------------------------------------------------------ the lecture's table
+
+
+LECTURE_S = [0.0, 0.08, 0.15, 0.23, 0.32, 0.40, 0.50, 0.60, 0.72]
+
+
+def test_forward_reproduces_the_worked_example() -> None:
+    """Slide: u = 0, .05, ..., .40 with s = 0, .08, .15, .23, .32, .40, .50, .60, .72;
+    s = 0.25 falls between .23 (u = .15) and .32 (u = .20): (0.25 − 0.23)/(0.32 − 0.23) = 0.222,
+    u = 0.15 + 0.222·(0.20 − 0.15) ≈ 0.161.
+
+    A polyline along x through x = s_k gives exactly these chord sums at u = k (u = k·0.05
+    in the slide's units).
+    """
+    keys = np.c_[LECTURE_S, np.zeros(9)]
+    f = ArcLength(make_curve("linear", keys), method="forward", samples=8)
+    u_nodes, s_nodes = f.table
+    np.testing.assert_array_equal(u_nodes, np.arange(9.0))
+    np.testing.assert_allclose(s_nodes, LECTURE_S, atol=1e-15)
+    u = f.u(0.25) * 0.05  # back to the slide's parameter
+    frac = (0.25 - 0.23) / (0.32 - 0.23)
+    assert round(frac, 3) == 0.222
+    assert abs(u - (0.15 + frac * (0.20 - 0.15))) <= 1e-15
+    assert round(u, 3) == 0.161
+    # the forward table's s(u) is linear between entries, u(s) is its inverse
+    assert abs(f.s(0.161 / 0.05) - (0.23 + (0.161 - 0.15) / 0.05 * 0.09)) <= 1e-14
+    np.testing.assert_allclose(f.u(np.array(LECTURE_S)), np.arange(9.0), atol=1e-14)
+
+
+def test_forward_table_is_equal_u_cumulative_chords() -> None:
+    c = _curve("catmull-rom")
+    f = ArcLength(c, method="forward", samples=37)
+    u_nodes, s_nodes = f.table
+    u = np.linspace(*c.domain, 38)
+    chords = np.linalg.norm(np.diff(c.evaluate(u), axis=0), axis=1)
+    np.testing.assert_allclose(u_nodes, u, atol=0)
+    np.testing.assert_allclose(s_nodes, np.concatenate([[0], np.cumsum(chords)]), rtol=1e-15)
+    # lookups interpolate linearly between bracketing entries
+    s = np.random.default_rng(0).uniform(0, f.length, 50)
+    np.testing.assert_allclose(f.u(s), np.interp(s, s_nodes, u_nodes), atol=1e-15)
+
+
+# ------------------------------------------------------------------ properties
+
+point_rows = arrays(
+    np.float64, (6, 3), elements=st.floats(-10, 10, allow_nan=False, allow_infinity=False)
+)
+
+
+@given(family=st.sampled_from(FAMILIES), keys=point_rows, fr=st.lists(st.floats(0, 1), max_size=30))
+def test_round_trip_and_monotone(family: str, keys: np.ndarray, fr: list[float]) -> None:
+    c = _curve(family, keys)
+    a = ArcLength(c)
+    u0, u1 = c.domain
+    u = np.sort(u0 + (u1 - u0) * np.array([*fr, 0.0, 1.0]))
+    s = a.s(u)
+    assert np.all(np.diff(s) >= 0)
+    assert s[0] == 0.0 and abs(s[-1] - a.length) <= 1e-12 * max(a.length, 1)
+    back = a.u(s)
+    assert np.all(np.diff(back) >= 0)
+    assert np.isfinite(back).all()
+    # u(s(u)) = u wherever the curve moves; where it stops (repeated keys: a plateau of s)
+    # the position is what matters
+    p = c.evaluate(back)
+    scale = max(1.0, float(np.abs(keys).max()))
+    assert np.abs(p - c.evaluate(u)).max() <= 2e-9 * scale
+    moving = a.speed(u) > 1e-3 * max(a.length, 1e-300)
+    assert np.all(np.abs(back - u)[moving] <= 2e-9 * (u1 - u0))
+    np.testing.assert_allclose(a.s(back), s, rtol=0, atol=2e-9 * max(a.length, 1e-300))
+
+
+# ------------------------------------------------------------------ degenerate geometry
+
+
+def test_cusp_never_divides_by_zero() -> None:
+    c = BezierCurve.from_control_points([[0, 0], [1, 1], [0, 1], [1, 0.0]])  # P'(½) = 0
+    assert np.linalg.norm(c.derivative(0.5)) == 0.0
+    with np.errstate(all="raise"):
+        a = ArcLength(c)
+        s = np.linspace(0, a.length, 2001)
+        u = a.u(s)
+        f = ArcLength(c, method="forward")
+        f.u(s)
+    oracle = QuadOracle(c)
+    assert abs(a.length - oracle.length) <= 1e-9 * oracle.length
+    # the inverse is ill-conditioned at the cusp (s − s* ∝ (u − ½)²) but positions are exact
+    us = np.array([0.1, 0.3, 0.49, 0.5, 0.51, 0.8])
+    ref = np.array([oracle.s(float(x)) for x in us])
+    np.testing.assert_allclose(c.evaluate(a.u(ref)), c.evaluate(us), atol=1e-9)
+    assert np.all(np.diff(u) >= 0)
+    assert abs(a.u(a.length / 2) - 0.5) <= 1e-7  # symmetric curve: half way is the cusp
+
+
+def test_stops_at_keys_with_zero_tangents() -> None:
+    c = make_curve("hermite", KEYS, tangents=np.zeros_like(KEYS))  # |P'| = 0 at every key
+    with np.errstate(all="raise"):
+        a = ArcLength(c)
+        ticks = a.tick_parameters(a.length / 7)
+    oracle = QuadOracle(c)
+    assert abs(a.length - oracle.length) <= 1e-9 * oracle.length
+    s_keys = np.array([oracle.s(float(k)) for k in range(6)])
+    np.testing.assert_allclose(c.evaluate(a.u(s_keys)), KEYS, atol=1e-9)
+    assert ticks.size == 8 and np.all(np.diff(ticks) > 0)
+
+
+def test_repeated_keys_and_zero_length_spans() -> None:
+    keys = np.array([[0, 0], [1, 0], [1, 0], [1, 0], [2, 1.0]])  # segments 1 and 2 stand still
+    c = make_curve("linear", keys)
+    for method in ("gauss", "forward"):
+        with np.errstate(all="raise"):
+            a = ArcLength(c, method=method)
+            s = a.s(np.linspace(0, 4, 41))
+            u = a.u(np.linspace(0, a.length, 41))
+        assert abs(a.length - (1 + math.sqrt(2))) <= 1e-14
+        np.testing.assert_allclose(s[10:31], 1.0, atol=1e-15)  # u in [1, 3]: no distance
+        assert np.all(np.diff(u) >= 0) and np.isfinite(u).all()
+        # distance 1 is the whole plateau; the lookup picks one end of it
+        assert a.u(1.0) in (pytest.approx(1.0), pytest.approx(3.0))
+        np.testing.assert_allclose(c.evaluate(a.u(1.0)), [1.0, 0.0], atol=1e-12)
+        np.testing.assert_allclose(c.evaluate(a.u(0.5)), [0.5, 0.0], atol=1e-12)
+        np.testing.assert_allclose(c.evaluate(a.u(1.0 + math.sqrt(2) / 2)), [1.5, 0.5], atol=1e-12)
+
+
+def test_zero_length_curve() -> None:
+    c = make_curve("catmull-rom", np.ones((3, 2)))
+    for method in ("gauss", "forward"):
+        with np.errstate(all="raise"):
+            a = ArcLength(c, method=method)
+            assert a.length == 0.0
+            np.testing.assert_array_equal(a.u(np.array([0.0, 1.0, -1.0])), 0.0)
+            assert a.u(5.0) == 0.0
+            np.testing.assert_array_equal(a.s(np.array([0.0, 1.0, 2.0])), 0.0)
+            np.testing.assert_array_equal(a.equal_arc_parameters(3), [0.0, 1.0, 2.0])
+            np.testing.assert_array_equal(a.tick_parameters(0.1), [0.0])
+
+
+# ------------------------------------------------------------------ staleness
+
+
+def test_rebuilds_after_curve_update_and_only_then() -> None:
+    c = make_curve("catmull-rom", KEYS)
+    a = ArcLength(c)
+    L0 = a.length
+    u_mid = a.u(L0 / 2)
+    for _ in range(3):
+        _ = (a.s(1.0), a.u(np.array([0.5])), a.length)
+    assert a.rebuilds == 1
+    c.update(keys=KEYS * 2.0)
+    # the very first call after the update sees the new curve (no property read first)
+    assert abs(a.u(L0) - u_mid) <= 1e-9 * 5  # twice as long: old L0 is now half way
+    assert a.rebuilds == 2
+    assert abs(a.length - 2 * L0) <= 1e-12 * L0
+    np.testing.assert_allclose(
+        a.s(np.arange(6.0)),
+        2 * ArcLength(make_curve("catmull-rom", KEYS)).s(np.arange(6.0)),
+        rtol=1e-12,
+    )
+    c.update(alpha=0.5)  # options too
+    oracle = QuadOracle(c)
+    assert abs(a.length - oracle.length) <= 1e-9 * oracle.length
+    assert a.rebuilds == 3
+
+
+# ------------------------------------------------------------------ helpers and API
+
+
+def test_equal_arc_parameters() -> None:
+    c = _curve("bspline")
+    a = ArcLength(c)
+    u = a.equal_arc_parameters(11)
+    assert u.shape == (11,) and u[0] == c.domain[0] and u[-1] == c.domain[1]
+    oracle = QuadOracle(c)
+    s = np.array([oracle.s(float(x)) for x in u])
+    np.testing.assert_allclose(np.diff(s), oracle.length / 10, rtol=0, atol=1e-9 * oracle.length)
+    assert a.equal_arc_parameters(1).tolist() == [c.domain[0]]
+
+
+def test_tick_parameters() -> None:
+    c = _curve("catmull-rom")
+    a = ArcLength(c)
+    ds = a.length / 9.5
+    u = a.tick_parameters(ds)
+    assert u.size == 10 and u[0] == 0.0
+    np.testing.assert_allclose(a.s(u), ds * np.arange(10), atol=1e-9 * a.length)
+    exact = a.tick_parameters(a.length / 4)  # L a multiple of ds: the end is a tick
+    assert exact.size == 5 and abs(exact[-1] - c.domain[1]) <= 1e-9
+
+
+def test_scalar_and_array_shapes_and_clamping() -> None:
+    c = _curve("hermite")
+    a = ArcLength(c)
+    assert isinstance(a.s(1.5), float) and isinstance(a.u(2.0), float)
+    grid = np.linspace(0, 5, 12).reshape(3, 4)
+    assert a.s(grid).shape == (3, 4)
+    assert a.u(grid).shape == (3, 4)
+    # the scalar (plain Python) path agrees with the vectorised one
+    for x in (0.0, 0.3, 1.0, 2.5, 4.999, 5.0):
+        assert a.s(x) == pytest.approx(float(a.s(np.array([x]))[0]), abs=1e-15)
+        sx = x / 5 * a.length
+        assert a.u(sx) == pytest.approx(float(a.u(np.array([sx]))[0]), abs=1e-15)
+    assert a.u(-1.0) == 0.0 and a.u(a.length * 2) == 5.0
+    assert a.s(-3.0) == 0.0 and a.s(99.0) == pytest.approx(a.length, abs=1e-12)
+    assert a.u(np.array([])).shape == (0,)
+
+
+def test_samples_option() -> None:
+    c = _curve("catmull-rom")
+    assert ArcLength(c, "forward", samples=10).table[0].size == 11
+    dense = ArcLength(c, "gauss", samples=200)
+    oracle = QuadOracle(c)
+    assert abs(dense.length - oracle.length) <= 1e-9 * oracle.length
+    assert dense.table[0].size > 200
+
+
+@pytest.mark.parametrize(
+    ("call", "needle"),
+    [
+        (lambda: ArcLength(_curve("linear"), method="simpson"), "choose one of gauss, forward"),
+        (lambda: ArcLength(_curve("linear"), samples=0), "samples"),
+        (lambda: ArcLength(_curve("linear"), samples=2.5), "samples"),  # type: ignore[arg-type]
+        (lambda: ArcLength(KEYS), "needs a curve"),
+        (lambda: ArcLength(_curve("linear")).u(float("nan")), "NaN"),
+        (lambda: ArcLength(_curve("linear")).s(np.array([0.0, np.nan])), "NaN"),
+        (lambda: ArcLength(_curve("linear")).u("far"), "number"),  # type: ignore[call-overload]
+        (lambda: ArcLength(_curve("linear")).tick_parameters(0.0), "> 0"),
+        (lambda: ArcLength(_curve("linear")).tick_parameters(1e-12), "would give"),
+        (lambda: ArcLength(_curve("linear")).equal_arc_parameters(0), ">= 1"),
+    ],
+)
+def test_errors_are_clear(call: object, needle: str) -> None:
+    with pytest.raises(ArcLengthError) as info:
+        call()  # type: ignore[operator]
+    assert needle in str(info.value)
+    assert isinstance(info.value, AnimError)
