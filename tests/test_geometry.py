@@ -187,3 +187,19 @@ def test_thin_polyline_keeps_corners_and_caps_chord_length() -> None:
     assert any(np.allclose(k, [10, 0, 0]) for k in kept)  # the corner
     assert np.linalg.norm(np.diff(kept, axis=0), axis=1).max() <= 2.5 + 0.011
     assert len(kept) <= 12
+
+
+def test_tab_starts_an_aligned_second_column() -> None:
+    lines = [hud.TextLine("A\tfirst"), hud.TextLine("Shift+Right\tsecond")]
+    img = hud.draw_text_image(lines, (400, 60), panel_color=(0, 0, 0, 0))
+    ink = img[:, :, 3] > 100
+    rows = [ink[8:27], ink[27:46]]
+
+    def gaps(r: np.ndarray) -> list[int]:
+        cols = np.nonzero(r.any(axis=0))[0]
+        jumps = np.nonzero(np.diff(cols) > 12)[0]
+        return [int(cols[j + 1]) for j in jumps]
+
+    assert gaps(rows[0])[-1] == gaps(rows[1])[-1]  # both descriptions start at one x
+    help_lines = hud.help_text([("Space", "play / pause")])
+    assert help_lines[1].text == "Space\tplay / pause"

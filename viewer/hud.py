@@ -22,6 +22,7 @@ DIM_COLOR: RGBA = (170, 175, 185, 255)
 ERROR_COLOR: RGBA = (255, 110, 100, 255)
 STATUS_COLOR: RGBA = (140, 220, 255, 255)
 PANEL_COLOR: RGBA = (10, 12, 16, 170)
+HELP_PANEL_COLOR: RGBA = (10, 12, 16, 238)
 
 
 @dataclass(frozen=True)
@@ -104,20 +105,46 @@ def text_alpha(text: str, font_size: int) -> NDArray[np.uint8]:
     return alpha
 
 
+def _line_alphas(lines: Sequence[TextLine], font_size: int) -> list[NDArray[np.uint8]]:
+    """Coverage of every line; a tab starts a second column, aligned across all lines."""
+    split = [line.text.split("\t", 1) for line in lines]
+    lefts = [text_alpha(parts[0], font_size) for parts in split]
+    tabbed = [len(parts) == 2 for parts in split]
+    if not any(tabbed):
+        return lefts
+    tab_x = max(a.shape[1] for a, t in zip(lefts, tabbed, strict=True) if t) + 16
+    out: list[NDArray[np.uint8]] = []
+    for parts, left in zip(split, lefts, strict=True):
+        if len(parts) == 1:
+            out.append(left)
+            continue
+        right = text_alpha(parts[1], font_size)
+        both = np.zeros((left.shape[0], tab_x + right.shape[1]), dtype=np.uint8)
+        both[:, : left.shape[1]] = left
+        both[:, tab_x:] = right
+        out.append(both)
+    return out
+
+
 def panel_size(lines: Sequence[TextLine], font_size: int = 15, pad: int = 8) -> tuple[int, int]:
     """(width, height) in pixels of the panel `draw_text_image` draws for these lines."""
     if not lines:
         return 0, 0
-    width = max(text_alpha(line.text, font_size).shape[1] - 4 for line in lines)
+    width = max(a.shape[1] - 4 for a in _line_alphas(lines, font_size))
     return width + 2 * pad, (font_size + 4) * len(lines) + 2 * pad - 4
 
 
 def draw_text_image(
-    lines: Sequence[TextLine], size: tuple[int, int], font_size: int = 15, pad: int = 8
+    lines: Sequence[TextLine],
+    size: tuple[int, int],
+    font_size: int = 15,
+    pad: int = 8,
+    panel_color: RGBA = PANEL_COLOR,
 ) -> NDArray[np.uint8]:
     """An (H, W, 4) RGBA image: a translucent panel fitted to the text, text on top.
 
-    Everything outside the panel is fully transparent; lines that do not fit are cut.
+    A tab in a line starts a second column (aligned across the lines). Everything outside
+    the panel is fully transparent; lines that do not fit are cut.
     """
     w, h = size
     out = np.zeros((h, w, 4), dtype=np.uint8)
@@ -126,13 +153,12 @@ def draw_text_image(
     step = font_size + 4
     pw, ph = panel_size(lines, font_size, pad)
     panel_w, panel_h = min(w, pw), min(h, ph)
-    panel = np.asarray(PANEL_COLOR, dtype=np.uint16)
-    out[:panel_h, :panel_w] = PANEL_COLOR
-    for i, line in enumerate(lines):
+    panel = np.asarray(panel_color, dtype=np.uint16)
+    out[:panel_h, :panel_w] = panel_color
+    for i, (line, alpha) in enumerate(zip(lines, _line_alphas(lines, font_size), strict=True)):
         y = pad + i * step
         if y >= panel_h:
             break
-        alpha = text_alpha(line.text, font_size)
         y1 = min(y + alpha.shape[0], panel_h)
         x1 = min(pad + alpha.shape[1], panel_w)
         if x1 <= pad:
@@ -147,8 +173,15 @@ def draw_text_image(
 class TextLayer:
     """A fixed-size RGBA texture holding rendered text, rewritten only on change."""
 
-    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], font_size: int = 15):
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        size: tuple[int, int],
+        font_size: int = 15,
+        panel_color: RGBA = PANEL_COLOR,
+    ):
         self.size = size
+        self.panel_color = panel_color
         self.font_size = font_size
         self.texture = ctx.texture(size, 4)
         self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
@@ -166,7 +199,7 @@ class TextLayer:
         self.content_size = (min(pw, self.size[0]), min(ph, self.size[1]))
         if self.content_size[0] > 0 and self.content_size[1] > 0:
             # only the panel's pixels are uploaded and drawn (see `uv_scale`)
-            img = draw_text_image(key, self.content_size, self.font_size)
+            img = draw_text_image(key, self.content_size, self.font_size, 8, self.panel_color)
             self.texture.write(img.tobytes(), viewport=(0, 0, *self.content_size))
         self.writes += 1
         return True
@@ -199,9 +232,8 @@ def help_text(help_lines: Sequence[tuple[str, str]]) -> list[TextLine]:
     """The help overlay's lines from a (key, description) table."""
     if not help_lines:
         return [TextLine("Help"), TextLine("(no hotkeys given)", DIM_COLOR)]
-    width = max(len(k) for k, _ in help_lines)
-    out = [TextLine("Hotkeys")]
-    out += [TextLine(f"{k.ljust(width)}   {d}") for k, d in help_lines]
+    out = [TextLine("Hotkeys", STATUS_COLOR)]
+    out += [TextLine(f"{k}\t{d}") for k, d in help_lines]
     return out
 
 

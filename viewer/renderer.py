@@ -58,7 +58,7 @@ OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the 
 OBJECT_SCALE = 0.09  # dart length as a fraction of the scene's bounding-box diagonal
 LIGHT = np.array([0.35, 0.85, 0.4]) / np.linalg.norm([0.35, 0.85, 0.4])
 HUD_SIZE = (640, 240)
-HELP_SIZE = (640, 540)
+HELP_SIZE = (820, 640)
 CAPTION_SIZE = (300, 22)
 
 
@@ -237,7 +237,9 @@ class Renderer:
             ],
         )
         self._hud_text = hud.TextLayer(ctx, HUD_SIZE)
-        self._help_text = hud.TextLayer(ctx, HELP_SIZE, font_size=16)
+        self._help_text = hud.TextLayer(
+            ctx, HELP_SIZE, font_size=16, panel_color=hud.HELP_PANEL_COLOR
+        )
         self._caption = hud.TextLayer(ctx, CAPTION_SIZE, font_size=13)
         self._color_rb: moderngl.Renderbuffer | None = None
         self._depth_rb: moderngl.Renderbuffer | None = None
