@@ -172,7 +172,11 @@ def path_frame(tangent: F64, normal_guess: F64, up: F64) -> F64:
     if bad.any():
         n = np.where(bad, perpendicular(tangent), n)
     target, s = up_normal(tangent, up)
-    n = _unit(_pull_towards(n, target, tangent, _pull_weight(s)))
+    w = _pull_weight(s)
+    if np.all(w == 1.0):  # the common case: nowhere near vertical, the top is simply up
+        n = target
+    elif np.any(w > 0.0):
+        n = _unit(_pull_towards(n, target, tangent, w))
     return frame_quat(tangent, n)
 
 

@@ -98,6 +98,7 @@ class Scene:
             raise SceneError(f"duration must be > 0, got {self.duration}")
         self.title = title
         self.path = path
+        self._engine_versions: list[int] = []
         self.camera = camera if camera is not None else self._default_camera()
 
     @property
@@ -117,17 +118,29 @@ class Scene:
 
     @cached_property
     def _engine(self) -> Engine:
+        self._engine_versions = [o.curve.version for o in self.objects]
         return Engine(self.objects, backend="poly")
+
+    def _fresh_engine(self) -> Engine:
+        """The batched engine, rebuilt if any object's curve was changed in place."""
+        engine = self._engine
+        for o, v in zip(self.objects, self._engine_versions, strict=True):
+            if o.curve.version != v:
+                for obj in self.objects:
+                    obj.refresh()
+                self.__dict__.pop("_engine", None)
+                return self._engine
+        return engine
 
     def evaluate(self, t: float) -> ScenePoses:
         """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,)."""
-        r = self._engine.evaluate(check_times(t, "t"))
+        r = self._fresh_engine().evaluate(check_times(t, "t"))
         return ScenePoses(self.names, r.position[0], r.quaternion[0], r.u[0], r.s[0],
                           r.speed[0], r.key_index[0])
 
     def evaluate_many(self, times: ArrayLike) -> ScenePoses:
         """Every object at T times: (T, O, 3), (T, O, 4), (T, O) …"""
-        r = self._engine.evaluate(check_times(times))
+        r = self._fresh_engine().evaluate(check_times(times))
         return ScenePoses(self.names, r.position, r.quaternion, r.u, r.s, r.speed, r.key_index)
 
     def frame_times(self, frames: range | None = None) -> F64:

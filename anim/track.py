@@ -185,6 +185,7 @@ class ObjectTrack:
                              f"{ku.shape[0]} key parameters for {times.shape[0]} keys")
         self.key_u = ku
         self.key_slopes = monotone_slopes(times, ku)
+        self._built_version = self.curve.version
         self.rotations = _rotations(spec)
         if spec.orientation == "keys" and self.rotations is None:
             raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
@@ -195,6 +196,26 @@ class ObjectTrack:
         self.interval_ease_funcs = [
             _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in spec.keys[:-1]
         ]
+
+    def refresh(self) -> bool:
+        """Rebuild what depends on the curve if it was changed in place (`curve.update`).
+
+        Returns True when something was rebuilt. Evaluation calls this, so a track never
+        serves positions of an older curve.
+        """
+        if self.curve.version == self._built_version:
+            return False
+        ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
+        if ku.shape != self.key_times.shape:
+            raise TrackError(f"object {self.name!r}: its curve was changed in place to "
+                             f"{ku.shape[0]} keys but the track has {self.key_times.shape[0]} "
+                             "key times; build a new track instead")
+        self.key_u = ku
+        self.key_slopes = monotone_slopes(self.key_times, ku)
+        self.__dict__.pop("_engine", None)
+        self.__dict__.pop("length", None)
+        self._built_version = self.curve.version
+        return True
 
     @cached_property
     def arclength(self) -> ArcLength:
@@ -282,6 +303,7 @@ class ObjectTrack:
     def evaluate_many(self, times: ArrayLike) -> Poses:
         """Poses at many clock times, vectorised (leading axis T)."""
         t = check_times(times)
+        self.refresh()
         r = self._engine.evaluate(t)
         return Poses(t, r.position[:, 0], r.quaternion[:, 0], r.u[:, 0], r.s[:, 0],
                      r.speed[:, 0], r.key_index[:, 0])

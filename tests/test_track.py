@@ -267,3 +267,21 @@ def test_bad_track_input_raises_track_error() -> None:
         tr.evaluate(float("nan"))
     with pytest.raises(TrackError, match="rate"):
         tr.with_options(rate=0.0)
+
+
+def test_nothing_goes_stale_when_the_curve_is_updated_in_place() -> None:
+    from anim.scene import Scene
+
+    tr = lecture(timing="arclength")
+    sc = Scene([tr])
+    before = tr.evaluate(20.0).position
+    moved = KEYS + np.array([0.0, 10.0, 0.0])
+    tr.curve.update(keys=moved)
+    p = tr.evaluate_many(TIMES)
+    assert not np.allclose(p.position[2], before)
+    assert np.abs(tr.evaluate_many([0.0, 60.0]).position - moved[[0, -1]]).max() < 1e-9
+    assert sc.evaluate(20.0).positions[0] == pytest.approx(tr.evaluate(20.0).position)
+    assert tr.length == pytest.approx(arc(tr, *tr.curve.domain), rel=1e-9)
+    tr.curve.update(keys=KEYS[:4])
+    with pytest.raises(TrackError, match="changed in place"):
+        tr.evaluate(1.0)
