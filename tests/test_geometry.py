@@ -200,6 +200,8 @@ def test_tab_starts_an_aligned_second_column() -> None:
         jumps = np.nonzero(np.diff(cols) > 12)[0]
         return [int(cols[j + 1]) for j in jumps]
 
-    assert gaps(rows[0])[-1] == gaps(rows[1])[-1]  # both descriptions start at one x
+    # both descriptions start at one x (up to the glyphs' own side bearings)
+    assert abs(gaps(rows[0])[-1] - gaps(rows[1])[-1]) <= 2
+    assert gaps(rows[0])[-1] > 80  # past the longer key, not right after 'A'
     help_lines = hud.help_text([("Space", "play / pause")])
     assert help_lines[1].text == "Space\tplay / pause"
