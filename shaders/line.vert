@@ -22,11 +22,25 @@ vec2 to_screen(vec4 c) {
     return c.xy / max(c.w, 1e-6) * 0.5 * u_viewport;
 }
 
+// A point behind the eye slides along its segment to just in front of it, so long lines
+// (the grid) that pass beside the camera stay straight instead of flipping through it.
+vec4 clip_front(vec4 c, vec4 other) {
+    const float EPS = 1e-5;
+    if (c.w >= EPS || other.w < EPS) return c;
+    float k = (EPS - c.w) / (other.w - c.w);
+    return mix(c, other, k);
+}
+
 void main() {
+    vec4 cp = u_mvp * vec4(in_prev, 1.0);
+    vec4 cn = u_mvp * vec4(in_next, 1.0);
     vec4 c = u_mvp * vec4(in_pos, 1.0);
+    c = clip_front(c, cn.w > cp.w ? cn : cp);
+    cp = clip_front(cp, c);
+    cn = clip_front(cn, c);
     vec2 s = to_screen(c);
-    vec2 sp = to_screen(u_mvp * vec4(in_prev, 1.0));
-    vec2 sn = to_screen(u_mvp * vec4(in_next, 1.0));
+    vec2 sp = to_screen(cp);
+    vec2 sn = to_screen(cn);
     vec2 d_in = s - sp;
     vec2 d_out = sn - s;
     float l_in = length(d_in);

@@ -19,6 +19,14 @@ flat out float v_shape;
 
 void main() {
     vec4 c = u_mvp * vec4(in_center, 1.0);
+    if (c.w <= 0.0) {  // behind the eye: not drawn
+        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+        v_color = vec4(0.0);
+        v_local = vec2(0.0);
+        v_size = vec2(0.0);
+        v_shape = 0.0;
+        return;
+    }
     vec2 ax = vec2(1.0, 0.0);
     vec2 ay = vec2(0.0, 1.0);
     if (dot(in_dir, in_dir) > 0.0) {

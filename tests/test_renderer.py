@@ -552,3 +552,36 @@ def test_frame_dots_stop_at_the_budget_and_the_hud_says_so(ctx, target, monkeypa
         grab(r, target, 1.0, cam_of(scene), ViewOptions())
     finally:
         r.release()
+
+
+def test_a_line_passing_behind_the_eye_is_drawn_only_where_it_is_in_front(ctx, target) -> None:
+    from viewer import geometry as geo
+    from viewer.camera import gl_bytes
+    from viewer.shaderlib import get_program
+
+    cam = OrbitCamera.look_at((0.0, 0.0, 0.0 + 1e-9), (0.0, 0.0, -1.0))
+    cam.near, cam.far = 0.05, 100.0
+    a, b = np.array([1.0, -0.5, 6.0]), np.array([1.0, -0.5, -30.0])  # a is behind the eye
+    prog = get_program(ctx, "line.vert", "line.frag")
+    batch = rmod._Lines.build(ctx, prog, geo.segment_vertices([a], [b], 3.0, (1, 1, 1)))
+    assert batch is not None
+    try:
+        target.use()
+        target.clear(0.0, 0.0, 0.0, 1.0)
+        ctx.disable(moderngl.DEPTH_TEST)
+        ctx.enable(moderngl.BLEND)
+        prog["u_mvp"].write(gl_bytes(cam.view_projection(W / H)))
+        prog["u_viewport"].value = (float(W), float(H))
+        prog["u_depth_bias"].value = 0.0
+        batch.draw()
+        img = np.frombuffer(target.read(components=3), np.uint8).reshape(H, W, 3)[::-1]
+    finally:
+        batch.release()
+    mask = img.max(axis=2) > 40
+    s = np.linspace(0, 1, 20001)[:, None]
+    pts = a + s * (b - a)
+    visible = pts[pts[:, 2] < -cam.near]  # in front of the near plane
+    px = project(cam, visible)
+    d, _ = cKDTree(px).query(pixel_centres(mask))
+    assert mask.sum() > 100
+    assert d.max() <= 3.0, "pixels away from the visible part of the line"
