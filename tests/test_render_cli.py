@@ -280,3 +280,37 @@ def test_ctrl_c_leaves_a_playable_shorter_mp4(tmp_path: Path) -> None:
     assert codec == "h264" and len(frames) == written
     assert no_temp_files(tmp_path)
     assert os.listdir(tmp_path) == ["cut.mp4"]
+
+
+def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
+    """stderr a pseudo-terminal: a redrawn bar, then a one-line summary."""
+    import pty
+
+    leader, follower = pty.openpty()
+    out = tmp_path / "seq"
+    args = ["--out", str(out), "--size", "32x18", "--frames", "0:40", "--samples", "0"]
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "anim", "render", SCENE, *args],
+            stdout=subprocess.PIPE,
+            stderr=follower,
+            timeout=120,
+            check=False,
+        )
+        os.close(follower)
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(leader, 4096)
+            except OSError:  # EIO: the terminal's other end is closed and drained
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(leader)
+    text = b"".join(chunks).decode()
+    assert proc.returncode == 0, text
+    assert "\r[" in text and "40/40" in text
+    assert re.search(r"wrote 40 frames \(frames 0-39\)", text)
+    assert len(png_frames(out)) == 40
