@@ -30,6 +30,13 @@ def ctx() -> Iterator[moderngl.Context]:
     c.release()
 
 
+@pytest.fixture(autouse=True)
+def _no_gl_error(request: pytest.FixtureRequest) -> Iterator[None]:
+    yield
+    if "ctx" in request.fixturenames:
+        assert request.getfixturevalue("ctx").error == "GL_NO_ERROR"
+
+
 def test_every_shader_file_is_in_the_package_and_packaged_patterns() -> None:
     files = sorted(p.name for p in CHECKOUT.iterdir() if p.suffix in {".vert", ".frag"})
     assert {n for pair in PAIRS for n in pair} == set(files)
