@@ -239,6 +239,15 @@ def test_mp4_round_trip(tmp_path: Path) -> None:
     assert leftovers(tmp_path) == []
 
 
+def test_gif_refuses_more_than_50_fps(tmp_path: Path) -> None:
+    with pytest.raises(CaptureError, match=r"at most 50 fps.*--fps 50 or less"):
+        open_sink(tmp_path / "fast.gif", range(3), (W, H), 60.0)
+    assert list(tmp_path.iterdir()) == []
+    sink = open_sink(tmp_path / "ok.gif", range(3), (W, H), 50.0)
+    capture(FakeSource(), sink, range(3))
+    assert gif_frames(tmp_path / "ok.gif")[1] == [20, 20, 20]
+
+
 def test_mp4_needs_even_size(tmp_path: Path) -> None:
     with pytest.raises(CaptureError, match=r"even width and height.*--size 96x64"):
         open_sink(tmp_path / "x.mp4", range(3), (97, 65), 30.0)

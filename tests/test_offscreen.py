@@ -15,7 +15,12 @@ import pytest
 from numpy.typing import NDArray
 
 from anim.scene import DEFAULT_SCENE, Scene, load_scene
-from viewer.offscreen import OffscreenRenderer, check_size, supported_samples
+from viewer.offscreen import (
+    OffscreenRenderer,
+    OffscreenUnavailable,
+    check_size,
+    supported_samples,
+)
 from viewer.options import ViewOptions
 from viewer.writers import CaptureError
 
@@ -188,3 +193,14 @@ def test_2000_frames_keep_memory_flat(scene: Scene) -> None:
         growth = rss_bytes() - before
         assert r.gl_error() == "GL_NO_ERROR"
     assert growth <= 5 * 1024 * 1024, f"RSS grew {growth / 2**20:.1f} MB over 2000 frames"
+
+
+def test_no_egl_is_a_clear_setup_error(scene: Scene, monkeypatch: pytest.MonkeyPatch) -> None:
+    import moderngl
+
+    def broken(**kwargs: object) -> None:
+        raise RuntimeError("eglGetDisplay failed")
+
+    monkeypatch.setattr(moderngl, "create_standalone_context", broken)
+    with pytest.raises(OffscreenUnavailable, match=r"EGL.*libgl1-mesa-dri.*eglGetDisplay failed"):
+        OffscreenRenderer(scene, (32, 18))

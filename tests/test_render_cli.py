@@ -181,6 +181,17 @@ def test_spline_override_changes_the_picture(tmp_path: Path) -> None:
     assert np.count_nonzero(np.any(a != b, axis=2)) > 50
 
 
+def test_timing_override_changes_the_picture(tmp_path: Path) -> None:
+    """Keys timing vs constant speed along the path: the dart is elsewhere mid-way."""
+    keys, arclength = tmp_path / "keys", tmp_path / "arc"
+    args = ("--size", "96x54", "--frames", "200")
+    assert run_cli("--out", str(keys), *args) == 0
+    assert run_cli("--out", str(arclength), "--timing", "arclength", *args) == 0
+    a = png_frames(keys)[frame_filename(200)]
+    b = png_frames(arclength)[frame_filename(200)]
+    assert np.count_nonzero(np.any(a != b, axis=2)) > 20
+
+
 # --------------------------------------------------------------------------- refusals
 
 
@@ -228,6 +239,8 @@ def test_refuses_to_overwrite_png_frames(
         (("--out", "d", "--fps", "0"), ("--fps",)),
         (("--out", "x.mp4", "--crf", "99"), ("--crf",)),
         (("--out", "d", "--spline", "wiggly"), ("wiggly",)),
+        (("--out", "d", "--timing", "sometimes"), ("sometimes",)),
+        (("--out", "x.gif", "--fps", "60"), ("at most 50 fps",)),
     ],
 )
 def test_bad_input_is_one_line_exit_2(

@@ -24,9 +24,19 @@ if TYPE_CHECKING:
     from anim.scene import Scene
     from viewer.options import ViewOptions
 
-__all__ = ["MAX_SIZE", "OffscreenRenderer", "check_size", "supported_samples"]
+__all__ = [
+    "MAX_SIZE",
+    "OffscreenRenderer",
+    "OffscreenUnavailable",
+    "check_size",
+    "supported_samples",
+]
 
 MAX_SIZE = 16384
+
+
+class OffscreenUnavailable(RuntimeError):
+    """No headless GL on this machine (a setup problem, not bad input)."""
 
 
 def check_size(size: Any) -> tuple[int, int]:
@@ -81,7 +91,13 @@ class OffscreenRenderer:
         if not np.isfinite(self.fps) or self.fps <= 0:
             raise CaptureError(f"fps must be a positive number, got {fps!r}")
         self.scene = scene
-        self.ctx = moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]
+        try:
+            self.ctx = moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]
+        except Exception as exc:
+            raise OffscreenUnavailable(
+                "offscreen rendering needs an EGL OpenGL 3.3 driver (on Debian/Ubuntu: "
+                f"libegl1 libegl-mesa0 libgl1-mesa-dri); creating the context failed: {exc}"
+            ) from exc
         try:
             limit = int(self.ctx.info.get("GL_MAX_RENDERBUFFER_SIZE", MAX_SIZE))
             if max(self.size) > limit:

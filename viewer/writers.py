@@ -27,6 +27,7 @@ if TYPE_CHECKING:
     from PIL import Image as PILImage
 
 __all__ = [
+    "MAX_GIF_FPS",
     "VIDEO_KINDS",
     "CaptureError",
     "FrameSink",
@@ -42,6 +43,7 @@ __all__ = [
 ]
 
 VIDEO_KINDS = ("gif", "mp4")
+MAX_GIF_FPS = 50.0  # 2 cs per frame: the shortest delay browsers honour
 PNG_PATTERN = "frame_{:05d}.png"
 
 
@@ -223,6 +225,12 @@ class GifSink:
     """
 
     def __init__(self, path: Path, size: tuple[int, int], fps: float, overwrite: bool = False):
+        if fps > MAX_GIF_FPS:
+            raise CaptureError(
+                f"GIF frames last whole centiseconds and browsers slow anything under 2 cs "
+                f"down to 10 cs, so a GIF plays at most {MAX_GIF_FPS:g} fps; got --fps {fps:g}. "
+                "Use --fps 50 or less, or an *.mp4"
+            )
         if path.exists() and not overwrite:
             _refuse_existing(path)
         _ensure_parent(path)
