@@ -536,3 +536,39 @@ def test_interrupt_before_any_frame_creates_no_file(tmp_path: Path, name: str) -
     assert info.value.result.frames_written == 0 and not info.value.result.published
     assert "no frames written" in info.value.result.summary()
     assert list(tmp_path.iterdir()) == []
+
+
+def mp4_top_level_boxes(path: Path) -> list[str]:
+    """Box types at the top of an ISO-BMFF file, read by hand (size + type headers)."""
+    data = path.read_bytes()
+    boxes, pos = [], 0
+    while pos + 8 <= len(data):
+        size = int.from_bytes(data[pos : pos + 4], "big")
+        kind = data[pos + 4 : pos + 8].decode("latin-1")
+        if size == 1:
+            size = int.from_bytes(data[pos + 8 : pos + 16], "big")
+        boxes.append(kind)
+        if size < 8:
+            break
+        pos += size
+    return boxes
+
+
+def test_mp4_is_made_for_ordinary_players(tmp_path: Path) -> None:
+    """faststart (index before data, so it streams), H.264 High, BT.709, right duration."""
+    out = tmp_path / "play.mp4"
+    frames = range(0, 60)
+    capture(FakeSource(size=(128, 72)), open_sink(out, frames, (128, 72), 30.0), frames)
+    boxes = mp4_top_level_boxes(out)
+    assert boxes[0] == "ftyp"
+    assert boxes.index("moov") < boxes.index("mdat")
+    with av.open(str(out)) as container:
+        stream = container.streams.video[0]
+        cc = stream.codec_context
+        assert cc.profile in ("High", "Constrained Baseline", "Main")
+        assert (cc.width, cc.height, cc.pix_fmt) == (128, 72, "yuv420p")
+        assert stream.duration is not None and stream.time_base is not None
+        assert float(stream.duration * stream.time_base) == pytest.approx(2.0, abs=1 / 30)
+        assert stream.frames == 60
+        colorspace = next(iter(container.decode(stream))).colorspace
+    assert colorspace == 1  # BT.709, tagged as written
