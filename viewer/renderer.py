@@ -41,7 +41,7 @@ CURSOR = (1.0, 0.9, 0.3, 1.0)
 
 # Sizes in pixels
 CURVE_WIDTH = 3.0
-CURVE_TOLERANCE = 1.5e-4  # chord error / scene diagonal: < 1/4 px at 1280x720
+CURVE_TOLERANCE = 5e-5  # chord error / scene diagonal: < 1/4 px at 1280x720, zoomed in 2x
 MITER_LIMIT = 1.5  # as in shaders/line.vert
 POLYGON_WIDTH = 1.5
 GRID_WIDTH = 1.0
@@ -465,6 +465,14 @@ class Renderer:
         if options.show_object:
             self._draw_objects(vp, poses, options.show_triad)
 
+        ctx.copy_framebuffer(target, fbo)
+        # The 2-D overlays go straight into the resolved target: they are anti-aliased on
+        # their own (text coverage, line ramps), and drawing them multisampled would
+        # multiply their fill cost by the sample count. This also leaves the caller's
+        # framebuffer bound (moderngl re-binds the "current" framebuffer after creating
+        # objects, which must not be our fbo once it is released).
+        target.use()
+        ctx.viewport = (0, 0, w, h)
         ctx.disable(moderngl.DEPTH_TEST)
         if options.show_graph and self._graph is not None:
             self._draw_graph(float(t), poses)
@@ -473,10 +481,6 @@ class Renderer:
         if options.show_help:
             hw, hh = self._help_text.content_size
             self._blit(self._help_text, max((w - hw) // 2, 0), max((h - hh) // 2, 0))
-        ctx.copy_framebuffer(target, fbo)
-        # leave the caller's framebuffer bound: moderngl re-binds the "current" one after
-        # creating objects, which must not be our fbo once it is released (resize/release)
-        target.use()
 
     def _draw_layers(self, layers: Sequence[tuple[bool, _Lines | _Sprites | None, float]]) -> None:
         for show, batch, bias in layers:
