@@ -4,8 +4,9 @@ The renderer does no spline math: curve samples, control polygons, tick position
 spacing and the s(t) graph come from `anim` (ObjectTrack methods). Everything that
 depends only on the scene is uploaded once per `set_scene` (tick marks for both tick
 modes are precomputed); per frame it evaluates the poses, writes uniforms and, when the
-text changed, the HUD texture. It draws into its own MSAA framebuffer and resolves into
-the target with `ctx.copy_framebuffer`, so the same path serves every caller.
+text changed, the HUD texture. It draws the 3-D part into its own MSAA framebuffer,
+resolves it into the target with `ctx.copy_framebuffer` and draws the 2-D overlays (HUD,
+help, s(t) inset) on top, so the same path serves the window and offscreen capture.
 """
 
 from __future__ import annotations
@@ -56,8 +57,7 @@ GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
 OBJECT_SCALE = 0.09  # dart length as a fraction of the scene's bounding-box diagonal
-LIGHT = np.array([0.35, 0.85, 0.4]) / np.linalg.norm([0.35, 0.85, 0.4])
-HUD_SIZE = (640, 240)
+HUD_SIZE = (720, 300)
 HELP_SIZE = (820, 640)
 CAPTION_SIZE = (300, 22)
 
@@ -265,6 +265,10 @@ class Renderer:
         diag = float(np.linalg.norm(hi - lo)) or 1.0
         self._object_scale = OBJECT_SCALE * diag
         up = np.asarray(scene.camera.up, dtype=np.float64)
+        light = np.full(3, 0.4)
+        light[geo.up_axis(up)] = 0.85 * float(np.sign(up[geo.up_axis(up)]) or 1.0)
+        light /= np.linalg.norm(light)
+        self._light = (float(light[0]), float(light[1]), float(light[2]))  # from above
 
         gs, ge, major, step, height = geo.grid_segments(lo, hi, up)
         gcol = np.where(major[:, None], GRID_MAJOR, GRID_MINOR)
@@ -492,7 +496,7 @@ class Renderer:
     def _draw_objects(self, vp: NDArray[np.float64], poses: Any, show_triad: bool) -> None:
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
-        _u(self._mesh, "u_light").value = tuple(float(x) for x in LIGHT)
+        _u(self._mesh, "u_light").value = self._light
         _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
         _u(self._line, "u_depth_bias").value = 0.0
         for i, info in enumerate(self._info):
