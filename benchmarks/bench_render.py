@@ -28,6 +28,8 @@ from anim.scene import DEFAULT_SCENE, Scene, load_scene
 from viewer.capture import capture_scene
 from viewer.offscreen import OffscreenRenderer
 
+NOTES: list[str] = []
+
 
 def timed(step: Callable[[int], None], frames: range) -> tuple[float, float]:
     """(wall seconds, CPU seconds of this process) for calling step(n) for every n."""
@@ -84,6 +86,11 @@ def bench_capture(
     total = wall * full / len(frames)
     ratio = scene.duration / total
     note = "" if len(frames) == full else f" (extrapolated from {len(frames)})"
+    floor = cpu * full / len(frames) / (os.cpu_count() or 1)
+    NOTES.append(
+        f"{used}x MSAA capture: {cpu * full / len(frames):.0f} CPU-seconds for {full} frames, "
+        f"so at least {floor:.1f} s on an idle {os.cpu_count()}-CPU machine"
+    )
     return (
         f"MP4 {size[0]}x{size[1]} {used}x MSAA {preset}, {full} frames{note}",
         f"{total:6.1f} s = {ratio:4.2f}x real time",
@@ -112,7 +119,7 @@ def main() -> None:
         rows.append(bench_capture(scene, wh, samples, frames, args.preset))
 
     load = os.getloadavg()[0]
-    print(f"inbetween render benchmark: {scene.title!r}, {scene.frame_count} frames")
+    print(f"\ninbetween render benchmark: {scene.title!r}, {scene.frame_count} frames")
     print(f"{os.cpu_count()} CPUs, 1-min load average {load:.2f} at the end (others' work)")
     header = ("measurement", "rate", "wall/frame", "CPU/frame")
     widths = [max(len(r[i]) for r in [header, *rows]) for i in range(4)]
@@ -121,6 +128,8 @@ def main() -> None:
     print("-+-".join("-" * w for w in widths))
     for r in rows:
         print(" | ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)))
+    for note in NOTES:
+        print(note)
 
 
 if __name__ == "__main__":
