@@ -525,6 +525,10 @@ def test_samples_are_clamped_and_resize_rebuilds(ctx, scene) -> None:
     assert img.shape == (60, 100, 3)
     with pytest.raises(ValueError, match="at least 1x1"):
         r.resize((0, 10))
+    small = ctx.framebuffer(ctx.renderbuffer((50, 60), 4))
+    with pytest.raises(ValueError, match=r"target framebuffer is 50x60 but the renderer is 100x60"):
+        r.render(small, 0.0, cam_of(scene), ViewOptions())
+    small.release()
     r.release()
     r.release()  # twice is harmless
     with pytest.raises(RuntimeError, match="after release"):

@@ -419,6 +419,11 @@ class Renderer:
             )
         ctx, fbo = self.ctx, self._fbo
         w, h = self.size
+        if tuple(target.size) != (w, h):
+            raise ValueError(
+                f"target framebuffer is {target.size[0]}x{target.size[1]} but the renderer is "
+                f"{w}x{h}; call Renderer.resize(target.size) first"
+            )
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
         # Texture uploads first: on a tiled software rasteriser (llvmpipe) a write to a
