@@ -345,6 +345,7 @@ class BrokenSink:
     def __init__(self, path: Path) -> None:
         self.path = path
         self.frames_written = 0
+        self.writers = 1
         self.aborted = False
 
     def write(self, index: int, frame: NDArray[np.uint8]) -> None:
@@ -359,8 +360,10 @@ class BrokenSink:
         self.aborted = True
 
 
-def test_writer_error_reaches_the_caller(tmp_path: Path) -> None:
+@pytest.mark.parametrize("threads", [1, 2])
+def test_writer_error_reaches_the_caller(tmp_path: Path, threads: int) -> None:
     sink = BrokenSink(tmp_path / "x")
+    sink.writers = threads
     source = FakeSource()
     with pytest.raises(CaptureError, match="disk full"):
         capture(source, sink, range(1000), queue_depth=2)

@@ -1,10 +1,11 @@
 """Capture a range of frames to a sink, overlapping rendering with encoding.
 
 The main thread renders frame n into one of a few preallocated buffers and queues it;
-a writer thread converts and encodes (PNG zlib, GIF quantisation, swscale + x264 all
-run in C with the GIL released). The queue is bounded, so memory stays flat however
-long the capture is. Ctrl-C stops rendering, lets the writer finish every frame
-already rendered, and publishes a complete, shorter output (`CaptureInterrupted`).
+a writer thread (two for PNG folders) converts and encodes: PNG zlib, GIF quantisation,
+swscale + x264 all run in C with the GIL released. The queue is bounded, so memory stays
+flat however long the capture is. Ctrl-C (or SIGTERM) stops rendering, lets the writers
+finish every frame already rendered, and publishes a complete, shorter output
+(`CaptureInterrupted`).
 """
 
 from __future__ import annotations
@@ -140,18 +141,44 @@ class Progress:
 # --------------------------------------------------------------------------- pipeline
 
 
-class _Writer(threading.Thread):
-    """Drains the work queue into the sink and hands buffers back to the pool."""
+class _Writers:
+    """Threads that drain the work queue into the sink and hand buffers back to the pool.
 
-    def __init__(self, sink: FrameSink, work: queue.Queue[Any], pool: queue.Queue[Any]):
-        super().__init__(name="inbetween-capture-writer", daemon=True)
+    One thread for ordered sinks (video); sinks whose frames are independent files say
+    so with a ``writers`` attribute > 1 (PNG: zlib releases the GIL, so two threads
+    encode two frames at once). The first error stops all writing; queued buffers are
+    still returned so the renderer never blocks.
+    """
+
+    def __init__(
+        self, sink: FrameSink, work: queue.Queue[Any], pool: queue.Queue[Any], count: int
+    ) -> None:
         self.sink = sink
         self.work = work
         self.pool = pool
         self.error: BaseException | None = None
         self.written: list[int] = []
+        self._threads = [
+            threading.Thread(target=self._run, name=f"inbetween-capture-writer-{i}", daemon=True)
+            for i in range(count)
+        ]
 
-    def run(self) -> None:
+    def start(self) -> None:
+        for thread in self._threads:
+            thread.start()
+
+    def alive(self) -> bool:
+        return any(thread.is_alive() for thread in self._threads)
+
+    def stop(self) -> None:
+        """Let every thread finish what is queued, then end it (one sentinel each)."""
+        for thread in self._threads:
+            if thread.is_alive():
+                self.work.put(None)
+        for thread in self._threads:
+            thread.join()
+
+    def _run(self) -> None:
         while True:
             item = self.work.get()
             if item is None:
@@ -160,9 +187,10 @@ class _Writer(threading.Thread):
             if self.error is None:
                 try:
                     self.sink.write(index, buf)
-                    self.written.append(index)
+                    self.written.append(index)  # list.append is atomic under the GIL
                 except BaseException as exc:  # reported by the main thread
-                    self.error = exc
+                    if self.error is None:
+                        self.error = exc
             self.pool.put(buf)
 
 
@@ -216,51 +244,50 @@ def capture(
 ) -> CaptureResult:
     """Render ``frames`` from ``source`` into ``sink``; raises CaptureInterrupted on Ctrl-C.
 
-    Buffers: ``queue_depth + 2`` frames in flight at most (one rendering, the queued
-    ones, one being written), all allocated up front.
+    Buffers: ``queue_depth + 1 + writers`` frames in flight at most (one rendering, the
+    queued ones, one per writer thread), all allocated up front.
     """
     width, height = source.size
+    threads = max(1, int(getattr(sink, "writers", 1)))
     pool: queue.Queue[NDArray[np.uint8]] = queue.Queue()
-    for _ in range(queue_depth + 2):
+    for _ in range(queue_depth + 1 + threads):
         pool.put(np.empty((height, width, 3), np.uint8))
     work: queue.Queue[tuple[int, NDArray[np.uint8]] | None] = queue.Queue(maxsize=queue_depth)
-    writer = _Writer(sink, work, pool)
+    writers = _Writers(sink, work, pool, threads)
     start = time.perf_counter()
     interrupted = False
-    writer.start()
+    writers.start()
     try:
         try:
             with _sigterm_as_interrupt():
                 for n in frames:
                     buf = pool.get()
-                    if writer.error is not None:
+                    if writers.error is not None:
                         break
                     source.render_into(n, buf)
                     work.put((n, buf))
                     if progress is not None:
-                        progress.update(len(writer.written))
+                        progress.update(len(writers.written))
         except KeyboardInterrupt:
             interrupted = True
         with _sigint_ignored():
-            work.put(None)
-            writer.join()
+            writers.stop()
             if progress is not None:
-                progress.update(len(writer.written), force=True)
+                progress.update(len(writers.written), force=True)
                 progress.finish()
-            if writer.error is not None:
-                raise _as_capture_error(writer.error, sink.path)
+            if writers.error is not None:
+                raise _as_capture_error(writers.error, sink.path)
             try:
                 published = sink.close()
             except OSError as exc:
                 raise _as_capture_error(exc, sink.path) from exc
     except BaseException:
         with _sigint_ignored():
-            if writer.is_alive():  # let it finish what is queued, so nothing writes after abort
-                work.put(None)
-                writer.join()
+            if writers.alive():  # let them finish what is queued, so nothing writes after abort
+                writers.stop()
             sink.abort()
         raise
-    written = writer.written
+    written = sorted(writers.written)
     result = CaptureResult(
         path=sink.path,
         frames_written=len(written),

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import threading
 from fractions import Fraction
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Protocol
@@ -56,6 +57,7 @@ class FrameSink(Protocol):
 
     path: Path
     frames_written: int
+    writers: int  # threads that may call write() at once (1: frames arrive in order)
 
     def write(self, index: int, frame: NDArray[np.uint8]) -> None:
         """Store frame ``index`` (absolute frame number of the scene)."""
@@ -176,6 +178,8 @@ class PngSequenceSink:
         folder.mkdir(exist_ok=True)
         self.path = folder
         self.frames_written = 0
+        self.writers = 2  # every frame is its own file: two can be encoded at once
+        self._count_lock = threading.Lock()
         self._overwrite = overwrite
         self._compress_level = compress_level
 
@@ -193,7 +197,8 @@ class PngSequenceSink:
         except BaseException:
             _unlink_quietly(tmp)
             raise
-        self.frames_written += 1
+        with self._count_lock:
+            self.frames_written += 1
 
     def close(self) -> bool:
         """Nothing to finish: every frame was published as it was written."""
@@ -236,6 +241,7 @@ class GifSink:
         _ensure_parent(path)
         self.path = path
         self.frames_written = 0
+        self.writers = 1
         self._fps = fps
         self._overwrite = overwrite
         self._tmp = temp_path(path)
@@ -352,6 +358,7 @@ class Mp4Sink:
 
         self.path = path
         self.frames_written = 0
+        self.writers = 1
         self._overwrite = overwrite
         self._tmp = temp_path(path)
         self._first_index: int | None = None
