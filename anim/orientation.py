@@ -31,6 +31,7 @@ __all__ = [
     "slerp",
     "squad_controls",
     "squad_eval",
+    "squad_fast",
 ]
 
 # Pull of the path frame towards the up vector, by |tangent × up|: none below LO, full above HI.
@@ -58,6 +59,29 @@ def dot3(a: F64, b: F64) -> F64:
 def _unit(v: F64, axis: int = -1) -> F64:
     n = np.sqrt(np.sum(v * v, axis=axis, keepdims=True))
     return v / np.where(n > 0, n, 1.0)
+
+
+def _slerp_aligned(q0: F64, q1: F64, h: F64) -> F64:
+    """slerp of unit quaternions as given (no hemisphere flip): few ufuncs, for the hot path."""
+    d = np.minimum(np.maximum(np.einsum("...i,...i->...", q0, q1), -1.0), 1.0)
+    theta = np.arccos(d)
+    st = np.sin(theta)
+    small = st < 1e-6
+    inv = 1.0 / np.where(small, 1.0, st)
+    w0 = np.where(small, 1.0 - h, np.sin((1.0 - h) * theta) * inv)
+    w1 = np.where(small, h, np.sin(h * theta) * inv)
+    out = w0[..., None] * q0 + w1[..., None] * q1
+    return out / np.sqrt(np.einsum("...i,...i->...", out, out))[..., None]
+
+
+def squad_fast(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:
+    """Shoemake's squad on one interval (as anim.quaternion.squad_eval, fewer operations).
+
+    Keys must be hemisphere-aligned and a the squad controls (see `squad_controls`).
+    """
+    outer = _slerp_aligned(q0, q1, h)
+    inner = _slerp_aligned(a0, a1, h)
+    return _slerp_aligned(outer, inner, 2.0 * h * (1.0 - h))
 
 
 def matrix_to_quat(m: F64) -> F64:

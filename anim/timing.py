@@ -172,29 +172,47 @@ class EaseTable:
 
     def __init__(self) -> None:
         self.funcs: list[tuple[EaseFn, EaseFn]] = []
+        self.linear: list[bool] = []
         self._ids: dict[object, int] = {}
 
-    def add(self, key: object, func: EaseFn, deriv: EaseFn) -> int:
-        """Register an easing and its derivative under a hashable key; returns its id."""
+    def add(self, key: object, func: EaseFn, deriv: EaseFn, linear: bool = False) -> int:
+        """Register an easing and its derivative under a hashable key; returns its id.
+
+        `linear` marks the identity easing, which is then applied without calling it.
+        """
         if key not in self._ids:
             self._ids[key] = len(self.funcs)
             self.funcs.append((func, deriv))
+            self.linear.append(linear)
         return self._ids[key]
 
+    def _one(self, e: int, x: F64) -> tuple[F64, F64]:
+        xe = clip(x, 0.0, 1.0)
+        if self.linear[e]:
+            return xe, np.ones_like(xe)
+        func, deriv = self.funcs[e]
+        return (np.asarray(func(xe), dtype=np.float64).reshape(xe.shape),
+                np.asarray(deriv(xe), dtype=np.float64).reshape(xe.shape))
+
     def apply(self, ids: NDArray[np.intp], x: F64) -> tuple[F64, F64]:
-        """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped)."""
+        """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped), per-sample easing ids."""
         if len(self.funcs) == 1:
-            xe = clip(x, 0.0, 1.0)
-            func, deriv = self.funcs[0]
-            return (np.asarray(func(xe), dtype=np.float64).reshape(x.shape),
-                    np.asarray(deriv(xe), dtype=np.float64).reshape(x.shape))
+            return self._one(0, x)
         g = np.empty_like(x)
         dg = np.empty_like(x)
-        for e, (func, deriv) in enumerate(self.funcs):
+        for e in range(len(self.funcs)):
             mask = ids == e
-            if not mask.any():
-                continue
-            xe = clip(x[mask], 0.0, 1.0)
-            g[mask] = func(xe)
-            dg[mask] = deriv(xe)
+            if mask.any():
+                g[mask], dg[mask] = self._one(e, x[mask])
+        return g, dg
+
+    def apply_columns(self, groups: Sequence[tuple[int, NDArray[np.intp]]], x: F64
+                      ) -> tuple[F64, F64]:
+        """Like `apply` when each column (object) uses one easing: groups of (id, columns)."""
+        if len(groups) == 1:
+            return self._one(groups[0][0], x)
+        g = np.empty_like(x)
+        dg = np.empty_like(x)
+        for e, cols in groups:
+            g[:, cols], dg[:, cols] = self._one(e, x[:, cols])
         return g, dg

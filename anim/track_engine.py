@@ -39,9 +39,10 @@ I64 = NDArray[np.intp]
 
 ORIENT_CODES = {"keys": 0, "path": 1, "look-at": 2, "fixed": 3}
 GL_NODES = 8
-SUB_PER_SEGMENT = 32
+SUB_PER_SEGMENT = 128
 FRAME_SAMPLES_PER_SEGMENT = 32
-NEWTON_STEPS = 8  # at most; stops as soon as every |s(u) − s| is at rounding level
+NEWTON_STEPS = 8  # at most; stops once every |s(u) − s| is small enough that one more
+NEWTON_TOL = 1e-8  # step (applied before stopping) leaves an error of order tol² · L
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,10 @@ class DirectBackend:
         for o, m in self._groups(oi):
             out[m] = self.arcs[o].s(u[m])
         return out
+
+    def eval_with_s(self, oi: I64, u: F64, pick: I64) -> tuple[F64, F64, F64]:
+        p, d = self.eval(oi, u)
+        return p, d, self.s_of_u(oi[pick], u[pick])
 
     def u_of_s(self, oi: I64, s: F64) -> F64:
         out = np.empty(s.shape)
@@ -130,6 +135,7 @@ class PolyBackend:
         flat_h = np.concatenate([np.diff(b) for b in breaks])
         self.seg_b0 = flat_b0
         self.seg_h = flat_h
+        self.newton_tol = NEWTON_TOL
         self._build_arclength()
 
     # ------------------------------------------------------------------ polynomial kernel
@@ -261,6 +267,14 @@ class PolyBackend:
         sub, wa = self._sub_of(g, w)
         return self._cum[sub] + self._partial_and_speed(g, wa, w)[0]
 
+    def eval_with_s(self, oi: I64, u: F64, pick: I64) -> tuple[F64, F64, F64]:
+        """eval(oi, u) plus s(u) at the entries `pick`, sharing the segment lookup."""
+        g, w = self._locate(oi, u)
+        p, d = self._eval_gw(g, w)
+        gs, ws = g[pick], w[pick]
+        sub, wa = self._sub_of(gs, ws)
+        return p, d, self._cum[sub] + self._partial_and_speed(gs, wa, ws)[0]
+
     def u_of_s(self, oi: I64, s: F64) -> F64:
         """Inverse arc length: table lookup, linear guess, then Newton (kept in the bracket)."""
         s = clip(s, 0.0, self.length[oi])
@@ -278,7 +292,7 @@ class PolyBackend:
         x2 = x * x
         y = (x2 * x - 2 * x2 + x) * m0 + (3 * x2 - 2 * x2 * x) + (x2 * x - x2) * m1
         w = wa + clip(y, 0.0, 1.0) / SUB_PER_SEGMENT
-        tol = 1e-10 * max(1.0, float(self.length.max()))  # the step after this is ~tol²
+        tol = self.newton_tol * max(1.0, float(self.length.max()))  # next error ~ tol²
         for _ in range(NEWTON_STEPS):
             part, sp = self._partial_and_speed(g, wa, w)
             err = s0 + part - s
@@ -328,9 +342,17 @@ class Engine:
         self.ease_glob = np.zeros(self.n, dtype=np.intp)
         for o, t in enumerate(tracks):
             gkey, gf, gd = t.ease_funcs
-            self.ease_glob[o] = self.eases.add(gkey, gf, gd)
+            self.ease_glob[o] = self.eases.add(gkey, gf, gd, gkey == ("linear", ()))
             for i, (k, f, d) in enumerate(t.interval_ease_funcs):
-                self.ease_int[o, i] = self.eases.add(k, f, d)
+                self.ease_int[o, i] = self.eases.add(k, f, d, k == ("linear", ()))
+            self.ease_int[o, len(t.interval_ease_funcs):] = self.ease_int[o, 0]
+        # The common case: every object eases all its intervals alike -> group by column.
+        uniform = bool(np.all(self.ease_int == self.ease_int[:, :1])) and bool(
+            np.all(self.ease_int[:, 0] == self.ease_glob))
+        self.ease_groups = (
+            [(int(e), np.flatnonzero(self.ease_glob == e)) for e in np.unique(self.ease_glob)]
+            if uniform else None
+        )
         # s at each key, for the per-key arc-length timing.
         oi = np.repeat(np.arange(self.n), self.n_keys)
         ku = np.concatenate([clip(t.key_u, t.curve.domain[0], t.curve.domain[1])
@@ -389,6 +411,11 @@ class Engine:
         self.nonarc_cols = np.flatnonzero(~arc)
         self.all_interval = bool(self.interval_based.all())
         self.no_interval = not bool(self.interval_based.any())
+        self.cubic_cols = np.flatnonzero(self.timing == 1)
+        # Per-object tables of the quantity each timing mode interpolates (u or s).
+        self.key_y = np.where(arc[:, None], self.key_s, self.key_u)
+        self.y0 = np.where(arc, 0.0, self.u0)
+        self.y1 = np.where(arc, self.length, self.u1)
 
     def evaluate(self, times: F64) -> EngineResult:
         """Evaluate clock times (T,) for every object → (T, O, …) arrays."""
@@ -402,52 +429,55 @@ class Engine:
         span = self.t1 - self.t0
         tau = clip((tw - self.t0) / span, 0.0, 1.0)
         if self.all_interval:
-            ids, x = self.ease_int[cols, k], f
+            x = f
         elif self.no_interval:
-            ids, x = np.broadcast_to(self.ease_glob, (T, O)), tau
+            x = tau
+        else:
+            x = np.where(self.interval_based, f, tau)
+        if self.ease_groups is not None:
+            g, dg = self.eases.apply_columns(self.ease_groups, x)
         else:
             ids = np.where(self.interval_based, self.ease_int[cols, k], self.ease_glob)
-            x = np.where(self.interval_based, f, tau)
-        g, dg = self.eases.apply(ids, x)
+            g, dg = self.eases.apply(ids, x)
 
-        u = np.empty((T, O))
-        dudt = np.zeros((T, O))
-        s = np.empty((T, O))
-        dsdt = np.zeros((T, O))
-        for mode, c in self.timing_cols.items():
-            kc, k1c, gc, dgc, dtw_c = k[:, c], k1[:, c], g[:, c], dg[:, c], dtw[:, c]
-            if mode == 0:  # keys: u linear in eased time between key parameters
-                ua, ub = self.key_u[c, kc], self.key_u[c, k1c]
-                u[:, c] = ua + (ub - ua) * gc
-                dudt[:, c] = (ub - ua) * dgc / dt[:, c] * dtw_c
-            elif mode == 1:  # keys-cubic: monotone cubic u(t') at the eased time t'
-                val, der = hermite_interval(self.key_u[c, kc], self.key_u[c, k1c],
-                                            self.slopes[c, kc], self.slopes[c, k1c],
-                                            dt[:, c], gc)
-                u[:, c] = val
-                dudt[:, c] = der * dgc * dtw_c
-            elif mode == 2:  # arclength: s = L·ease(τ)
-                s[:, c] = self.length[c] * gc
-                dsdt[:, c] = self.length[c] * dgc / span[c] * dtw_c
-            elif mode == 3:  # arclength-keys: s between the keys' distances, eased
-                sa, sb = self.key_s[c, kc], self.key_s[c, k1c]
-                s[:, c] = sa + (sb - sa) * gc
-                dsdt[:, c] = (sb - sa) * dgc / dt[:, c] * dtw_c
-            else:  # parametric: u proportional to (eased) time over the whole track
-                du = self.u1[c] - self.u0[c]
-                u[:, c] = self.u0[c] + du * gc
-                dudt[:, c] = du * dgc / span[c] * dtw_c
+        # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw, with
+        # y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes take
+        # ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
+        if self.all_interval:
+            ya, yb, H = self.key_y[cols, k], self.key_y[cols, k1], dt
+        elif self.no_interval:
+            ya, yb, H = self.y0, self.y1, span
+        else:
+            ib = self.interval_based
+            ya = np.where(ib, self.key_y[cols, k], self.y0)
+            yb = np.where(ib, self.key_y[cols, k1], self.y1)
+            H = np.where(ib, dt, span)
+        dy = yb - ya
+        y = ya + dy * g
+        dydt = dy * dg / H * dtw
+        cc = self.cubic_cols
+        if cc.size:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
+            kc = k[:, cc]
+            val, der = hermite_interval(self.key_u[cc, kc], self.key_u[cc, kc + 1],
+                                        self.slopes[cc, kc], self.slopes[cc, kc + 1],
+                                        dt[:, cc], g[:, cc])
+            y[:, cc] = val
+            dydt[:, cc] = der * dg[:, cc] * dtw[:, cc]
+        u = y.copy()
+        s = y
+        dudt = dsdt = dydt
         ac, nc = self.arc_cols, self.nonarc_cols
         if ac.size:
             u[:, ac] = self.backend.u_of_s(np.tile(ac, T), s[:, ac].ravel()).reshape(T, -1)
         if nc.size:
             u[:, nc] = clip(u[:, nc], self.u0[nc], self.u1[nc])
-        p, d = self.backend.eval(np.tile(np.arange(O), T), u.ravel())
+        pick = (np.arange(T)[:, None] * O + nc[None, :]).ravel()
+        p, d, s_nc = self.backend.eval_with_s(np.tile(np.arange(O), T), u.ravel(), pick)
         p = p.reshape(T, O, 3)
         d = d.reshape(T, O, 3)
         speed = np.empty((T, O))
         if nc.size:
-            s[:, nc] = self.backend.s_of_u(np.tile(nc, T), u[:, nc].ravel()).reshape(T, -1)
+            s[:, nc] = s_nc.reshape(T, -1)
             dn = d[:, nc]
             speed[:, nc] = np.sqrt(orient.dot3(dn, dn)) * np.abs(dudt[:, nc])
         if ac.size:
@@ -464,7 +494,7 @@ class Engine:
             if mode == ORIENT_CODES["keys"]:
                 # slerp objects carry a = q: one squad pass serves both (squad, a = q, is slerp).
                 kc, hc = k[:, c], h[:, c]
-                q[:, c] = orient.squad_eval(self.rq[c, kc], self.rq[c, kc + 1], self.ra[c, kc],
+                q[:, c] = orient.squad_fast(self.rq[c, kc], self.rq[c, kc + 1], self.ra[c, kc],
                                             self.ra[c, kc + 1], hc)
             elif mode == ORIENT_CODES["path"]:
                 slot = self.frame_slot[c]

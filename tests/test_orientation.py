@@ -165,3 +165,18 @@ def test_check_unit_quaternions() -> None:
         check_unit_quaternions([0, 0, 0, 0])
     with pytest.raises(QuaternionError, match="4 components"):
         check_unit_quaternions([0, 0, 1])
+
+
+def test_fast_squad_matches_anim_quaternion() -> None:
+    from anim.orientation import squad_controls, squad_eval, squad_fast
+
+    rng = np.random.default_rng(5)
+    keys = Rotation.random(12, random_state=4).as_quat()
+    keys[5] = keys[4] * np.array([1, 1, 1, 1]) + 1e-9  # nearly equal neighbours
+    q, a = squad_controls(keys)
+    i = rng.integers(0, 11, 500)
+    h = rng.uniform(0, 1, 500)
+    h[:3] = [0.0, 1.0, 0.5]
+    ref = squad_eval(q[i], q[i + 1], a[i], a[i + 1], h)
+    got = squad_fast(q[i], q[i + 1], a[i], a[i + 1], h)
+    assert np.abs(got - ref).max() < 1e-12
