@@ -575,3 +575,12 @@ def test_mp4_is_made_for_ordinary_players(tmp_path: Path) -> None:
         assert stream.frames == 60
         colorspace = next(iter(container.decode(stream))).colorspace
     assert colorspace == 1  # BT.709, tagged as written
+
+
+def test_capture_restores_the_switch_interval(tmp_path: Path) -> None:
+    before = sys.getswitchinterval()
+    capture(FakeSource(), open_sink(tmp_path / "a.gif", range(3), (W, H), 30.0), range(3))
+    assert sys.getswitchinterval() == before
+    with pytest.raises(RuntimeError):
+        capture(FakeSource(fail_at=1), open_sink(tmp_path / "b", range(3), (W, H), 30.0), range(3))
+    assert sys.getswitchinterval() == before

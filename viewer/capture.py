@@ -257,6 +257,10 @@ def capture(
     start = time.perf_counter()
     interrupted = False
     writers.start()
+    # moderngl holds the GIL inside every GL call; hand it over sooner between them so
+    # the writer threads get to start their (GIL-free) encoding promptly. ~10 % faster.
+    switch_interval = sys.getswitchinterval()
+    sys.setswitchinterval(min(switch_interval, 0.0005))
     try:
         try:
             with _sigterm_as_interrupt():
@@ -287,6 +291,8 @@ def capture(
                 writers.stop()
             sink.abort()
         raise
+    finally:
+        sys.setswitchinterval(switch_interval)
     written = sorted(writers.written)
     result = CaptureResult(
         path=sink.path,
