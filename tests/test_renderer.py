@@ -526,8 +526,9 @@ def test_samples_are_clamped_and_resize_rebuilds(ctx, scene) -> None:
     with pytest.raises(ValueError, match="at least 1x1"):
         r.resize((0, 10))
     small = ctx.framebuffer(ctx.renderbuffer((50, 60), 4))
-    with pytest.raises(ValueError, match=r"target framebuffer is 50x60 but the renderer is 100x60"):
-        r.render(small, 0.0, cam_of(scene), ViewOptions())
+    assert grab(r, small, 0.0, cam_of(scene), ViewOptions()).shape == (60, 50, 3)
+    assert r.size == (50, 60)  # follows the target
+    fbo.use()  # never release the bound framebuffer (moderngl re-binds it later)
     small.release()
     r.release()
     r.release()  # twice is harmless

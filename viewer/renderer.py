@@ -410,20 +410,22 @@ class Renderer:
     def render(
         self, target: moderngl.Framebuffer, t: float, camera: OrbitCamera, options: ViewOptions
     ) -> None:
-        """Draw the scene at time t with `camera` and `options`, resolved into `target`."""
+        """Draw the scene at time t with `camera` and `options`, resolved into `target`.
+
+        The frame has the target's size (the renderer resizes itself if they differ)."""
         if self._released or self._fbo is None:
             raise RuntimeError("Renderer.render called after release()")
         if options.tick_mode not in TICK_MODES:
             raise ValueError(
                 f"tick_mode must be one of {', '.join(TICK_MODES)}, got {options.tick_mode!r}"
             )
+        if tuple(target.size) != self.size:
+            # a window's framebuffer can change size between its resize event and this
+            # frame: follow the target (new GPU objects only when the size changes)
+            self.resize(target.size)
         ctx, fbo = self.ctx, self._fbo
+        assert fbo is not None
         w, h = self.size
-        if tuple(target.size) != (w, h):
-            raise ValueError(
-                f"target framebuffer is {target.size[0]}x{target.size[1]} but the renderer is "
-                f"{w}x{h}; call Renderer.resize(target.size) first"
-            )
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
         # Texture uploads first: on a tiled software rasteriser (llvmpipe) a write to a
