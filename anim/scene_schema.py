@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from anim.errors import SceneError
+from anim.errors import AnimError, SceneError
 
 FAMILIES = ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs")
 TIMINGS = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric")
@@ -194,23 +194,78 @@ def read_file(path: str | Path) -> tuple[dict[str, Any], str]:
 
 
 class _Ctx:
-    """Builds message prefixes: 'file: object "x", key 3: '."""
+    """Builds message prefixes: 'file: object "x", key 3: ' (and the error to raise)."""
 
-    def __init__(self, where: str, obj: str | None = None, key: int | None = None) -> None:
-        self.where, self.obj, self.key = where, obj, key
+    def __init__(self, where: str, obj: str | None = None, key: int | None = None,
+                 error: type[AnimError] = SceneError) -> None:
+        self.where, self.obj, self.key, self.error = where, obj, key, error
 
     def at(self, obj: str | None = None, key: int | None = None) -> _Ctx:
-        return _Ctx(self.where, obj if obj is not None else self.obj, key)
+        return _Ctx(self.where, obj if obj is not None else self.obj, key, self.error)
 
-    def fail(self, what: str) -> SceneError:
-        parts = [self.where]
+    def fail(self, what: str) -> AnimError:
         loc = []
         if self.obj is not None:
             loc.append(f"object {self.obj}")
         if self.key is not None:
             loc.append(f"key {self.key}")
-        head = parts[0] + (": " + ", ".join(loc) if loc else "")
-        return SceneError(f"{head}: {what}")
+        head = self.where + (": " + ", ".join(loc) if loc else "") if self.where else (
+            ", ".join(loc))
+        return self.error(f"{head}: {what}" if head else what)
+
+
+def check_option(name: str, value: Any, obj: str, error: type[AnimError]) -> Any:
+    """Validate one object option given in code (ObjectTrack.with_options / from_keys).
+
+    Same rules and messages as in a scene file; returns the cleaned value.
+    """
+    ctx = _Ctx("", json.dumps(obj), None, error)
+    if name == "spline":
+        return _choice(ctx, value, "spline", FAMILIES)
+    if name == "timing":
+        return _choice(ctx, value, "timing", TIMINGS)
+    if name == "orientation":
+        return _choice(ctx, value, "orientation", ORIENTATIONS)
+    if name == "rotation":
+        return _choice(ctx, value, "rotation", ROTATIONS)
+    if name == "loop":
+        return _choice(ctx, value, "loop", LOOPS)
+    if name == "euler_order":
+        return _choice(ctx, value, "euler_order", EULER_ORDERS)
+    if name == "alpha":
+        if isinstance(value, str):
+            return ALPHAS[_choice(ctx, value, "alpha", tuple(ALPHAS))]
+        a = _number(ctx, value, "alpha")
+        if not 0.0 <= a <= 1.0:
+            raise ctx.fail(f"alpha must be in 0..1 (0 uniform, 0.5 centripetal, 1 chordal),"
+                           f" got {a}")
+        return a
+    if name == "degree":
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 9:
+            raise ctx.fail(f"degree must be a whole number 1..9, got {value!r}")
+        return value
+    if name == "rate":
+        return _positive(ctx, value, "rate")
+    if name in ("up", "look_at"):
+        if value is None and name == "look_at":
+            return None
+        v = _vec3(ctx, list(value) if isinstance(value, tuple) else value, name)
+        if name == "up" and math.hypot(*v) < 1e-12:
+            raise ctx.fail("up must not be the zero vector")
+        return v
+    if name == "color":
+        return parse_color(ctx, list(value) if isinstance(value, tuple) else value)
+    if name == "ease":
+        if isinstance(value, EaseSpec):
+            return value
+        return parse_ease(ctx, value)
+    if name == "knots":
+        if value is None:
+            return None
+        if not isinstance(value, list | tuple):
+            raise ctx.fail(f"knots must be a list of numbers, not {_kind(value)}")
+        return tuple(_number(ctx, x, f"knots[{i}]") for i, x in enumerate(value))
+    raise ctx.fail(f"unknown option {name!r}")
 
 
 def _kind(v: object) -> str:

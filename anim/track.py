@@ -246,12 +246,16 @@ class ObjectTrack:
 
         `options` are ObjectSpec fields (spline, timing, ease, orientation, loop, …).
         """
-        t = np.asarray(times, dtype=np.float64)
-        p = np.asarray(positions, dtype=np.float64)
+        try:
+            t = np.asarray(times, dtype=np.float64)
+            p = np.asarray(positions, dtype=np.float64)
+            q = None if quaternions is None else np.asarray(quaternions, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TrackError("times, positions and quaternions must be arrays of numbers "
+                             "(N,), (N, 3), (N, 4)") from None
         if t.ndim != 1 or p.shape != (t.shape[0], 3):
             raise TrackError(f"times must be (N,) and positions (N, 3); got {t.shape} and "
                              f"{p.shape}")
-        q = None if quaternions is None else np.asarray(quaternions, dtype=np.float64)
         if q is not None and q.shape != (t.shape[0], 4):
             raise TrackError(f"quaternions must be (N, 4) like the {t.shape[0]} keys, got "
                              f"{q.shape}")
@@ -260,14 +264,14 @@ class ObjectTrack:
                     None if q is None else _quat4(q[i]))
             for i in range(t.shape[0])
         )
-        if "ease" in options and isinstance(options["ease"], str):
-            options["ease"] = EaseSpec(options["ease"])
         options.setdefault("orientation", "keys" if q is not None else "path")
-        try:
-            spec = ObjectSpec(name=name, keys=keys, **options)
-        except TypeError as exc:
-            raise TrackError(f"unknown track option: {exc}") from None
-        return cls(spec)
+        fields = {f.name for f in dataclasses.fields(ObjectSpec)} - {"keys", "name"}
+        unknown = sorted(set(options) - fields)
+        if unknown:
+            raise TrackError(f"unknown track option {unknown[0]!r}; known: "
+                             f"{', '.join(sorted(fields))}")
+        clean = {k: schema.check_option(k, v, name, TrackError) for k, v in options.items()}
+        return cls(ObjectSpec(name=name, keys=keys, **clean))
 
     def with_options(self, **changes: Any) -> ObjectTrack:
         """A rebuilt copy with some options changed: spline=, alpha=, timing=, ease=, loop=, …
@@ -279,21 +283,8 @@ class ObjectTrack:
         if unknown:
             raise TrackError(f"unknown track option {unknown[0]!r}; known: "
                              f"{', '.join(sorted(fields))}")
-        if "ease" in changes:
-            e = changes["ease"]
-            if isinstance(e, str):
-                changes["ease"] = EaseSpec(e)
-            elif isinstance(e, dict):
-                params = tuple((k, float(v)) for k, v in e.items() if k != "name")
-                changes["ease"] = EaseSpec(str(e.get("name", "linear")), params)
-            elif not isinstance(e, EaseSpec):
-                raise TrackError(f"ease must be a name or a table, not {type(e).__name__}")
-        if "alpha" in changes and isinstance(changes["alpha"], str):
-            if changes["alpha"] not in schema.ALPHAS:
-                raise TrackError(f"alpha {changes['alpha']!r} is not one of "
-                                 f"{', '.join(schema.ALPHAS)} or a number in 0..1")
-            changes["alpha"] = schema.ALPHAS[changes["alpha"]]
-        return ObjectTrack(dataclasses.replace(self.spec, **changes))
+        clean = {k: schema.check_option(k, v, self.name, TrackError) for k, v in changes.items()}
+        return ObjectTrack(dataclasses.replace(self.spec, **clean))
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, t: float) -> Pose:

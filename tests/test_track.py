@@ -285,3 +285,31 @@ def test_nothing_goes_stale_when_the_curve_is_updated_in_place() -> None:
     tr.curve.update(keys=KEYS[:4])
     with pytest.raises(TrackError, match="changed in place"):
         tr.evaluate(1.0)
+
+
+junk = st.one_of(st.none(), st.booleans(), st.integers(-5, 12), st.floats(allow_nan=True),
+                 st.text(max_size=8), st.lists(st.floats(-2, 2), max_size=5),
+                 st.sampled_from(["nurbs", "bspline", "keys-cubic", "ping-pong", "look-at",
+                                  "squad", "centripetal", "sine", "#ff0000"]))
+OPTION_NAMES = ["spline", "alpha", "degree", "knots", "timing", "ease", "orientation",
+                "rotation", "euler_order", "up", "look_at", "loop", "rate", "color"]
+
+
+@given(st.dictionaries(st.sampled_from(OPTION_NAMES), junk, min_size=1, max_size=3))
+def test_with_options_rejects_junk_with_anim_errors_only(changes: dict[str, object]) -> None:
+    base = looping("once")
+    try:
+        tr = base.with_options(**changes)
+    except AnimError:
+        return
+    p = tr.evaluate_many([0.0, 17.0, 60.0])
+    assert np.isfinite(p.position).all() and np.isfinite(p.quaternion).all()
+
+
+def test_from_keys_rejects_non_numbers() -> None:
+    with pytest.raises(TrackError, match="arrays of numbers"):
+        ObjectTrack.from_keys(["a", "b"], [[0, 0, 0], [1, 1, 1]])
+    with pytest.raises(TrackError, match="unknown track option"):
+        ObjectTrack.from_keys([0, 1], [[0, 0, 0], [1, 1, 1]], splin="linear")
+    with pytest.raises(TrackError, match="rate must be a number"):
+        ObjectTrack.from_keys([0, 1], [[0, 0, 0], [1, 1, 1]], rate="fast")
