@@ -271,6 +271,25 @@ def test_switching_family_changes_pixels_only_where_the_curves_differ(ctx) -> No
     assert np.all(hits <= 1.0)
 
 
+def test_families_that_agree_give_identical_frames(rend, target) -> None:
+    """Hermite with default tangents is Catmull-Rom (DESIGN.md: the same end tangents and
+    central differences): switching between them changes no pixel outside the HUD and
+    the control polygon (Hermite shows its tangents there)."""
+    a, b = make_scene("hermite"), make_scene("catmull-rom")
+    u = np.linspace(*a.objects[0].curve.domain, 501)
+    np.testing.assert_array_equal(a.objects[0].curve.evaluate(u), b.objects[0].curve.evaluate(u))
+    cam = cam_of(a)
+    opt = ViewOptions(show_hud=False, show_polygon=False)
+    try:
+        rend.set_scene(a)
+        img_a = grab(rend, target, 2.2, cam, opt)
+        rend.set_scene(b)
+        img_b = grab(rend, target, 2.2, cam, opt)
+    finally:
+        rend.set_scene(make_scene())
+    np.testing.assert_array_equal(img_a, img_b)
+
+
 # ----------------------------------------------------------------------------- ticks
 def _quad_length(track: Any) -> float:
     br = np.asarray(track.curve.breakpoints())
