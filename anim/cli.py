@@ -141,8 +141,9 @@ def cmd_info(args: argparse.Namespace) -> int:
         times = ", ".join(f"{t:g}" for t in o["times"])
         out.write(f"\nobject {o['name']!r}: {o['curve']}\n")
         out.write(f"  {o['keys']} keys at t = {times}\n")
+        rot = f" ({o['rotation']})" if o["orientation"] == "keys" else ""
         out.write(f"  timing {o['timing']}, ease {o['ease']}, orientation {o['orientation']}"
-                  f" ({o['rotation']}), loop {o['loop']}, rate {o['rate']:g}\n")
+                  f"{rot}, loop {o['loop']}, rate {o['rate']:g}\n")
         out.write(f"  path length {o['length']:.6g}\n")
         out.write(f"  {'family':<12} {'length':>12}  continuity  interpolates\n")
         for r in o["families"]:

@@ -175,3 +175,15 @@ def test_scene_built_from_tracks_directly() -> None:
     sc = Scene([tr], fps=10)
     assert sc.frame_count == 20 and sc.object("x") is tr
     assert sc.evaluate(0.5).positions.shape == (1, 3)
+
+
+def test_scenes_readme_documents_every_field() -> None:
+    from anim import scene_schema as schema
+
+    text = (Path(DEFAULT_SCENE).parent / "README.md").read_text()
+    for name in (*schema.SCENE_FIELDS, *schema.CAMERA_FIELDS, *schema.OBJECT_FIELDS,
+                 *schema.KEY_FIELDS, *schema.TIMINGS, *schema.ORIENTATIONS, *schema.LOOPS,
+                 *schema.FAMILIES):
+        assert f"`{name}`" in text, name
+    for p in SCENES:
+        assert f"`{p.name}`" in text, p.name
