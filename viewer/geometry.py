@@ -25,6 +25,8 @@ SPRITE_ATTRS = ("in_center", "in_dir", "in_size", "in_color", "in_shape")
 SPRITE_STRIDE = 13
 
 SHAPE_DISC, SHAPE_RECT, SHAPE_DIAMOND, SHAPE_RING = 0.0, 1.0, 2.0, 3.0
+OUTLINED = 10.0  # add to a shape: a dark outline OUTLINE px wide (shaders/sprite.frag)
+OUTLINE = 1.5
 
 # The unit quad every sprite instance is drawn from (triangle strip).
 QUAD_CORNERS = np.array([[-1, -1], [1, -1], [-1, 1], [1, 1]], dtype="f4")

@@ -33,7 +33,6 @@ GRID_MAJOR = (0.34, 0.37, 0.42, 1.0)
 POLYGON_EDGE = (0.62, 0.64, 0.70, 0.85)
 KEY_MARKER = (1.0, 0.84, 0.25, 1.0)
 CONTROL_MARKER = (0.45, 0.80, 1.0, 1.0)
-MARKER_OUTLINE = (0.05, 0.05, 0.07, 1.0)
 TICK_COLORS = {"arclength": (0.96, 0.96, 0.96, 1.0), "parameter": (1.0, 0.35, 0.85, 1.0)}
 SPACING_DOT = (0.55, 0.95, 0.85, 1.0)
 GRAPH_AXES = (0.6, 0.62, 0.68, 1.0)
@@ -280,7 +279,6 @@ class Renderer:
         curves: list[LineData] = []
         edges: list[LineData] = []
         graphs: list[LineData] = []
-        outlines: list[NDArray[np.float32]] = []
         markers: list[NDArray[np.float32]] = []
         spacing: list[NDArray[np.float32]] = []
         self._info: list[_ObjectInfo] = []
@@ -303,8 +301,9 @@ class Renderer:
             radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale
             shape = np.where(is_key, geo.SHAPE_DISC, geo.SHAPE_DIAMOND)
             mcol = np.where(is_key[:, None], KEY_MARKER, CONTROL_MARKER)
-            outlines.append(geo.sprite_instances(pts, radius + 1.5, MARKER_OUTLINE, shape))
-            markers.append(geo.sprite_instances(pts, radius, mcol, shape))
+            markers.append(
+                geo.sprite_instances(pts, radius + geo.OUTLINE, mcol, shape + geo.OUTLINED)
+            )
             if dots < SPACING_BUDGET:
                 frames = track.spacing(scene.fps)
                 dots += len(frames)
@@ -321,7 +320,6 @@ class Renderer:
             )
         self._curve = _Lines.build(ctx, line, geo.merge_lines(curves))
         self._edges = _Lines.build(ctx, line, geo.merge_lines(edges))
-        self._outlines = _Sprites.build(ctx, sprite, self._quad, _stack(outlines))
         self._markers = _Sprites.build(ctx, sprite, self._quad, _stack(markers))
         self._spacing = _Sprites.build(ctx, sprite, self._quad, _stack(spacing))
         self._graph = _Lines.build(ctx, line, geo.merge_lines(graphs))
@@ -330,7 +328,6 @@ class Renderer:
             self._axes,
             self._curve,
             self._edges,
-            self._outlines,
             self._markers,
             self._spacing,
             self._graph,
@@ -469,7 +466,6 @@ class Renderer:
                 (options.show_spacing, self._spacing, 3e-5),
                 (options.show_curve, self._curve, 6e-5),
                 (options.show_ticks, self._ticks.get(options.tick_mode), 2e-4),
-                (options.show_polygon, self._outlines, 4e-4),
                 (options.show_polygon, self._markers, 5e-4),
             ]
         )
