@@ -107,10 +107,32 @@ def matrix_to_quat(m: F64) -> F64:
 
 
 def frame_quat(forward: F64, normal: F64) -> F64:
-    """Quaternion taking local +x to `forward` and local +y to `normal` (⊥ forward, unit)."""
+    """Quaternion taking local +x to `forward` and local +y to `normal` (⊥ forward, unit).
+
+    Shepperd's method on the matrix with columns (forward, normal, forward × normal), written
+    out from the columns directly (this runs for every path-following object every frame).
+    """
     side = cross3(forward, normal)
-    m = np.stack([forward, normal, side], axis=-1)
-    return matrix_to_quat(m)
+    m00, m10, m20 = forward[..., 0], forward[..., 1], forward[..., 2]
+    m01, m11, m21 = normal[..., 0], normal[..., 1], normal[..., 2]
+    m02, m12, m22 = side[..., 0], side[..., 1], side[..., 2]
+    k = np.empty((*forward.shape[:-1], 4, 4))
+    k[..., 0, 0] = 1 + m00 - m11 - m22
+    k[..., 1, 1] = 1 - m00 + m11 - m22
+    k[..., 2, 2] = 1 - m00 - m11 + m22
+    k[..., 3, 3] = 1 + m00 + m11 + m22
+    k[..., 0, 1] = k[..., 1, 0] = m01 + m10
+    k[..., 0, 2] = k[..., 2, 0] = m02 + m20
+    k[..., 1, 2] = k[..., 2, 1] = m12 + m21
+    k[..., 0, 3] = k[..., 3, 0] = m21 - m12
+    k[..., 1, 3] = k[..., 3, 1] = m02 - m20
+    k[..., 2, 3] = k[..., 3, 2] = m10 - m01
+    d = np.einsum("...ii->...i", k)
+    i = np.argmax(d, axis=-1)
+    row = np.take_along_axis(k, i[..., None, None], axis=-2)[..., 0, :]
+    q = row / np.sqrt(np.take_along_axis(d, i[..., None], axis=-1))
+    q *= np.where(q[..., 3:4] < 0, -1.0, 1.0)
+    return _unit(q)
 
 
 def perpendicular(t: F64) -> F64:

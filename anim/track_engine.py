@@ -398,6 +398,19 @@ class Engine:
             self.frame_nrm = orient.path_normals(p, tan, self.up[path])
             self.frame_slot = np.full(self.n, -1, dtype=np.intp)
             self.frame_slot[path] = np.arange(path.size)
+            # Flat copies plus per-object constants, so a lookup is one 1-D gather.
+            g_arr = np.array(g, dtype=np.intp)
+            self.pf_off = np.concatenate([[0], np.cumsum(g_arr)[:-1]]).astype(np.intp)
+            self.pf_nrm = np.concatenate([self.frame_nrm[j, : g[j]] for j in range(path.size)])
+            self.pf_tan = np.concatenate([self.frame_tan[j, : g[j]] for j in range(path.size)])
+            self.pf_u0 = self.u0[path]
+            self.pf_scale = (g_arr - 1) / (self.u1[path] - self.u0[path])
+            self.pf_jmax = g_arr - 2
+            self.pf_up = self.up[path]
+        kmax = self.key_t.shape[1]
+        self.rq_flat = self.rq.reshape(-1, 4)
+        self.ra_flat = self.ra.reshape(-1, 4)
+        self.rq_off = np.arange(self.n, dtype=np.intp) * kmax
 
     # ------------------------------------------------------------------ evaluation
     def _columns(self) -> None:
@@ -493,25 +506,27 @@ class Engine:
         for mode, c in self.orient_cols.items():
             if mode == ORIENT_CODES["keys"]:
                 # slerp objects carry a = q: one squad pass serves both (squad, a = q, is slerp).
-                kc, hc = k[:, c], h[:, c]
-                q[:, c] = orient.squad_fast(self.rq[c, kc], self.rq[c, kc + 1], self.ra[c, kc],
-                                            self.ra[c, kc + 1], hc)
+                i0 = self.rq_off[c] + k[:, c]
+                i1 = i0 + 1
+                q[:, c] = orient.squad_fast(self.rq_flat[i0], self.rq_flat[i1], self.ra_flat[i0],
+                                            self.ra_flat[i1], h[:, c])
             elif mode == ORIENT_CODES["path"]:
-                slot = self.frame_slot[c]
-                gn = self.frame_n[slot]
-                x = (u[:, c] - self.u0[c]) / (self.u1[c] - self.u0[c]) * (gn - 1)
-                j = clip(np.floor(x).astype(np.intp), 0, gn - 2)
+                x = (u[:, c] - self.pf_u0) * self.pf_scale
+                j = clip(x.astype(np.intp), 0, self.pf_jmax)  # x >= 0: truncation is floor
                 fr = clip(x - j, 0.0, 1.0)[..., None]
-                nrm = (1 - fr) * self.frame_nrm[slot, j] + fr * self.frame_nrm[slot, j + 1]
+                i0 = self.pf_off + j
+                n0 = self.pf_nrm[i0]
+                nrm = n0 + fr * (self.pf_nrm[i0 + 1] - n0)
                 dv = d[:, c]
                 ln = np.sqrt(orient.dot3(dv, dv))[..., None]
                 ok = ln > 1e-12
                 tan = dv / np.where(ok, ln, 1.0)
                 if not ok.all():
-                    tt = (1 - fr) * self.frame_tan[slot, j] + fr * self.frame_tan[slot, j + 1]
+                    t0 = self.pf_tan[i0]
+                    tt = t0 + fr * (self.pf_tan[i0 + 1] - t0)
                     tan = np.where(ok, tan, tt)
                     tan /= np.sqrt(orient.dot3(tan, tan))[..., None]
-                q[:, c] = orient.path_frame(tan, nrm, self.up[c])
+                q[:, c] = orient.path_frame(tan, nrm, self.pf_up)
             elif mode == ORIENT_CODES["look-at"]:
                 fwd = self.look[c] - p[:, c]
                 ln = np.sqrt(orient.dot3(fwd, fwd))[..., None]
