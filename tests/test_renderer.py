@@ -532,6 +532,23 @@ def test_inset_graph_cursor_follows_time(rend, target, scene) -> None:
     assert xs[1] - xs[0] == pytest.approx(w * 5.0 / 6.0, abs=4)
 
 
+@pytest.mark.parametrize("loop", ["loop", "ping-pong"])
+def test_graph_cursor_dot_stays_on_the_graph_when_the_track_loops(ctx, loop) -> None:
+    scene = make_scene(extra=f'loop = "{loop}"')
+    track = scene.objects[0]
+    r = Renderer(ctx, scene, (W, H))
+    try:
+        info = r._info[0]
+        gt, gs = track.distance_graph(2001)
+        for t in (1.3, 7.9, 10.4, 15.0):  # past the first pass (6 s)
+            x = info.graph_x(t)
+            s = float(scene.evaluate(t).s[0])
+            # the dot (x, s/L) lies on the drawn s(t) curve
+            assert s == pytest.approx(np.interp(gt[0] + x * (gt[-1] - gt[0]), gt, gs), abs=0.02)
+    finally:
+        r.release()
+
+
 def test_samples_are_clamped_and_resize_rebuilds(ctx, scene) -> None:
     r = Renderer(ctx, scene, (64, 48), samples=64)
     assert r.samples == ctx.max_samples

@@ -20,6 +20,7 @@ import moderngl
 import numpy as np
 from numpy.typing import NDArray
 
+from anim.timing import loop_code, wrap_time
 from viewer import geometry as geo
 from viewer import hud
 from viewer import mesh as dart
@@ -170,8 +171,27 @@ class _ObjectInfo:
     """What the HUD and graph need per object, computed once per scene."""
 
     length: float
-    t_range: tuple[float, float]
+    t_range: tuple[float, float]  # clock times of one pass (the s(t) graph's x range)
     color: tuple[float, float, float]
+    rate: float = 1.0
+    loop: str = "once"
+
+    def graph_x(self, t: float) -> float:
+        """Where clock time t falls on the s(t) graph's x axis (0..1), loops wrapped by
+        anim's own time map."""
+        t0, t1 = self.t_range
+        if not t1 > t0:
+            return 0.0
+        code = loop_code(self.loop)
+        rate = np.array([self.rate])
+        tw, _ = wrap_time(
+            np.array([t]),
+            np.array([t0 * self.rate]),
+            np.array([t1 * self.rate]),
+            rate,
+            np.array([code]),
+        )
+        return float(np.clip((tw[0, 0] / self.rate - t0) / (t1 - t0), 0.0, 1.0))
 
 
 def _release_all(items: Sequence[_Lines | _Sprites | None]) -> None:
@@ -316,7 +336,13 @@ class Renderer:
                 g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)  # unit square
                 graphs.append(geo.polyline_vertices(g, 2.0, color))
             self._info.append(
-                _ObjectInfo(float(track.arclength.length), t_range, (color[0], color[1], color[2]))
+                _ObjectInfo(
+                    float(track.arclength.length),
+                    t_range,
+                    (color[0], color[1], color[2]),
+                    float(getattr(track, "rate", 1.0)),
+                    str(getattr(track, "loop", "once")),
+                )
             )
         self._curve = _Lines.build(ctx, line, geo.merge_lines(curves))
         self._edges = _Lines.build(ctx, line, geo.merge_lines(edges))
@@ -527,12 +553,10 @@ class Renderer:
             if batch is not None:
                 batch.draw()
         s_now = np.asarray(poses.s, dtype=np.float64).reshape(-1)
-        lengths = [i.length for i in self._info]
-        longest = max(lengths, default=0.0)
         if self._info:
-            t0, t1 = self._info[0].t_range
-            x = float(np.clip((t - t0) / (t1 - t0), 0.0, 1.0)) if t1 > t0 else 0.0
-            y = float(np.clip(s_now[0] / self._info[0].length, 0.0, 1.0)) if longest > 0 else 0.0
+            first = self._info[0]
+            x = first.graph_x(t)
+            y = float(np.clip(s_now[0] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
             if self._cursor is not None:
                 _u(self._line, "u_mvp").write(gl_bytes(unit @ _translate(x, 0.0)))
                 self._cursor.draw()
