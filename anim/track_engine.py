@@ -206,6 +206,22 @@ class PolyBackend:
         return p.min(axis=0), p.max(axis=0)
 
     # ------------------------------------------------------------------ arc length
+    def _speed_grid(self, w: F64) -> F64:
+        """|dP/du| of every segment at the same local parameters w (K,) → (ΣS, K).
+
+        Build-time only: one power matrix times every segment's table (no per-sample gathers).
+        """
+        order = self.order
+        pw = w[:, None] ** np.arange(order - 1, -1, -1, dtype=np.float64)[None, :]  # (K, order)
+        da = np.einsum("kj,sjd->skd", pw[:, 1:], self.dcoef)
+        if self.rational:
+            a = np.einsum("kj,sjd->skd", pw, self.coef)
+            wt = a[..., 3:4]
+            d = (da[..., :3] - a[..., :3] / wt * da[..., 3:4]) / wt
+        else:
+            d = da
+        return np.sqrt(np.einsum("skd,skd->sk", d, d)) / self.seg_h[:, None]
+
     def _build_arclength(self) -> None:
         x, wts = np.polynomial.legendre.leggauss(GL_NODES)
         self._glx = (x + 1.0) / 2.0
@@ -216,14 +232,11 @@ class PolyBackend:
         edges = np.linspace(0.0, 1.0, n + 1)
         wa = np.repeat(edges[None, :-1], nseg, axis=0)  # (ΣS, n)
         nodes = wa[:, :, None] + (1.0 / n) * self._glx[None, None, :]
-        g = np.repeat(np.arange(nseg), n * GL_NODES)
-        sp = self._speed_gw(g, nodes.ravel()).reshape(nseg, n, GL_NODES)
+        sp = self._speed_grid(nodes[0].ravel()).reshape(nseg, n, GL_NODES)
         sub_len = (sp @ self._glw) * (self.seg_h[:, None] / n)  # (ΣS, n)
         self._sub_len = sub_len
         # ds/dw at both ends of every sub-interval, for a cubic first guess of u(s).
-        ge = np.repeat(np.arange(nseg), n + 1)
-        we = np.tile(np.linspace(0.0, 1.0, n + 1), nseg)
-        edge_sp = (self._speed_gw(ge, we) * np.repeat(self.seg_h, n + 1)).reshape(nseg, n + 1)
+        edge_sp = self._speed_grid(edges) * self.seg_h[:, None]
         delta = 1.0 / n
         with np.errstate(divide="ignore", invalid="ignore"):
             m0 = sub_len / (delta * self.seg_h[:, None] * edge_sp[:, :-1] / self.seg_h[:, None])
@@ -350,7 +363,7 @@ class Engine:
         uniform = bool(np.all(self.ease_int == self.ease_int[:, :1])) and bool(
             np.all(self.ease_int[:, 0] == self.ease_glob))
         self.ease_groups = (
-            [(int(e), np.flatnonzero(self.ease_glob == e)) for e in np.unique(self.ease_glob)]
+            [(e, np.flatnonzero(self.ease_glob == e)) for e in sorted(set(self.ease_glob.tolist()))]
             if uniform else None
         )
         # s at each key, for the per-key arc-length timing.
