@@ -53,6 +53,7 @@ CONTROL_RADIUS = 4.5
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_RADIUS = 2.6  # drawn under the 3 px curve: 1 px shows each side
 SPACING_BUDGET = 6_000  # frame dots are drawn for objects until this many are placed
+HUD_OBJECTS = 4  # objects with a line of their own in the HUD
 GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
@@ -589,7 +590,8 @@ class Renderer:
             s = float(np.asarray(poses.s).reshape(-1)[0])
             speed = float(np.asarray(poses.speed).reshape(-1)[0])
             frac = s / info.length * 100.0 if info.length > 0 else 0.0
-            more = f"  (+{len(scene.objects) - 1} more)" if len(scene.objects) > 1 else ""
+            hidden = len(scene.objects) - HUD_OBJECTS
+            more = f"  (+{hidden} more objects)" if hidden > 0 else ""
             lines.append(hud.TextLine(f"{track.name}: {track.curve.describe()}{more}"))
             lines.append(
                 hud.TextLine(f"timing {track.timing}   easing {track.ease}   loop {track.loop}")
@@ -599,6 +601,20 @@ class Renderer:
                 hud.TextLine(f"u = {u:7.4f}   s = {s:.4g} / L = {info.length:.4g}  ({frac:5.1f} %)")
             )
             lines.append(hud.TextLine(f"speed = {speed:.4g} units/s"))
+            # a compact line for each further object, up to HUD_OBJECTS in all
+            us = np.asarray(poses.u).reshape(-1)
+            ss = np.asarray(poses.s).reshape(-1)
+            vs = np.asarray(poses.speed).reshape(-1)
+            for i in range(1, min(len(scene.objects), HUD_OBJECTS)):
+                o, inf = scene.objects[i], self._info[i]
+                pct = ss[i] / inf.length * 100.0 if inf.length > 0 else 0.0
+                lines.append(
+                    hud.TextLine(
+                        f"{o.name}: {o.family}  u = {us[i]:.3f}  s/L = {pct:5.1f} %  "
+                        f"speed = {vs[i]:.3g}",
+                        hud.DIM_COLOR,
+                    )
+                )
         tick = "equal arc length" if options.tick_mode == "arclength" else "equal u"
         ds = (
             f"   ds = {self._tick_ds:.4g}"
