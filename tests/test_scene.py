@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from anim.scene import DEFAULT_SCENE, Camera, Scene, load_scene, loads_scene, scene_path
 from anim.track import ObjectTrack
@@ -187,3 +189,46 @@ def test_scenes_readme_documents_every_field() -> None:
         assert f"`{name}`" in text, name
     for p in SCENES:
         assert f"`{p.name}`" in text, p.name
+
+
+FAMILY_OPTS = ["linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs"]
+TIMING_OPTS = ["keys", "keys-cubic", "arclength", "arclength-keys", "parametric"]
+
+
+@st.composite
+def random_track(draw: st.DrawFn, i: int) -> ObjectTrack:
+    n = draw(st.integers(4, 7))
+    gaps = draw(st.lists(st.floats(0.2, 3.0), min_size=n - 1, max_size=n - 1))
+    times = np.concatenate([[draw(st.floats(-2.0, 2.0))], np.cumsum(gaps)])
+    times[1:] += times[0]
+    pts = np.array(draw(st.lists(st.tuples(*[st.floats(-5, 5)] * 3), min_size=n, max_size=n)))
+    rots = None
+    orientation = draw(st.sampled_from(["keys", "path", "look-at", "fixed"]))
+    if orientation == "keys":
+        rots = np.array(draw(st.lists(st.tuples(*[st.floats(-1, 1)] * 4), min_size=n,
+                                      max_size=n))) + np.array([0, 0, 0, 2.0])
+    return ObjectTrack.from_keys(
+        times, pts, rots, name=f"o{i}",
+        spline=draw(st.sampled_from(FAMILY_OPTS)), timing=draw(st.sampled_from(TIMING_OPTS)),
+        ease=draw(st.sampled_from(["linear", "sine", "quad-in-out", "back-in-out"])),
+        loop=draw(st.sampled_from(["once", "loop", "ping-pong"])),
+        rate=draw(st.floats(0.5, 2.0)), orientation=orientation,
+        rotation=draw(st.sampled_from(["slerp", "squad"])), look_at=(1.0, 2.0, 3.0))
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.data())
+def test_batched_engine_equals_each_track_alone_for_random_scenes(data: st.DataObject) -> None:
+    tracks = [data.draw(random_track(i)) for i in range(data.draw(st.integers(1, 5)))]
+    sc = Scene(tracks)
+    t = np.array(data.draw(st.lists(st.floats(-10, 30), min_size=1, max_size=6)))
+    r = sc.evaluate_many(t)
+    for o, tr in enumerate(tracks):
+        a = tr.evaluate_many(t)
+        assert np.abs(r.positions[:, o] - a.position).max() < 1e-9
+        assert np.abs(r.s[:, o] - a.s).max() < 1e-9
+        assert np.abs(r.u[:, o] - a.u).max() < 1e-9
+        assert np.abs(np.abs(np.sum(r.quaternions[:, o] * a.quaternion, axis=1)) - 1).max() < 1e-9
+        ref = Engine([tr], backend="direct").evaluate(t)
+        scale = max(1.0, float(np.abs(a.position).max()))
+        assert np.abs(a.position - ref.position[:, 0]).max() < 1e-7 * scale
