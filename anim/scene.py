@@ -92,7 +92,7 @@ class Scene:
         self.fps = float(fps)
         if not self.fps > 0:
             raise SceneError(f"fps must be > 0, got {fps}")
-        last = max(float(o.key_times[-1]) / o.rate for o in self.objects)
+        last = max(float(o.timing_times[-1]) / o.rate for o in self.objects)
         self.duration = float(duration) if duration is not None else last
         if not self.duration > 0:
             raise SceneError(f"duration must be > 0, got {self.duration}")

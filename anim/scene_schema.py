@@ -27,6 +27,7 @@ ORIENTATIONS = ("keys", "path", "look-at", "fixed")
 ROTATIONS = ("slerp", "squad")
 LOOPS = ("once", "loop", "ping-pong")
 ALPHAS = {"uniform": 0.0, "centripetal": 0.5, "chordal": 1.0}
+CLOSABLE = ("linear", "catmull-rom")  # families that can wrap their last key back to the first
 MIN_KEYS = {"linear": 2, "hermite": 2, "catmull-rom": 2, "bezier": 2, "bspline": 4}
 EULER_ORDERS = tuple(
     "".join(c) for case in (str.upper, str.lower)
@@ -40,7 +41,8 @@ MAX_OBJECTS = 10_000
 SCENE_FIELDS = ("title", "fps", "duration", "camera", "objects", "description")
 CAMERA_FIELDS = ("eye", "target", "up", "fov")
 OBJECT_FIELDS = (
-    "name", "spline", "alpha", "degree", "knots", "timing", "ease", "orientation",
+    "name", "spline", "alpha", "degree", "knots", "closed", "period", "timing", "ease",
+    "orientation",
     "rotation", "euler_order", "up", "look_at", "loop", "rate", "color", "keys",
 )
 KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "ease")
@@ -113,6 +115,8 @@ class ObjectSpec:
     look_at: Vec3 | None = None
     loop: str = "once"
     rate: float = 1.0
+    closed: bool = False
+    period: float | None = None
     color: Vec3 = PALETTE[0]
 
 
@@ -244,6 +248,12 @@ def check_option(name: str, value: Any, obj: str, error: type[AnimError]) -> Any
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 9:
             raise ctx.fail(f"degree must be a whole number 1..9, got {value!r}")
         return value
+    if name == "closed":
+        if not isinstance(value, bool):
+            raise ctx.fail(f"closed must be True or False, not {_kind(value)}")
+        return value
+    if name == "period":
+        return None if value is None else _positive(ctx, value, "period")
     if name == "rate":
         return _positive(ctx, value, "rate")
     if name in ("up", "look_at"):
@@ -449,6 +459,12 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     look_at = _vec3(octx, v["look_at"], "look_at") if "look_at" in v else None
     loop = _choice(octx, v.get("loop", "once"), "loop", LOOPS)
     rate = _positive(octx, v["rate"], "rate") if "rate" in v else 1.0
+    closed = False
+    if "closed" in v:
+        if not isinstance(v["closed"], bool):
+            raise octx.fail(f"closed must be true or false, not {_kind(v['closed'])}")
+        closed = v["closed"]
+    period = _positive(octx, v["period"], "period") if "period" in v else None
     color = parse_color(octx, v["color"]) if "color" in v else PALETTE[index % len(PALETTE)]
 
     if "keys" not in v:
@@ -483,6 +499,20 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     if orientation == "look-at" and look_at is None:
         raise octx.fail("orientation 'look-at' needs look_at = [x, y, z]")
 
+    if closed:
+        if spline not in CLOSABLE:
+            raise octx.fail(f"closed paths are {' or '.join(CLOSABLE)}, not {spline!r}")
+        if len(keys) < 3:
+            raise octx.fail(f"a closed path needs at least 3 keys, got {len(keys)}")
+        span = keys[-1].t - keys[0].t
+        if period is None:
+            raise octx.fail(f"a closed path needs period = seconds for one full loop "
+                            f"(> {span!r}, the time from the first to the last key)")
+        if not period > span:
+            raise octx.fail(f"period {period!r} must be longer than the {span!r} s from the "
+                            "first to the last key (the closing segment needs time too)")
+    elif period is not None:
+        raise octx.fail("period only applies to closed paths (closed = true)")
     if spline == "nurbs" and knots is not None and len(knots) != len(keys) + degree + 1:
         raise octx.fail(f"knots has {len(knots)} entries; degree {degree} with {len(keys)} keys "
                         f"needs {len(keys) + degree + 1}")
@@ -505,6 +535,7 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
         name=name, keys=keys, spline=spline, alpha=alpha, degree=degree, knots=knots,
         timing=timing, ease=ease, orientation=orientation, rotation=rotation,
         euler_order=euler_order, up=up, look_at=look_at, loop=loop, rate=rate, color=color,
+        closed=closed, period=period,
     )
 
 
@@ -553,7 +584,8 @@ def parse_scene(data: Mapping[str, Any], where: str, path: Path | None = None) -
     for i, n in enumerate(names):
         if n in names[:i]:
             raise ctx.at(obj=json.dumps(n)).fail("object names must be unique; this one repeats")
-    last = max(o.keys[-1].t / o.rate for o in objects)
+    last = max((o.keys[0].t + o.period if o.closed and o.period else o.keys[-1].t) / o.rate
+               for o in objects)
     if "duration" in data:
         duration = _positive(ctx, data["duration"], "duration")
     else:

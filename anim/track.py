@@ -94,7 +94,9 @@ def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
     keys = spec.keys
     fam = spec.spline
     if fam == "catmull-rom":
-        return {"alpha": spec.alpha}
+        return {"alpha": spec.alpha, "closed": is_closed(spec)}
+    if fam == "linear" and is_closed(spec):
+        return {"closed": True}
     if fam == "hermite" and any(k.tangent is not None for k in keys):
         r = default_tangents(points)
         for i, k in enumerate(keys):
@@ -118,6 +120,11 @@ def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
             opts["knots"] = np.array(spec.knots)
         return opts
     return {}
+
+
+def is_closed(spec: ObjectSpec) -> bool:
+    """Whether the path wraps from the last key back to the first (closable families only)."""
+    return bool(spec.closed and spec.period is not None and spec.spline in schema.CLOSABLE)
 
 
 def _rotations(spec: ObjectSpec) -> F64 | None:
@@ -179,23 +186,46 @@ class ObjectTrack:
         self.key_times.flags.writeable = False
         points = np.array([k.p for k in spec.keys], dtype=np.float64)
         self.curve: Curve = make_curve(spec.spline, points, **curve_options(spec, points))
-        ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
-        if ku.shape != times.shape:
-            raise TrackError(f"object {spec.name!r}: the {spec.spline} curve reports "
-                             f"{ku.shape[0]} key parameters for {times.shape[0]} keys")
-        self.key_u = ku
-        self.key_slopes = monotone_slopes(times, ku)
+        if spec.closed and spec.period is None:
+            raise TrackError(f"object {spec.name!r}: a closed path needs period = seconds for "
+                             "one full loop")
+        self.closed = is_closed(spec)
+        if self.closed:
+            assert spec.period is not None
+            if not spec.period > times[-1] - times[0]:
+                raise TrackError(f"object {spec.name!r}: period {spec.period} must be longer "
+                                 f"than the {times[-1] - times[0]} s from first to last key")
+            # The closing segment runs from the last key back to key 0 at t0 + period.
+            self.timing_times = np.append(times, times[0] + spec.period)
+        else:
+            self.timing_times = times
+        self.key_u = self._key_parameters()
+        self.key_slopes = monotone_slopes(self.timing_times, self.key_u)
         self._built_version = self.curve.version
         self.rotations = _rotations(spec)
+        if self.rotations is not None and self.closed:
+            self.rotations = np.vstack([self.rotations, self.rotations[:1]])
         if spec.orientation == "keys" and self.rotations is None:
             raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
                              "every key")
         if spec.orientation == "look-at" and spec.look_at is None:
             raise TrackError(f"object {spec.name!r}: orientation 'look-at' needs look_at")
         self.ease_funcs = _ease_fns(spec.ease)
+        interval_keys = spec.keys if self.closed else spec.keys[:-1]
         self.interval_ease_funcs = [
-            _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in spec.keys[:-1]
+            _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in interval_keys
         ]
+
+    def _key_parameters(self) -> F64:
+        """u of each timing node: the curve's key parameters (+ the domain end when closed)."""
+        ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
+        if ku.shape != self.key_times.shape:
+            raise TrackError(f"object {self.name!r}: the {self.family} curve reports "
+                             f"{ku.shape[0]} key parameters for {self.key_times.shape[0]} keys; "
+                             "if it was changed in place, build a new track instead")
+        if self.closed:
+            ku = np.append(ku, self.curve.domain[1])
+        return ku
 
     def refresh(self) -> bool:
         """Rebuild what depends on the curve if it was changed in place (`curve.update`).
@@ -205,13 +235,9 @@ class ObjectTrack:
         """
         if self.curve.version == self._built_version:
             return False
-        ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
-        if ku.shape != self.key_times.shape:
-            raise TrackError(f"object {self.name!r}: its curve was changed in place to "
-                             f"{ku.shape[0]} keys but the track has {self.key_times.shape[0]} "
-                             "key times; build a new track instead")
+        ku = self._key_parameters()
         self.key_u = ku
-        self.key_slopes = monotone_slopes(self.key_times, ku)
+        self.key_slopes = monotone_slopes(self.timing_times, ku)
         self.__dict__.pop("_engine", None)
         self.__dict__.pop("length", None)
         self._built_version = self.curve.version
@@ -349,8 +375,8 @@ class ObjectTrack:
         """Clock times of the frames n/fps that fall within the track's first..last key."""
         if not fps > 0:
             raise TrackError(f"fps must be > 0, got {fps}")
-        a = self.key_times[0] / self.rate
-        b = self.key_times[-1] / self.rate
+        a = self.timing_times[0] / self.rate
+        b = self.timing_times[-1] / self.rate
         n0 = int(np.ceil(a * fps - 1e-9))
         n1 = int(np.floor(b * fps + 1e-9))
         return np.arange(n0, n1 + 1) / fps
@@ -363,7 +389,7 @@ class ObjectTrack:
         """t (n,) and s (n,) over one pass of the track: the distance-time curve."""
         if int(n) < 2:
             raise TrackError(f"distance_graph needs n >= 2, got {n}")
-        t = np.linspace(self.key_times[0], self.key_times[-1], int(n)) / self.rate
+        t = np.linspace(self.timing_times[0], self.timing_times[-1], int(n)) / self.rate
         return t, self.evaluate_many(t).s
 
     @cached_property

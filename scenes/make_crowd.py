@@ -28,14 +28,20 @@ def crowd(n: int = 100, seed: int = 7) -> dict[str, object]:
         y = rng.uniform(0.0, 2.0, k)
         pts = np.stack([cx + rad * np.cos(ang), y, cz + rad * np.sin(ang)], axis=1)
         times = np.concatenate([[0.0], np.cumsum(rng.uniform(1.0, 3.0, k - 1))])
+        family = FAMILIES[i % len(FAMILIES)]
         obj: dict[str, object] = {
             "name": f"walker {i:03d}",
-            "spline": FAMILIES[i % len(FAMILIES)],
+            "spline": family,
             "timing": TIMINGS[i % len(TIMINGS)],
             "ease": EASES[i % len(EASES)],
             "loop": "ping-pong" if i % 3 == 0 else "loop",
             "rate": round(float(rng.uniform(0.6, 1.5)), 3),
         }
+        if family in ("catmull-rom", "linear") and i % 2 == 0:
+            # Closed loops: round and round, the closing segment takes one more interval.
+            obj["closed"] = True
+            obj["period"] = round(float(times[-1] + rng.uniform(1.0, 3.0)), 3)
+            obj["loop"] = "loop"
         keys: list[dict[str, object]] = [
             {"t": round(float(t), 3), "p": [round(float(c), 3) for c in p]}
             for t, p in zip(times, pts, strict=True)

@@ -240,3 +240,14 @@ def test_base_scene_of_the_fuzzer_is_valid() -> None:
     assert [o.name for o in sc.objects] == ["ship", "arc"]
     assert math.isclose(sc.duration, 4.0)
     assert isinstance(SceneError("x"), AnimError)
+
+
+def test_closed_path_errors(tmp_path: Path) -> None:
+    assert "needs period" in error_of(tmp_path, keys_toml([0, 1, 2], "closed = true"))
+    assert "longer than" in error_of(tmp_path, keys_toml([0, 1, 2], "closed = true\nperiod = 1.5"))
+    assert "closed paths are linear or catmull-rom" in error_of(
+        tmp_path, keys_toml([0, 1, 2, 3], 'spline = "bspline"\nclosed = true\nperiod = 9'))
+    assert "only applies to closed" in error_of(tmp_path, keys_toml([0, 1, 2], "period = 5"))
+    assert "true or false" in error_of(tmp_path, keys_toml([0, 1, 2], 'closed = "yes"'))
+    sc = loads_scene(keys_toml([0, 1, 2], "closed = true\nperiod = 4"))
+    assert sc.duration == 4.0 and sc.objects[0].closed

@@ -313,3 +313,27 @@ def test_from_keys_rejects_non_numbers() -> None:
         ObjectTrack.from_keys([0, 1], [[0, 0, 0], [1, 1, 1]], splin="linear")
     with pytest.raises(TrackError, match="rate must be a number"):
         ObjectTrack.from_keys([0, 1], [[0, 0, 0], [1, 1, 1]], rate="fast")
+
+
+def test_closed_paths_wrap_smoothly_back_to_the_first_key() -> None:
+    pts = np.array([[4, 0, 0], [0, 1, 4], [-4, 0, 0], [0, -1, -4]], float)
+    tr = ObjectTrack.from_keys([0.0, 2.0, 4.0, 6.0], pts, spline="catmull-rom", closed=True,
+                               period=8.0, loop="loop", timing="keys-cubic")
+    assert tr.curve.segment_count == 4 and tr.timing_times[-1] == 8.0
+    p = tr.evaluate_many([0.0, 2.0, 4.0, 6.0, 8.0 - 1e-12, 8.0])
+    assert np.abs(p.position[:4] - pts).max() < 1e-9
+    assert np.abs(p.position[4] - pts[0]).max() < 1e-9
+    assert p.key_index[3] == 3  # the closing interval: last key -> first key
+    # C1 through the seam in loop mode: velocity just before = just after t = 8.
+    h = 1e-6
+    v_before = (tr.evaluate(8.0 - h).position - tr.evaluate(8.0 - 2 * h).position) / h
+    v_after = (tr.evaluate(8.0 + 2 * h).position - tr.evaluate(8.0 + h).position) / h
+    assert v_before == pytest.approx(v_after, rel=1e-4, abs=1e-4)
+    assert tr.spacing(10.0).shape == (81, 3)
+    # Switching to a family that cannot close gives its ordinary open curve.
+    b = tr.with_options(spline="bspline")
+    assert not b.closed and b.timing_times[-1] == 6.0
+    with pytest.raises(TrackError, match="period"):
+        ObjectTrack.from_keys([0.0, 2.0, 4.0], pts[:3], closed=True)
+    with pytest.raises(TrackError, match="longer"):
+        ObjectTrack.from_keys([0.0, 2.0, 4.0], pts[:3], closed=True, period=3.0)
