@@ -7,9 +7,13 @@ uniform float u_depth_bias;  // drawn over the curve it sits on
 in vec3 in_pos;
 in vec3 in_normal;
 in float in_tint;   // 0 = object colour, 1 = white
+in vec3 in_bary;    // barycentric corner (1,0,0), (0,1,0) or (0,0,1)
+in vec3 in_edges;   // 1 where the edge opposite that corner is on the silhouette
 
 out vec3 v_normal;
 out float v_tint;
+out vec3 v_bary;
+flat out vec3 v_edges;
 
 void main() {
     vec4 c = u_mvp * vec4(in_pos, 1.0);
@@ -17,4 +21,6 @@ void main() {
     gl_Position = c;
     v_normal = mat3(u_model) * in_normal;  // rotation and uniform scale only
     v_tint = in_tint;
+    v_bary = in_bary;
+    v_edges = in_edges;
 }

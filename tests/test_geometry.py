@@ -129,7 +129,16 @@ def test_pose_matrix_places_the_dart_nose_forward() -> None:
 
 def test_dart_has_a_front_and_a_top() -> None:
     v = mesh.dart_vertices()
-    assert v.shape[1] == 7 and len(v) % 3 == 0
+    assert v.shape[1] == mesh.MESH_STRIDE and len(v) % 3 == 0
+    tris = v.reshape(-1, 3, mesh.MESH_STRIDE)
+    np.testing.assert_array_equal(tris[:, :, 7:10], np.tile(np.eye(3), (len(tris), 1, 1)))
+    # the edge the two wings share (nose to tail notch) never fades: no seam down the middle
+    for tri in tris:
+        for k in range(3):
+            a, b = np.delete(tri[:, :3], k, axis=0)
+            on_centre_line = abs(a[2]) < 1e-6 and abs(b[2]) < 1e-6 and abs(a[1]) + abs(b[1]) < 1e-6
+            if on_centre_line:
+                assert tri[0, 10 + k] == 0.0
     pos = v[:, :3]
     assert pos[:, 0].argmax() == 0 or pos[:, 0].max() == pytest.approx(0.6)
     # the fin (paler tint) sticks up, the keel only a little down: top is unmistakable

@@ -13,8 +13,9 @@ from numpy.typing import ArrayLike, NDArray
 FORWARD = np.array([1.0, 0.0, 0.0])
 UP = np.array([0.0, 1.0, 0.0])
 
-MESH_FORMAT = "3f 3f 1f"
-MESH_ATTRS = ("in_pos", "in_normal", "in_tint")
+MESH_FORMAT = "3f 3f 1f 3f 3f"
+MESH_ATTRS = ("in_pos", "in_normal", "in_tint", "in_bary", "in_edges")
+MESH_STRIDE = 13
 
 _NOSE = (0.6, 0.0, 0.0)
 _TAIL = (-0.25, 0.0, 0.0)
@@ -25,24 +26,29 @@ _FIN_ROOT_FRONT = (-0.02, 0.0, 0.0)
 _FIN_ROOT_BACK = (-0.42, 0.0, 0.0)
 _FIN_TOP = (-0.45, 0.34, 0.0)
 
-# (triangle, tint): tint 0 = object colour, towards 1 = paler
-_TRIANGLES: tuple[tuple[tuple[tuple[float, float, float], ...], float], ...] = (
-    ((_NOSE, _LEFT, _TAIL), 0.0),  # left wing, counter-clockwise seen from above
-    ((_NOSE, _TAIL, _RIGHT), 0.0),  # right wing
-    ((_NOSE, _KEEL, _TAIL), 0.0),  # keel (under)
-    ((_FIN_ROOT_FRONT, _FIN_ROOT_BACK, _FIN_TOP), 0.55),  # fin (top), paler
+# (triangle, tint, outline): tint 0 = object colour, towards 1 = paler; outline[k] = 1 if
+# the edge opposite vertex k is on the silhouette (faded for anti-aliasing), 0 if shared.
+_TRIANGLES: tuple[
+    tuple[tuple[tuple[float, float, float], ...], float, tuple[float, float, float]], ...
+] = (
+    ((_NOSE, _LEFT, _TAIL), 0.0, (1.0, 0.0, 1.0)),  # left wing, counter-clockwise from above
+    ((_NOSE, _TAIL, _RIGHT), 0.0, (1.0, 1.0, 0.0)),  # right wing
+    ((_NOSE, _KEEL, _TAIL), 0.0, (1.0, 0.0, 1.0)),  # keel (under)
+    ((_FIN_ROOT_FRONT, _FIN_ROOT_BACK, _FIN_TOP), 0.55, (1.0, 1.0, 0.0)),  # fin (top), paler
 )
 
 
 def dart_vertices() -> NDArray[np.float32]:
-    """Flat-shaded dart triangles as (V, 7) rows: position, normal, tint."""
+    """Flat-shaded dart triangles as (V, 13) rows: position, normal, tint, barycentric
+    coordinates and silhouette-edge flags (the shader fades silhouette edges over one
+    pixel, so the dart is smooth even without MSAA)."""
     rows = []
-    for tri, tint in _TRIANGLES:
+    for tri, tint, outline in _TRIANGLES:
         p = np.array(tri, dtype=np.float64)
         n = np.cross(p[1] - p[0], p[2] - p[0])
         n /= np.linalg.norm(n)
-        for v in p:
-            rows.append(np.concatenate([v, n, [tint]]))
+        for k, v in enumerate(p):
+            rows.append(np.concatenate([v, n, [tint], np.eye(3)[k], outline]))
     return np.array(rows, dtype="f4")
 
 
