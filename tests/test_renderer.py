@@ -626,3 +626,19 @@ def test_a_line_passing_behind_the_eye_is_drawn_only_where_it_is_in_front(ctx, t
     d, _ = cKDTree(px).query(pixel_centres(mask))
     assert mask.sum() > 100
     assert d.max() <= 3.0, "pixels away from the visible part of the line"
+
+
+def test_frames_without_msaa_match_4x_msaa_closely(ctx, target, scene) -> None:
+    """Lines, markers, text and the dart's silhouette carry their own anti-aliasing, so
+    the cheap samples=0 path (the window's default on software GL) looks the same."""
+    imgs = []
+    for samples in (0, 4):
+        r = Renderer(ctx, scene, (W, H), samples=samples)
+        try:
+            imgs.append(grab(r, target, 2.0, cam_of(scene), ViewOptions()).astype(int))
+        finally:
+            r.release()
+    d = np.abs(imgs[0] - imgs[1]).max(axis=2)
+    assert d.mean() < 0.5
+    assert np.percentile(d, 99.5) < 30
+    assert (d > 0).mean() < 0.05
