@@ -96,7 +96,8 @@ def test_monotone_slopes_match_scipy_pchip(x: np.ndarray, data: st.DataObject) -
     if len(x) == 2:
         assert d == pytest.approx([(y[1] - y[0]) / (x[1] - x[0])] * 2)
         return
-    ref = PchipInterpolator(x, y).derivative()(x)
+    with np.errstate(over="ignore", divide="ignore"):  # scipy's harmonic mean of tiny slopes
+        ref = PchipInterpolator(x, y).derivative()(x)
     assert d == pytest.approx(ref, rel=1e-9, abs=1e-9)
 
 
