@@ -62,3 +62,11 @@ def test_keys_prints_the_table_without_opening_a_window(
     monkeypatch.delenv("DISPLAY", raising=False)
     assert view_cli.run(parse("--keys")) == 0
     assert capsys.readouterr().out.splitlines() == help_lines()
+
+
+def test_a_missing_scene_is_an_anim_error_before_any_window(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)  # the scene is checked first, display second
+    with pytest.raises(AnimError, match=r"no-such-scene\.toml"):
+        view_cli.run(parse("no-such-scene.toml"))

@@ -160,3 +160,18 @@ def test_home_frames_the_scene_bounds(lecture: tuple[Session, Path, Wall]) -> No
     assert np.allclose(session.camera.target, (lo + hi) / 2)
     eye_to_target = np.linalg.norm(session.camera.eye - session.camera.target)
     assert eye_to_target >= np.linalg.norm(hi - lo) / 2  # the whole box is in front of the eye
+
+
+def test_reload_keeps_the_users_view_unless_the_file_moves_the_camera(
+    lecture: tuple[Session, Path, Wall],
+) -> None:
+    session, path, _ = lecture
+    good = path.read_text()
+    session.camera.orbit(30.0, 5.0)
+    turned = session.camera.eye.copy()
+    path.write_text(good.replace('ease = "linear"', 'ease = "smoothstep"'))
+    assert session.reload()
+    assert np.allclose(session.camera.eye, turned)  # an edit elsewhere: the view stays
+    path.write_text(good.replace("eye = [4.0, 14.0, 24.0]", "eye = [0.0, 5.0, 30.0]"))
+    assert session.reload()
+    assert np.allclose(session.camera.eye, [0.0, 5.0, 30.0])  # the file's new camera wins
