@@ -25,7 +25,7 @@ from anim.easing import get_easing, get_easing_derivative
 from anim.errors import AnimError, TrackError
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
-from anim.track_engine import Engine
+from anim.track_engine import Engine, EngineResult
 
 F64 = NDArray[np.float64]
 EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
@@ -381,16 +381,20 @@ class ObjectTrack:
         n1 = int(np.floor(b * fps + 1e-9))
         return np.arange(n0, n1 + 1) / fps
 
+    def _without_orientation(self, times: F64) -> EngineResult:
+        self.refresh()
+        return self._engine.evaluate(check_times(times), orientation=False)
+
     def spacing(self, fps: float) -> F64:
         """(F, 3): the position at every frame n/fps from the first to the last key (inbetweens)."""
-        return self.evaluate_many(self.frame_times(fps)).position
+        return self._without_orientation(self.frame_times(fps)).position[:, 0]
 
     def distance_graph(self, n: int = 256) -> tuple[F64, F64]:
         """t (n,) and s (n,) over one pass of the track: the distance-time curve."""
         if int(n) < 2:
             raise TrackError(f"distance_graph needs n >= 2, got {n}")
         t = np.linspace(self.timing_times[0], self.timing_times[-1], int(n)) / self.rate
-        return t, self.evaluate_many(t).s
+        return t, self._without_orientation(t).s[:, 0]
 
     @cached_property
     def length(self) -> float:

@@ -392,8 +392,18 @@ class Engine:
                 q, a = orient.squad_controls(t.rotations)
                 self.rq[o, : q.shape[0]] = q
                 self.ra[o, : a.shape[0]] = a if t.rotation == "squad" else q
+        self.rq_flat = self.rq.reshape(-1, 4)
+        self.ra_flat = self.ra.reshape(-1, 4)
+        self.rq_off = np.arange(self.n, dtype=np.intp) * kmax
+        self._tracks = list(tracks)
+        self._frames_ready = False
+
+    def _build_path_frames(self) -> None:
+        """Rotation-minimising frame tables of path-following objects (built on first use)."""
+        tracks = self._tracks
         path = np.flatnonzero(self.orient == ORIENT_CODES["path"])
         self.frame_objs = path
+        self._frames_ready = True
         if path.size:
             g = [int(clip(FRAME_SAMPLES_PER_SEGMENT * tracks[int(o)].curve.segment_count,
                              64, 4096)) for o in path]
@@ -420,10 +430,6 @@ class Engine:
             self.pf_scale = (g_arr - 1) / (self.u1[path] - self.u0[path])
             self.pf_jmax = g_arr - 2
             self.pf_up = self.up[path]
-        kmax = self.key_t.shape[1]
-        self.rq_flat = self.rq.reshape(-1, 4)
-        self.ra_flat = self.ra.reshape(-1, 4)
-        self.rq_off = np.arange(self.n, dtype=np.intp) * kmax
 
     # ------------------------------------------------------------------ evaluation
     def _columns(self) -> None:
@@ -443,8 +449,12 @@ class Engine:
         self.y0 = np.where(arc, 0.0, self.u0)
         self.y1 = np.where(arc, self.length, self.u1)
 
-    def evaluate(self, times: F64) -> EngineResult:
-        """Evaluate clock times (T,) for every object → (T, O, …) arrays."""
+    def evaluate(self, times: F64, orientation: bool = True) -> EngineResult:
+        """Evaluate clock times (T,) for every object → (T, O, …) arrays.
+
+        `orientation=False` skips the quaternions (identity) when only positions, u, s and
+        speed are wanted (frame dots, distance graphs): no frame tables are built for that.
+        """
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
         tw, dtw = wrap_time(t, self.t0, self.t1, self.rate, self.loop)
@@ -510,7 +520,13 @@ class Engine:
             speed[:, ac] = np.abs(dsdt[:, ac])
         h = g if self.all_interval else (f if self.no_interval else
                                          np.where(self.interval_based, g, f))
-        q = self._orientation(k, h, u, p, d)
+        if orientation:
+            if not self._frames_ready:
+                self._build_path_frames()
+            q = self._orientation(k, h, u, p, d)
+        else:
+            q = np.zeros((T, O, 4))
+            q[..., 3] = 1.0
         return EngineResult(p, q, u, s, speed, k)
 
     def _orientation(self, k: I64, h: F64, u: F64, p: F64, d: F64) -> F64:
