@@ -204,3 +204,19 @@ def test_no_egl_is_a_clear_setup_error(scene: Scene, monkeypatch: pytest.MonkeyP
     monkeypatch.setattr(moderngl, "create_standalone_context", broken)
     with pytest.raises(OffscreenUnavailable, match=r"EGL.*libgl1-mesa-dri.*eglGetDisplay failed"):
         OffscreenRenderer(scene, (32, 18))
+
+
+def test_set_scene_and_fps_override(scene: Scene) -> None:
+    with OffscreenRenderer(scene, (96, 54), samples=0, fps=60) as r:
+        assert r.scene.fps == 60 and r.fps == 60
+        np.testing.assert_array_equal(r.render_frame(90), r.render_time(1.5))
+        before = r.render_frame(600)
+        r.set_scene(scene.with_options(spline="bspline"))
+        after = r.render_frame(600)
+        assert np.count_nonzero(np.any(before != after, axis=2)) > 20
+        assert r.gl_error() == "GL_NO_ERROR"
+
+
+def test_wrong_buffer_is_a_clear_error(renderer: OffscreenRenderer) -> None:
+    with pytest.raises(CaptureError, match="frame buffer must be"):
+        renderer.render_into(0, np.zeros((10, 10, 3), np.uint8))

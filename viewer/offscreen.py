@@ -90,6 +90,8 @@ class OffscreenRenderer:
         self.fps = float(scene.fps if fps is None else fps)
         if not np.isfinite(self.fps) or self.fps <= 0:
             raise CaptureError(f"fps must be a positive number, got {fps!r}")
+        if self.fps != scene.fps and hasattr(scene, "replace"):
+            scene = scene.replace(fps=self.fps)  # HUD frame numbers, spacing dots follow
         self.scene = scene
         try:
             self.ctx = moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]
@@ -132,6 +134,10 @@ class OffscreenRenderer:
 
     def read_into(self, out: NDArray[np.uint8]) -> None:
         """Copy the framebuffer into ``out`` ((H, W, 3) uint8), top row first."""
+        if out.shape != self._readback.shape or out.dtype != np.uint8:
+            raise CaptureError(
+                f"frame buffer must be {self._readback.shape} uint8, got {out.shape} {out.dtype}"
+            )
         with self.ctx:
             self.fbo.read_into(self._readback, components=3, alignment=1)
         np.copyto(out, self._readback[::-1])
@@ -154,8 +160,9 @@ class OffscreenRenderer:
 
     def set_scene(self, scene: Scene) -> None:
         """Swap in an edited scene (static geometry is rebuilt once, here)."""
+        with self.ctx:
+            self.renderer.set_scene(scene)
         self.scene = scene
-        self.renderer.set_scene(scene)
 
     # ----------------------------------------------------------------- lifetime
 
