@@ -584,3 +584,43 @@ def test_capture_restores_the_switch_interval(tmp_path: Path) -> None:
     with pytest.raises(RuntimeError):
         capture(FakeSource(fail_at=1), open_sink(tmp_path / "b", range(3), (W, H), 30.0), range(3))
     assert sys.getswitchinterval() == before
+
+
+class Stopwatch:
+    """Records (start, end) of every call, on the monotonic clock."""
+
+    def __init__(self) -> None:
+        self.spans: list[tuple[float, float]] = []
+
+    def run(self, seconds: float) -> None:
+        start = time.monotonic()
+        time.sleep(seconds)  # releases the GIL, like GL/encoder work in C
+        self.spans.append((start, time.monotonic()))
+
+
+def test_rendering_and_writing_overlap(tmp_path: Path) -> None:
+    """While frame n is being written, frame n + 1 is already being rendered."""
+    render_clock, write_clock = Stopwatch(), Stopwatch()
+
+    class SlowSource(FakeSource):
+        def render_into(self, n: int, out: NDArray[np.uint8]) -> None:
+            render_clock.run(0.02)
+            super().render_into(n, out)
+
+    class SlowSink(BrokenSink):
+        def write(self, index: int, frame: NDArray[np.uint8]) -> None:
+            write_clock.run(0.02)
+            self.frames_written += 1
+
+        def close(self) -> bool:
+            return True
+
+    capture(SlowSource(), SlowSink(tmp_path / "x"), range(12))
+    overlaps = sum(
+        1
+        for r0, r1 in render_clock.spans
+        for w0, w1 in write_clock.spans
+        if min(r1, w1) > max(r0, w0)
+    )
+    assert len(write_clock.spans) == 12
+    assert overlaps >= 6  # a serial pipeline would have none
