@@ -57,7 +57,16 @@ HUD_OBJECTS = 4  # objects with a line of their own in the HUD
 GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
-OBJECT_SCALE = 0.09  # dart length as a fraction of the scene's bounding-box diagonal
+# Dart length (world units) from the scene, the smallest of: a fraction of the scene's
+# key-box diagonal, of the object's own key-box diagonal, and of the distance to the
+# nearest other object (crowds), so darts never hide the paths they fly along.
+OBJECT_SCALE = 0.12
+OBJECT_PATH_SCALE = 0.3
+OBJECT_SPACING_SCALE = 0.4
+# With few objects (<= HUD_OBJECTS) a dart far from the eye grows, up to OBJECT_MAX_GROW
+# times (and never past its spacing limit), to stay OBJECT_MIN_PX x frame height long.
+OBJECT_MIN_PX = 0.06
+OBJECT_MAX_GROW = 2.5
 HUD_SIZE = (720, 300)
 HELP_SIZE = (820, 640)
 CAPTION_SIZE = (300, 22)
@@ -79,6 +88,55 @@ def key_bounds(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
     allp = np.vstack(pts)
     return allp.min(axis=0), allp.max(axis=0)
+
+
+def object_sizes(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(size, largest size) per object: the dart's length in world units and how far the
+    on-screen floor (`OBJECT_MIN_PX`) may grow it. Depends only on the keys (not the
+    family), like the grid; see OBJECT_SCALE and friends for the rule."""
+    objs = list(scene.objects)
+    if not objs:
+        return np.zeros(0), np.zeros(0)
+    lo, hi = key_bounds(scene)
+    diag = float(np.linalg.norm(hi - lo)) or 1.0
+    keys = [np.asarray(o.curve.keys, dtype=np.float64)[:, :3] for o in objs]
+    own_lo = np.array([k.min(axis=0) for k in keys])
+    own_hi = np.array([k.max(axis=0) for k in keys])
+    own = np.linalg.norm(own_hi - own_lo, axis=1)
+    size = np.full(len(objs), OBJECT_SCALE * diag)
+    size = np.where(own > 0.0, np.minimum(size, OBJECT_PATH_SCALE * own), size)
+    spacing = np.full(len(objs), np.inf)
+    if len(objs) > 1:
+        centre = (own_lo + own_hi) / 2.0
+        d = np.linalg.norm(centre[:, None, :] - centre[None, :, :], axis=2)
+        np.fill_diagonal(d, np.inf)
+        nearest = d.min(axis=1)
+        spacing = np.where(nearest > 0.0, OBJECT_SPACING_SCALE * nearest, np.inf)
+        size = np.minimum(size, spacing)
+    size = np.maximum(size, 1e-3 * diag)
+    grow = OBJECT_MAX_GROW if len(objs) <= HUD_OBJECTS else 1.0
+    return size, np.maximum(np.minimum(grow * size, spacing), size)
+
+
+def screen_sizes(
+    sizes: NDArray[np.float64],
+    largest: NDArray[np.float64],
+    positions: NDArray[np.float64],
+    vp: NDArray[np.float64],
+    focal: float,
+) -> NDArray[np.float64]:
+    """Dart lengths this frame: `sizes`, grown towards `largest` where the dart would be
+    shorter on screen than OBJECT_MIN_PX of the frame height. `focal` is the projection's
+    [1, 1] entry (pixels per unit at depth 1 = focal * height / 2)."""
+    w = np.column_stack([positions, np.ones(len(positions))]) @ vp[3]
+    need = 2.0 * OBJECT_MIN_PX * np.where(w > 0.0, w, 0.0) / max(focal, 1e-12)
+    return np.clip(need, sizes, largest)
+
+
+def triad_count(object_count: int) -> int:
+    """Objects that get an axis triad: all of a few, only the first (the one the HUD
+    describes) in a crowd, where a hundred triads are clutter."""
+    return object_count if object_count <= HUD_OBJECTS else min(object_count, 1)
 
 
 def curve_samples(
@@ -283,7 +341,7 @@ class Renderer:
         lo, hi = key_bounds(scene)
         self._bounds = (lo, hi)
         diag = float(np.linalg.norm(hi - lo)) or 1.0
-        self._object_scale = OBJECT_SCALE * diag
+        self._object_sizes, self._object_largest = object_sizes(scene)
         up = np.asarray(scene.camera.up, dtype=np.float64)
         light = np.full(3, 0.4)
         light[geo.up_axis(up)] = 0.85 * float(np.sign(up[geo.up_axis(up)]) or 1.0)
@@ -497,7 +555,8 @@ class Renderer:
             ]
         )
         if options.show_object:
-            self._draw_objects(vp, poses, options.show_triad)
+            focal = float(camera.projection_matrix(w / h)[1, 1])
+            self._draw_objects(vp, focal, poses, options.show_triad)
 
         ctx.copy_framebuffer(target, fbo)
         # The 2-D overlays go straight into the resolved target: they are anti-aliased on
@@ -523,20 +582,24 @@ class Renderer:
                 _u(prog, "u_depth_bias").value = bias
                 batch.draw()
 
-    def _draw_objects(self, vp: NDArray[np.float64], poses: Any, show_triad: bool) -> None:
+    def _draw_objects(
+        self, vp: NDArray[np.float64], focal: float, poses: Any, show_triad: bool
+    ) -> None:
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
         _u(self._mesh, "u_light").value = self._light
         _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
         _u(self._line, "u_depth_bias").value = 0.0
+        sizes = screen_sizes(self._object_sizes, self._object_largest, positions, vp, focal)
+        triads = triad_count(len(self._info)) if show_triad else 0
         for i, info in enumerate(self._info):
-            model = dart.pose_matrix(positions[i], quats[i], self._object_scale)
+            model = dart.pose_matrix(positions[i], quats[i], float(sizes[i]))
             mvp = gl_bytes(vp @ model)
             _u(self._mesh, "u_mvp").write(mvp)
             _u(self._mesh, "u_model").write(gl_bytes(model))
             _u(self._mesh, "u_color").value = info.color
             self._mesh_vao.render(moderngl.TRIANGLES)
-            if show_triad and self._triad is not None:
+            if i < triads and self._triad is not None:
                 _u(self._line, "u_mvp").write(mvp)
                 _u(self._line, "u_depth_bias").value = OBJECT_DEPTH_BIAS
                 self._triad.draw()

@@ -1,0 +1,224 @@
+"""Object size and axis triads follow the scene: darts never hide a crowd's paths, a far
+dart stays readable, triads only where they can be read.
+
+Oracles: the camera's projection (checked against closed forms in test_camera), pixels
+of real offscreen frames, and scale/translation invariance of the size rule.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import moderngl
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from viewer import renderer as rmod
+from viewer.camera import OrbitCamera
+from viewer.options import ViewOptions
+from viewer.renderer import Renderer
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+NOTHING = dict(
+    show_grid=False,
+    show_axes=False,
+    show_polygon=False,
+    show_curve=False,
+    show_ticks=False,
+    show_spacing=False,
+    show_graph=False,
+    show_hud=False,
+    show_object=False,
+    show_triad=False,
+)
+SIZE = (640, 360)
+
+
+@pytest.fixture(scope="module")
+def ctx() -> Iterator[moderngl.Context]:
+    c = moderngl.create_standalone_context(backend="egl")
+    yield c
+    c.release()
+
+
+@pytest.fixture(autouse=True)
+def _no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
+    yield
+    assert ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture(scope="module")
+def target(ctx: moderngl.Context) -> moderngl.Framebuffer:
+    return ctx.framebuffer(ctx.renderbuffer(SIZE, 4))
+
+
+@pytest.fixture(scope="module")
+def crowd() -> Any:
+    from anim.scene import load_scene
+
+    return load_scene(SCENES / "crowd.json")
+
+
+@pytest.fixture(scope="module")
+def crowd_renderer(ctx: moderngl.Context, crowd: Any) -> Iterator[Renderer]:
+    r = Renderer(ctx, crowd, SIZE, samples=0)
+    yield r
+    r.release()
+
+
+def grab(r: Renderer, fbo: moderngl.Framebuffer, t: float, cam: OrbitCamera, **show: bool) -> Any:
+    r.render(fbo, t, cam, ViewOptions(**{**NOTHING, **show}))
+    w, h = fbo.size
+    img = np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1]
+    return img.astype(int)
+
+
+def project(cam: OrbitCamera, pts: Any, size: tuple[int, int] = SIZE) -> np.ndarray:
+    w, h = size
+    p = np.atleast_2d(np.asarray(pts, dtype=np.float64))
+    clip = np.column_stack([p, np.ones(len(p))]) @ cam.view_projection(w / h).T
+    ndc = clip[:, :3] / clip[:, 3:]
+    return np.column_stack([(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h])
+
+
+def changed(a: np.ndarray, b: np.ndarray, tol: int = 24) -> np.ndarray:
+    return np.abs(a - b).max(axis=2) > tol
+
+
+def test_crowd_darts_leave_the_paths_visible(crowd_renderer, target, crowd) -> None:
+    """Before: darts 9 % of the scene diagonal long hid 60 % of the crowd's curve pixels."""
+    cam = OrbitCamera.from_scene(crowd.camera)
+    curves = grab(crowd_renderer, target, 3.3, cam, show_curve=True)
+    both = grab(crowd_renderer, target, 3.3, cam, show_curve=True, show_object=True)
+    bg = np.rint(np.array(ViewOptions().background) * 255)
+    curve_px = np.abs(curves - bg).max(axis=2) > 24
+    covered = changed(curves, both) & curve_px
+    assert curve_px.sum() > 5000
+    assert covered.sum() / curve_px.sum() < 0.2
+    # and every dart is still there: a patch at each projected position on screen
+    pos = project(cam, crowd.evaluate(3.3).positions)
+    drawn = changed(curves, both, tol=10)
+    inside = (
+        (pos[:, 0] > 2) & (pos[:, 0] < SIZE[0] - 2) & (pos[:, 1] > 2) & (pos[:, 1] < SIZE[1] - 2)
+    )
+    ys, xs = np.nonzero(drawn)
+    lit = np.column_stack([xs + 0.5, ys + 0.5])
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(lit).query(pos[inside])
+    assert np.mean(d < 3.0) > 0.9
+
+
+def test_only_the_first_object_of_a_crowd_has_a_triad(crowd_renderer, target, crowd) -> None:
+    cam = OrbitCamera.from_scene(crowd.camera)
+    plain = grab(crowd_renderer, target, 3.3, cam, show_object=True)
+    triad = grab(crowd_renderer, target, 3.3, cam, show_object=True, show_triad=True)
+    diff = changed(plain, triad, tol=10)
+    assert diff.sum() > 5, "the first object's triad is drawn"
+    first = project(cam, crowd.evaluate(3.3).positions[0])[0]
+    ys, xs = np.nonzero(diff)
+    dist = np.hypot(xs + 0.5 - first[0], ys + 0.5 - first[1])
+    # the triad is 0.7 dart lengths; the dart is a few dozen pixels at most here
+    assert dist.max() < 40, "triad pixels far from the first object"
+
+
+def test_every_object_of_a_small_scene_has_a_triad(ctx, target) -> None:
+    from anim.scene import load_scene
+
+    scene = load_scene(SCENES / "slerp_vs_squad.toml")
+    assert len(scene.objects) == 2
+    cam = OrbitCamera.from_scene(scene.camera)
+    r = Renderer(ctx, scene, SIZE, samples=0)
+    try:
+        plain = grab(r, target, 1.0, cam, show_object=True)
+        triad = grab(r, target, 1.0, cam, show_object=True, show_triad=True)
+    finally:
+        r.release()
+    diff = changed(plain, triad, tol=10)
+    ys, xs = np.nonzero(diff)
+    for p in project(cam, scene.evaluate(1.0).positions):
+        near = np.hypot(xs + 0.5 - p[0], ys + 0.5 - p[1]) < 60
+        assert near.sum() > 5, f"no triad near the object at {p}"
+
+
+def test_a_far_dart_keeps_a_readable_size_on_screen(ctx, target) -> None:
+    """Seen from far away the lecture's dart grows to OBJECT_MIN_PX of the frame height
+    (before: about a third of that)."""
+    from anim.scene import load_scene
+
+    scene = load_scene(SCENES / "lecture.toml")
+    r = Renderer(ctx, scene, SIZE, samples=0)
+    cam = OrbitCamera.from_scene(scene.camera)
+    cam.zoom(-14)  # 4.4x farther
+    try:
+        lengths = []
+        for t in (20.0, 42.0, 57.0):
+            img = grab(r, target, t, cam, show_object=True)
+            bg = np.rint(np.array(ViewOptions().background) * 255)
+            ys, xs = np.nonzero(np.abs(img - bg).max(axis=2) > 24)
+            assert len(xs) > 10
+            pts = np.column_stack([xs, ys]).astype(float)
+            # longest extent of the patch (the dart may be foreshortened, not lengthened)
+            span = max(
+                np.ptp(pts @ np.array([np.cos(a), np.sin(a)])) for a in np.linspace(0, np.pi, 36)
+            )
+            lengths.append(span)
+    finally:
+        r.release()
+    assert max(lengths) >= 0.8 * rmod.OBJECT_MIN_PX * SIZE[1]
+    # but never bigger than OBJECT_MAX_GROW times its own size allows
+    largest = rmod.object_sizes(scene)[1][0]
+    focal = float(cam.projection_matrix(SIZE[0] / SIZE[1])[1, 1])
+    for t in (20.0, 42.0, 57.0):
+        p = np.append(scene.evaluate(t).positions[0], 1.0)
+        w = float(cam.view_projection(SIZE[0] / SIZE[1])[3] @ p)
+        assert max(lengths) <= largest * focal * SIZE[1] / 2 / w * 1.1 + 3
+
+
+def _fake_scene(boxes: list[np.ndarray]) -> Any:
+    objs = [SimpleNamespace(curve=SimpleNamespace(keys=k)) for k in boxes]
+    return SimpleNamespace(objects=objs)
+
+
+keysets = st.lists(
+    st.lists(
+        st.tuples(*[st.floats(-50, 50, allow_nan=False) for _ in range(3)]),
+        min_size=2,
+        max_size=6,
+    ),
+    min_size=1,
+    max_size=7,
+)
+
+
+@given(keysets, st.floats(0.01, 100.0), st.tuples(*[st.floats(-100, 100) for _ in range(3)]))
+def test_object_sizes_scale_with_the_scene_and_ignore_where_it_is(keys, k, shift) -> None:
+    boxes = [np.array(ks, dtype=np.float64) for ks in keys]
+    assume(np.linalg.norm(np.ptp(np.vstack(boxes), axis=0)) > 1e-3)  # a scene with a size
+    size, largest = rmod.object_sizes(_fake_scene(boxes))
+    moved, moved_largest = rmod.object_sizes(_fake_scene([k * b + np.array(shift) for b in boxes]))
+    np.testing.assert_allclose(moved, k * size, rtol=1e-6, atol=1e-9 * k)
+    np.testing.assert_allclose(moved_largest, k * largest, rtol=1e-6, atol=1e-9 * k)
+    assert np.all(size > 0) and np.all(largest >= size)
+    # a dart is never longer than OBJECT_PATH_SCALE of its own keys' box (when it has one)
+    own = np.array([np.linalg.norm(np.ptp(b, axis=0)) for b in boxes])
+    assert np.all((own == 0) | (size <= rmod.OBJECT_PATH_SCALE * own * (1 + 1e-9) + 1e-9))
+
+
+def test_crowd_darts_are_shorter_than_the_gap_to_their_neighbours(crowd) -> None:
+    size, largest = rmod.object_sizes(crowd)
+    np.testing.assert_array_equal(size, largest)  # a crowd's darts never grow
+    centres = np.array(
+        [(np.min(o.curve.keys, axis=0) + np.max(o.curve.keys, axis=0)) / 2 for o in crowd.objects]
+    )
+    d = np.linalg.norm(centres[:, None] - centres[None], axis=2)
+    np.fill_diagonal(d, np.inf)
+    # two neighbouring darts side by side still leave a gap between them
+    assert np.all(size + size[d.argmin(axis=1)] < d.min(axis=1))
+    assert rmod.triad_count(len(crowd.objects)) == 1
+    assert rmod.triad_count(3) == 3
