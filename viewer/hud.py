@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -153,7 +154,7 @@ def draw_text_image(
     step = font_size + 4
     pw, ph = panel_size(lines, font_size, pad)
     panel_w, panel_h = min(w, pw), min(h, ph)
-    panel = np.asarray(panel_color, dtype=np.uint16)
+    panel = np.asarray(panel_color, dtype=np.uint32)
     out[:panel_h, :panel_w] = panel_color
     for i, (line, alpha) in enumerate(zip(lines, _line_alphas(lines, font_size), strict=True)):
         y = pad + i * step
@@ -163,11 +164,26 @@ def draw_text_image(
         x1 = min(pad + alpha.shape[1], panel_w)
         if x1 <= pad:
             continue
-        a = alpha[: y1 - y, : x1 - pad].astype(np.uint16)[:, :, None]
-        color = np.array([*line.color[:3], 255], dtype=np.uint16)
-        # integer "over": (panel * (255 - a) + color * a + 127) // 255, same on every machine
-        out[y:y1, pad:x1] = ((panel * (255 - a) + color * a + 127) // 255).astype(np.uint8)
+        a = alpha[: y1 - y, : x1 - pad].astype(np.uint32)
+        out[y:y1, pad:x1] = _over(np.asarray(line.color[:3], dtype=np.uint32), a, panel)
     return out
+
+
+def _over(color: NDArray[np.uint32], a: NDArray[np.uint32], panel: NDArray[np.uint32]) -> Any:
+    """Text of `color` with coverage `a` (0..255) over the RGBA `panel`, straight (not
+    premultiplied) alpha as the HUD shader blends it, in integers (same on every machine).
+    A transparent panel gives the text colour itself with alpha = coverage."""
+    pa = panel[3]
+    wa = a * 255  # text weight, scaled by 255
+    wp = pa * (255 - a)  # panel weight
+    total = wa + wp  # output alpha * 255
+    safe = np.maximum(total, 1)
+    rgb = (color[None, None, :] * wa[:, :, None] + panel[None, None, :3] * wp[:, :, None]) + (
+        safe[:, :, None] // 2
+    )
+    rgb = np.where(total[:, :, None] > 0, rgb // safe[:, :, None], 0)
+    alpha = (total + 127) // 255
+    return np.concatenate([rgb, alpha[:, :, None]], axis=2).astype(np.uint8)
 
 
 class TextLayer:
@@ -254,6 +270,10 @@ def graph_points(t: ArrayLike, s: ArrayLike) -> NDArray[np.float64]:
     return np.column_stack([x, y, np.zeros_like(x)])
 
 
+GRAPH_PAD = 10  # panel margin around the graph's axes, pixels
+GRAPH_TITLE = 22  # height of the title band at the top of the panel, pixels
+
+
 def graph_rect(
     viewport: tuple[int, int], size: tuple[int, int] = (260, 150), margin: int = 16
 ) -> tuple[float, float, float, float]:
@@ -262,6 +282,33 @@ def graph_rect(
     w = float(min(size[0], max(vw // 3, 40)))
     h = float(min(size[1], max(vh // 3, 30)))
     return vw - margin - w, float(margin) + 18.0, w, h
+
+
+def graph_panel_rect(viewport: tuple[int, int]) -> tuple[float, float, float, float]:
+    """(x, y, w, h), origin bottom left, of the panel behind the inset graph: the graph's
+    axes plus GRAPH_PAD on every side and the title band (GRAPH_TITLE) on top, so the
+    title is part of the panel, the same width and aligned with it."""
+    x, y, w, h = graph_rect(viewport)
+    p = float(GRAPH_PAD)
+    return x - p, y - p, w + 2 * p, h + 2 * p + GRAPH_TITLE
+
+
+def graph_title_origin(viewport: tuple[int, int], pad: int = 8) -> tuple[int, int]:
+    """Top-left pixel (origin top left) at which to draw a text layer with `pad` pixels of
+    padding so its text starts at the graph's left axis, inside the title band."""
+    x, _, _, _ = graph_rect(viewport)
+    _, py, _, ph = graph_panel_rect(viewport)
+    top = viewport[1] - (py + ph)  # panel top, measured from the top of the frame
+    return round(x) - pad, round(top) + 3 - pad
+
+
+def fit_title(choices: Sequence[str], width: float, font_size: int, pad: int = 8) -> str:
+    """The first (longest, most informative) of `choices` whose text fits `width` pixels
+    (the graph's width); the last one if none does."""
+    for text in choices:
+        if panel_size([TextLine(text)], font_size, pad)[0] - 2 * pad <= width:
+            return text
+    return choices[-1] if choices else ""
 
 
 def ortho_pixels(viewport: tuple[int, int]) -> NDArray[np.float64]:

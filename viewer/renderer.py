@@ -69,7 +69,7 @@ OBJECT_MIN_PX = 0.06
 OBJECT_MAX_GROW = 2.5
 HUD_SIZE = (720, 300)
 HELP_SIZE = (820, 640)
-CAPTION_SIZE = (300, 22)
+CAPTION_SIZE = (300, 32)
 
 
 def curve_color(color: Sequence[float]) -> tuple[float, float, float, float]:
@@ -318,7 +318,8 @@ class Renderer:
         self._help_text = hud.TextLayer(
             ctx, HELP_SIZE, font_size=16, panel_color=hud.HELP_PANEL_COLOR
         )
-        self._caption = hud.TextLayer(ctx, CAPTION_SIZE, font_size=13)
+        # transparent: the title's text sits on the graph panel, which includes a band for it
+        self._caption = hud.TextLayer(ctx, CAPTION_SIZE, font_size=13, panel_color=(0, 0, 0, 0))
         self._color_rb: moderngl.Renderbuffer | None = None
         self._depth_rb: moderngl.Renderbuffer | None = None
         self._fbo: moderngl.Framebuffer | None = None
@@ -417,15 +418,34 @@ class Renderer:
             self._spacing,
             self._graph,
         ]
-        lengths = [i.length for i in self._info]
-        self._caption.set_lines(
-            [
-                hud.TextLine(
-                    f"s(t)   L = {max(lengths, default=0.0):.4g}   T = {scene.duration:.4g} s",
-                    hud.DIM_COLOR,
-                )
-            ]
-        )
+        self._graph_count = len(graphs)
+        self._set_caption()
+
+    def _title_choices(self) -> list[str]:
+        """The s(t) panel's title, most informative first (the widest that fits is shown)."""
+        if not self._info:
+            return ["s(t)"]
+        if self._graph_count > 1:
+            n, total = self._graph_count, len(self._info)
+            count = f"{n} of {total} objects" if n < total else f"{n} objects"
+            return [f"s(t) / L   {count}", "s(t) / L", "s(t)"]
+        first = self._info[0]
+        span = first.t_range[1] - first.t_range[0]
+        pass_ = "   one pass" if first.loop != "once" else ""
+        return [
+            f"s(t)   L = {first.length:.4g}   T = {span:.4g} s{pass_}",
+            f"s(t)   L = {first.length:.4g}   T = {span:.4g} s",
+            f"s(t)   L = {first.length:.4g}",
+            "s(t)",
+        ]
+
+    def _set_caption(self) -> None:
+        """Title of the s(t) panel for this scene and frame width (once per change)."""
+        if not hasattr(self, "_info"):
+            return  # resize before the first set_scene
+        width = hud.graph_rect(self.size)[2]
+        text = hud.fit_title(self._title_choices(), width, self._caption.font_size)
+        self._caption.set_lines([hud.TextLine(text, hud.DIM_COLOR)])
 
     def _ensure_ticks(self, tick_ds: float | None) -> None:
         """Tick marks for both modes for this Δs (rebuilt only when Δs changes)."""
@@ -475,12 +495,13 @@ class Renderer:
         self._color_rb = self.ctx.renderbuffer((w, h), 4, samples=self.samples)
         self._depth_rb = self.ctx.depth_renderbuffer((w, h), samples=self.samples)
         self._fbo = self.ctx.framebuffer(self._color_rb, self._depth_rb)
-        rect = hud.graph_rect(self.size)
-        cx, cy = rect[0] + rect[2] / 2, rect[1] + rect[3] / 2
+        px, py, pw, ph = hud.graph_panel_rect(self.size)
+        # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
         panel = geo.sprite_instances(
-            [[cx, cy, 0.0]], [[rect[2] / 2 + 10, rect[3] / 2 + 10]], GRAPH_PANEL, geo.SHAPE_RECT
+            [[px + pw / 2, py + ph / 2, 0.0]], [[pw / 2, ph / 2]], GRAPH_PANEL, geo.SHAPE_RECT
         )
         self._graph_panel_vbo.write(panel.tobytes())
+        self._set_caption()
 
     def _release_fbo(self) -> None:
         for obj in (self._fbo, self._color_rb, self._depth_rb):
@@ -627,8 +648,7 @@ class Renderer:
             if self._cursor_dot is not None:
                 _u(self._sprite, "u_mvp").write(gl_bytes(unit @ _translate(x, y)))
                 self._cursor_dot.draw()
-        x0, y0, _, gh = rect
-        self._blit(self._caption, int(x0), int(self.size[1] - (y0 + gh) - CAPTION_SIZE[1] - 12))
+        self._blit(self._caption, *hud.graph_title_origin(self.size))
 
     def _blit(self, layer: hud.TextLayer, x: int, y: int) -> None:
         """Draw a text layer at (x, y) pixels from the top left, pixel for pixel."""

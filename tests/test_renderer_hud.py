@@ -1,0 +1,140 @@
+"""The s(t) inset and the HUD text on real frames: the title belongs to the graph panel
+(same rectangle, aligned with the axes), text blends like the shader expects.
+
+Oracles: pixel rectangles found in rendered frames, the float "over" formula.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import moderngl
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from viewer import hud
+from viewer.camera import OrbitCamera
+from viewer.options import ViewOptions
+from viewer.renderer import Renderer
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+GRAPH_ONLY = dict(
+    show_grid=False,
+    show_axes=False,
+    show_polygon=False,
+    show_curve=False,
+    show_ticks=False,
+    show_spacing=False,
+    show_graph=True,
+    show_hud=False,
+    show_object=False,
+    show_triad=False,
+)
+
+
+@pytest.fixture(scope="module")
+def ctx() -> Iterator[moderngl.Context]:
+    c = moderngl.create_standalone_context(backend="egl")
+    yield c
+    c.release()
+
+
+@pytest.fixture(autouse=True)
+def _no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
+    yield
+    assert ctx.error == "GL_NO_ERROR"
+
+
+def render(ctx: moderngl.Context, scene: Any, size: tuple[int, int], t: float = 13.3) -> Any:
+    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    r = Renderer(ctx, scene, size, samples=0)
+    try:
+        r.render(fbo, t, OrbitCamera.from_scene(scene.camera), ViewOptions(**GRAPH_ONLY))
+        img = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)
+    finally:
+        r.release()
+        _spare(ctx).use()  # never release the bound framebuffer (moderngl re-binds it)
+        fbo.release()
+    return img[::-1].astype(int)
+
+
+_SPARE: dict[int, moderngl.Framebuffer] = {}
+
+
+def _spare(ctx: moderngl.Context) -> moderngl.Framebuffer:
+    if id(ctx) not in _SPARE:
+        _SPARE[id(ctx)] = ctx.framebuffer(ctx.renderbuffer((4, 4), 4))
+    return _SPARE[id(ctx)]
+
+
+def lecture() -> Any:
+    from anim.scene import load_scene
+
+    return load_scene(SCENES / "lecture.toml")
+
+
+@pytest.mark.parametrize("size", [(1280, 720), (640, 360), (320, 240)])
+def test_graph_title_is_inside_one_panel_aligned_with_the_axes(ctx, size) -> None:
+    """Before: the title had a box of its own, narrower than the panel and offset from it."""
+    img = render(ctx, lecture(), size)
+    bg = np.rint(np.array(ViewOptions().background) * 255)
+    drawn = np.abs(img - bg).max(axis=2) > 3
+    ys, xs = np.nonzero(drawn)
+    y0, y1, x0, x1 = ys.min(), ys.max(), xs.min(), xs.max()
+    # everything drawn is one solid rectangle: background shows nowhere inside its bounding
+    # box (but where anti-aliased text edges pass through its colour: a few pixels a row)
+    box = drawn[y0 : y1 + 1, x0 : x1 + 1]
+    assert (~box).mean(axis=1).max() < 0.1
+    assert box[[0, -1]].all() and box[:, [0, -1]].all()  # a panel edge all round
+    # the rectangle is the panel the layout promises (origin bottom left there)
+    px, py, pw, ph = hud.graph_panel_rect(size)
+    assert (x0, x1 + 1) == pytest.approx((px, px + pw), abs=1)
+    assert (y0, y1 + 1) == pytest.approx((size[1] - py - ph, size[1] - py), abs=1)
+    # the title's text sits in the band above the axes, starting at the left axis
+    gx, gy, _, gh = hud.graph_rect(size)
+    top_of_axes = int(size[1] - (gy + gh))
+    band = img[y0:top_of_axes, x0 : x1 + 1]
+    ink = band.max(axis=2) > 90
+    assert ink.sum() > 30, "the title is drawn"
+    cols = np.nonzero(ink.any(axis=0))[0] + x0
+    assert abs(cols.min() - gx) <= 2.5  # glyph side bearing
+    assert cols.max() < x1 - 2  # fits inside the panel
+
+
+def test_title_says_what_the_graph_shows() -> None:
+    r_scene = lecture()
+    choices = []
+    for size in ((1280, 720), (320, 240)):
+        w = hud.graph_rect(size)[2]
+        length = r_scene.objects[0].arclength.length
+        full = f"s(t)   L = {length:.4g}   T = 60 s"
+        fitted = hud.fit_title([full, "s(t)"], w, 13)
+        choices.append(fitted)
+    assert choices[0].startswith("s(t)   L = 41.99")
+    assert choices[1] == "s(t)"  # 106 px: the short form
+
+
+@given(
+    st.tuples(*[st.integers(0, 255) for _ in range(3)]),
+    st.tuples(*[st.integers(0, 255) for _ in range(4)]),
+    st.integers(0, 255),
+)
+def test_text_over_panel_is_straight_alpha_over(color, panel, a) -> None:
+    """draw_text_image's integer blend = the float "over" for straight alpha, within 1."""
+    out = hud._over(
+        np.array(color, dtype=np.uint32),
+        np.array([[a]], dtype=np.uint32),
+        np.array(panel, dtype=np.uint32),
+    )[0, 0].astype(float)
+    ca, pa = a / 255.0, panel[3] / 255.0
+    alpha = ca + pa * (1 - ca)
+    assert out[3] == pytest.approx(255 * alpha, abs=0.51)
+    if alpha > 0:
+        rgb = (np.array(color) * ca + np.array(panel[:3]) * pa * (1 - ca)) / alpha
+        np.testing.assert_allclose(out[:3], rgb, atol=0.51)
+    else:
+        np.testing.assert_array_equal(out[:3], 0)
