@@ -337,27 +337,41 @@ class ObjectTrack:
         u = np.append(u, b[-1])
         return np.asarray(self.curve.evaluate(u), dtype=np.float64)
 
+    def tick_parameters(
+        self, mode: str = "arclength", count: int | None = None, ds: float | None = None
+    ) -> F64:
+        """u of tick marks: equal arc length (`arclength`) or equal parameter steps (`parameter`).
+
+        `ds` is the spacing (distance, or Δu), ends included where they fall on the grid;
+        otherwise `count` ticks from end to end (default 8 per segment + 1).
+        """
+        if mode not in ("arclength", "parameter"):
+            raise TrackError(f"tick mode {mode!r} is not 'arclength' or 'parameter'")
+        u0, u1 = self.curve.domain
+        total = self.length if mode == "arclength" else u1 - u0
+        if ds is not None:
+            try:
+                step = float(ds)
+            except (TypeError, ValueError):
+                raise TrackError(f"tick spacing ds must be a number, got {ds!r}") from None
+            if not (np.isfinite(step) and step > 0):
+                raise TrackError(f"tick spacing ds must be > 0, got {ds}")
+            n = int(np.floor(total / step * (1 + 1e-12))) + 1
+            if n > 1_000_000:
+                raise TrackError(f"tick spacing ds = {ds} would make {n} ticks; at most 1000000")
+            x: F64 = np.arange(n, dtype=np.float64) * step
+        else:
+            x = np.linspace(0.0, total, self._tick_count(count), dtype=np.float64)
+        if mode == "parameter":
+            return u0 + x
+        self.refresh()
+        return self._engine.backend.u_of_s(np.zeros(x.shape[0], dtype=np.intp), x)
+
     def ticks(
         self, mode: str = "arclength", count: int | None = None, ds: float | None = None
     ) -> tuple[F64, F64]:
         """Tick positions (K, 3) and unit tangents (K, 3) at equal arc length or equal u."""
-        u0, u1 = self.curve.domain
-        if mode == "arclength":
-            if ds is not None:
-                if not ds > 0:
-                    raise TrackError(f"tick spacing ds must be > 0, got {ds}")
-                u = np.asarray(self.arclength.tick_parameters(float(ds)), dtype=np.float64)
-            else:
-                u = np.asarray(self.arclength.equal_arc_parameters(self._tick_count(count)))
-        elif mode == "parameter":
-            if ds is not None:
-                if not ds > 0:
-                    raise TrackError(f"tick spacing ds must be > 0, got {ds}")
-                u = np.arange(u0, u1 + 1e-12 * max(1.0, abs(u1)), float(ds))
-            else:
-                u = np.linspace(u0, u1, self._tick_count(count))
-        else:
-            raise TrackError(f"tick mode {mode!r} is not 'arclength' or 'parameter'")
+        u = self.tick_parameters(mode, count, ds)
         pos = np.asarray(self.curve.evaluate(u), dtype=np.float64).reshape(-1, 3)
         d = np.asarray(self.curve.derivative(u), dtype=np.float64).reshape(-1, 3)
         ln = np.linalg.norm(d, axis=1, keepdims=True)
@@ -367,7 +381,7 @@ class ObjectTrack:
     def _tick_count(self, count: int | None) -> int:
         if count is None:
             return 8 * self.curve.segment_count + 1
-        if int(count) < 2:
+        if isinstance(count, bool) or not isinstance(count, int | np.integer) or int(count) < 2:
             raise TrackError(f"tick count must be >= 2, got {count}")
         return int(count)
 
@@ -398,7 +412,9 @@ class ObjectTrack:
 
     @cached_property
     def length(self) -> float:
-        return float(self.arclength.length)
+        """Path length L (from the track's own Gauss–Legendre table; equals arclength.length)."""
+        self.refresh()
+        return float(self._engine.length[0])
 
     def describe(self) -> str:
         return (f"{self.name}: {self.curve.describe()}, timing {self.timing}, ease {self.ease},"

@@ -226,13 +226,18 @@ def test_drawing_helpers() -> None:
     assert line.shape == (5 * 16 + 1, 3)
     assert np.abs(line[::16] - KEYS).max() < 1e-12
     pos, tan = tr.ticks("arclength", count=11)
-    s = tr.arclength.s(np.array([tr.arclength.u(0.0)]))
-    assert s[0] == pytest.approx(0.0, abs=1e-12)
-    gaps = [arc(tr, a, b) for a, b in zip(tr.arclength.equal_arc_parameters(11)[:-1],
-                                          tr.arclength.equal_arc_parameters(11)[1:],
-                                          strict=True)]
-    assert gaps == pytest.approx([tr.length / 10] * 10, rel=1e-8)
+    u = tr.tick_parameters("arclength", count=11)
+    gaps = [arc(tr, a, b) for a, b in itertools.pairwise(u)]
+    assert gaps == pytest.approx([arc(tr, *tr.curve.domain) / 10] * 10, rel=1e-10)
+    assert tr.length == pytest.approx(tr.arclength.length, rel=1e-9)
+    assert pos == pytest.approx(tr.curve.evaluate(u))
     assert pos.shape == (11, 3) and np.linalg.norm(tan, axis=1) == pytest.approx(1.0)
+    d = tr.curve.derivative(u)
+    assert tan == pytest.approx(d / np.linalg.norm(d, axis=1, keepdims=True))
+    with pytest.raises(TrackError, match="at most"):
+        tr.ticks(ds=1e-9)
+    with pytest.raises(TrackError, match="must be a number"):
+        tr.ticks(ds="small")  # type: ignore[arg-type]
     upos, _ = tr.ticks("parameter", count=6)
     assert np.abs(upos - KEYS).max() < 1e-12
     ds_pos, _ = tr.ticks("arclength", ds=5.0)
