@@ -45,6 +45,8 @@ _INIT_PER_SEGMENT = 4  # initial equal-u intervals per polynomial piece (gauss)
 _FORWARD_PER_SEGMENT = 32  # default table intervals per piece (forward)
 _MAX_ROUNDS = 60  # halvings; 2^-60 of a segment is far below any useful width
 _MAX_TICKS = 10_000_000
+_TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
+_MAX_PENDING = 200_000  # safety net: never refine more intervals than this in one round
 _CHUNK = 16384  # lookups per pass: 128 KiB per array, so each Horner pass stays in cache
 
 
@@ -171,12 +173,19 @@ class ArcLength:
         fr = np.array([0.25, 0.5, 0.75])
         done: list[tuple[F64, F64, F64]] = []
         tol_s: float | None = None
+        length_est = 0.0
+        still_speed = 0.0
         for _ in range(_MAX_ROUNDS):
             quarters, whole = self._quarters(a, e)
             ds = quarters.sum(axis=1)
             du = e - a
             if tol_s is None:  # from the first (coarse but already close) total length
-                tol_s = self.tolerance * float(ds.sum())
+                length_est = float(ds.sum())
+                # lengths below the rounding noise of the coordinates cannot be resolved
+                scale = float(np.abs(np.asarray(self._curve.evaluate(nodes))).max())
+                noise = 64.0 * np.finfo(np.float64).eps * scale
+                tol_s = max(self.tolerance * length_est, noise)
+                still_speed = max(1e-12 * length_est, noise) / width
             ok = np.abs(whole - ds) <= tol_s
             # interpolation checks at the quarter points, in the same normalised form
             # the table will use
@@ -189,9 +198,17 @@ class ArcLength:
             t = cum / np.where(moving, ds, 1.0)[:, None]
             yu = _unit_hermite(*_slopes_u(du, ds, sp_a, sp_e), t)
             ok &= np.all(np.abs(yu - fr[None, :]) * du[:, None] <= self.tolerance * width, axis=1)
-            ok |= ~moving | (du <= min_width)
+            # intervals that (all but) stand still: their u(s) is noise, and any u in them is
+            # within ds of the right position; exempt them from the u check (else a segment
+            # of repeated keys whose |P'| is rounding noise would be halved forever)
+            still = ds <= still_speed * du
+            # and a curve at subnormal scale (keys 1e-300 apart) has no digits left to check
+            ok |= still | (du <= min_width) | (length_est < _TINY_LENGTH)
             done.append((a[ok], e[ok], ds[ok]))
             if ok.all():
+                break
+            if np.count_nonzero(~ok) > _MAX_PENDING:  # pragma: no cover - safety net
+                done.append((a[~ok], e[~ok], ds[~ok]))
                 break
             bad_a, bad_e = a[~ok], e[~ok]
             mid = 0.5 * (bad_a + bad_e)

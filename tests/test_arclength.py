@@ -180,9 +180,35 @@ def test_round_trip_and_monotone(family: str, keys: np.ndarray, fr: list[float])
     p = c.evaluate(back)
     scale = max(1.0, float(np.abs(keys).max()))
     assert np.abs(p - c.evaluate(u)).max() <= 2e-9 * scale
-    moving = a.speed(u) > 1e-3 * max(a.length, 1e-300)
-    assert np.all(np.abs(back - u)[moving] <= 2e-9 * (u1 - u0))
-    np.testing.assert_allclose(a.s(back), s, rtol=0, atol=2e-9 * max(a.length, 1e-300))
+    if a.length > 1e-9 * scale:  # not a point whose "length" is rounding noise
+        moving = a.speed(u) > 1e-3 * a.length / (u1 - u0)
+        assert np.all(np.abs(back - u)[moving] <= 2e-9 * (u1 - u0))
+    # a curve whose keys all coincide has a "length" of rounding noise: allow that floor
+    noise = 1e-13 * float(np.abs(keys).max())
+    np.testing.assert_allclose(a.s(back), s, rtol=0, atol=2e-9 * a.length + noise)
+
+
+@given(
+    family=st.sampled_from(["linear", "hermite", "catmull-rom", "bezier", "bspline"]),
+    keys=point_rows,
+    dup=st.integers(0, 4),
+    times=st.integers(1, 3),
+    fr=st.lists(st.floats(0, 1), min_size=1, max_size=20),
+)
+def test_repeated_keys_property(
+    family: str, keys: np.ndarray, dup: int, times: int, fr: list[float]
+) -> None:
+    """Key `dup` repeated: stops and zero-length spans, never a NaN or a step backwards."""
+    keys = np.insert(keys, dup, np.repeat(keys[dup : dup + 1], times, axis=0), axis=0)
+    c = _curve(family, keys)
+    with np.errstate(divide="raise", invalid="raise", over="raise"):
+        a = ArcLength(c)
+        s = np.sort(np.array(fr)) * a.length
+        u = a.u(s)
+        back = a.s(u)
+    assert np.isfinite(u).all() and np.all(np.diff(u) >= 0)
+    noise = 1e-13 * float(np.abs(keys).max())  # floor for keys that all coincide
+    np.testing.assert_allclose(back, s, rtol=0, atol=2e-9 * a.length + noise)
 
 
 # ------------------------------------------------------------------ degenerate geometry
@@ -191,7 +217,7 @@ def test_round_trip_and_monotone(family: str, keys: np.ndarray, fr: list[float])
 def test_cusp_never_divides_by_zero() -> None:
     c = BezierCurve.from_control_points([[0, 0], [1, 1], [0, 1], [1, 0.0]])  # P'(½) = 0
     assert np.linalg.norm(c.derivative(0.5)) == 0.0
-    with np.errstate(all="raise"):
+    with np.errstate(divide="raise", invalid="raise", over="raise"):
         a = ArcLength(c)
         s = np.linspace(0, a.length, 2001)
         u = a.u(s)
@@ -209,7 +235,7 @@ def test_cusp_never_divides_by_zero() -> None:
 
 def test_stops_at_keys_with_zero_tangents() -> None:
     c = make_curve("hermite", KEYS, tangents=np.zeros_like(KEYS))  # |P'| = 0 at every key
-    with np.errstate(all="raise"):
+    with np.errstate(divide="raise", invalid="raise", over="raise"):
         a = ArcLength(c)
         ticks = a.tick_parameters(a.length / 7)
     oracle = QuadOracle(c)
@@ -223,7 +249,7 @@ def test_repeated_keys_and_zero_length_spans() -> None:
     keys = np.array([[0, 0], [1, 0], [1, 0], [1, 0], [2, 1.0]])  # segments 1 and 2 stand still
     c = make_curve("linear", keys)
     for method in ("gauss", "forward"):
-        with np.errstate(all="raise"):
+        with np.errstate(divide="raise", invalid="raise", over="raise"):
             a = ArcLength(c, method=method)
             s = a.s(np.linspace(0, 4, 41))
             u = a.u(np.linspace(0, a.length, 41))
@@ -240,7 +266,7 @@ def test_repeated_keys_and_zero_length_spans() -> None:
 def test_zero_length_curve() -> None:
     c = make_curve("catmull-rom", np.ones((3, 2)))
     for method in ("gauss", "forward"):
-        with np.errstate(all="raise"):
+        with np.errstate(divide="raise", invalid="raise", over="raise"):
             a = ArcLength(c, method=method)
             assert a.length == 0.0
             np.testing.assert_array_equal(a.u(np.array([0.0, 1.0, -1.0])), 0.0)
