@@ -207,7 +207,9 @@ def test_object_sizes_scale_with_the_scene_and_ignore_where_it_is(keys, k, shift
     assert np.all(size > 0) and np.all(largest >= size)
     # a dart is never longer than OBJECT_PATH_SCALE of its own keys' box (when it has one)
     own = np.array([np.linalg.norm(np.ptp(b, axis=0)) for b in boxes])
-    assert np.all((own == 0) | (size <= rmod.OBJECT_PATH_SCALE * own * (1 + 1e-9) + 1e-9))
+    diag = np.linalg.norm(np.ptp(np.vstack(boxes), axis=0))
+    limit = np.maximum(rmod.OBJECT_PATH_SCALE * own, rmod.OBJECT_MIN_SIZE * diag)
+    assert np.all((own == 0) | (size <= limit * (1 + 1e-9)))
 
 
 def test_crowd_darts_are_shorter_than_the_gap_to_their_neighbours(crowd) -> None:

@@ -18,6 +18,7 @@ PAIRS = [
     ("sprite.vert", "sprite.frag"),
     ("mesh.vert", "mesh.frag"),
     ("hud.vert", "hud.frag"),
+    ("resolve.vert", "resolve.frag"),
 ]
 
 

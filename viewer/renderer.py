@@ -4,13 +4,19 @@ The renderer does no spline math: curve samples, control polygons, tick position
 spacing and the s(t) graph come from `anim` (ObjectTrack methods). Everything that
 depends only on the scene is uploaded once per `set_scene` (tick marks for both tick
 modes are precomputed); per frame it evaluates the poses, writes uniforms and, when the
-text changed, the HUD texture. It draws the 3-D part into its own MSAA framebuffer,
-resolves it into the target with `ctx.copy_framebuffer` and draws the 2-D overlays (HUD,
-help, s(t) inset) on top, so the same path serves the window and offscreen capture.
+text changed, the HUD texture.
+
+A frame is three passes into the caller's target, the same for the window and offscreen
+capture: lines and marks (grid, axes, polygon, spacing dots, curve, ticks, markers)
+single-sampled back to front, each with its own anti-aliasing; the objects (lit meshes,
+which need a depth buffer and gain from MSAA) in a layer of their own, cleared, drawn and
+resolved only inside the box they cover, then laid over the lines; the 2-D overlays (HUD,
+help, s(t) inset) on top.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -63,10 +69,12 @@ OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the 
 OBJECT_SCALE = 0.12
 OBJECT_PATH_SCALE = 0.3
 OBJECT_SPACING_SCALE = 0.4
+OBJECT_MIN_SIZE = 1e-3  # but never below this fraction of the scene diagonal
 # With few objects (<= HUD_OBJECTS) a dart far from the eye grows, up to OBJECT_MAX_GROW
 # times (and never past its spacing limit), to stay OBJECT_MIN_PX x frame height long.
 OBJECT_MIN_PX = 0.06
 OBJECT_MAX_GROW = 2.5
+LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA samples
 HUD_SIZE = (720, 300)
 HELP_SIZE = (820, 640)
 CAPTION_SIZE = (300, 32)
@@ -113,7 +121,7 @@ def object_sizes(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         nearest = d.min(axis=1)
         spacing = np.where(nearest > 0.0, OBJECT_SPACING_SCALE * nearest, np.inf)
         size = np.minimum(size, spacing)
-    size = np.maximum(size, 1e-3 * diag)
+    size = np.maximum(size, OBJECT_MIN_SIZE * diag)
     grow = OBJECT_MAX_GROW if len(objs) <= HUD_OBJECTS else 1.0
     return size, np.maximum(np.minimum(grow * size, spacing), size)
 
@@ -321,6 +329,12 @@ class Renderer:
         # transparent: the title's text sits on the graph panel, which includes a band for it
         self._caption = hud.TextLayer(ctx, CAPTION_SIZE, font_size=13, panel_color=(0, 0, 0, 0))
         self._color_rb: moderngl.Renderbuffer | None = None
+        self._resolved_fbo: moderngl.Framebuffer | None = None
+        self._resolved_tex: moderngl.Texture | None = None
+        self._layer_tex: moderngl.Texture | None = None
+        self._resolve = get_program(ctx, "resolve.vert", "resolve.frag")
+        self._resolve_vao = ctx.vertex_array(self._resolve, [])
+        self.layer_box: tuple[int, int, int, int] | None = None  # last frame's, for tests
         self._depth_rb: moderngl.Renderbuffer | None = None
         self._fbo: moderngl.Framebuffer | None = None
         self._static: list[_Lines | _Sprites | None] = []
@@ -365,9 +379,8 @@ class Renderer:
         dots, self.spacing_objects = 0, 0
         for track in scene.objects:
             color = tuple(float(c) for c in track.color)[:3]
-            curves.append(
-                geo.polyline_vertices(curve_samples(track, diag), CURVE_WIDTH, curve_color(color))
-            )
+            drawn = curve_samples(track, diag)
+            curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
             poly = track.curve.control_polygon()
             pts = np.asarray(poly.points, dtype=np.float64)
             e = np.asarray(poly.edges, dtype=np.intp).reshape(-1, 2)
@@ -419,6 +432,7 @@ class Renderer:
             self._graph,
         ]
         self._graph_count = len(graphs)
+
         self._set_caption()
 
     def _title_choices(self) -> list[str]:
@@ -492,9 +506,17 @@ class Renderer:
             return
         self._release_fbo()
         self.size = (w, h)
-        self._color_rb = self.ctx.renderbuffer((w, h), 4, samples=self.samples)
-        self._depth_rb = self.ctx.depth_renderbuffer((w, h), samples=self.samples)
-        self._fbo = self.ctx.framebuffer(self._color_rb, self._depth_rb)
+        ctx = self.ctx
+        self._depth_rb = ctx.depth_renderbuffer((w, h), samples=self.samples)
+        if self.samples:
+            # multisampled colour, resolved by a blit into a texture the composite reads
+            self._color_rb = ctx.renderbuffer((w, h), 4, samples=self.samples)
+            self._fbo = ctx.framebuffer(self._color_rb, self._depth_rb)
+            self._resolved_tex = ctx.texture((w, h), 4)
+            self._resolved_fbo = ctx.framebuffer([self._resolved_tex])
+        else:
+            self._layer_tex = ctx.texture((w, h), 4)
+            self._fbo = ctx.framebuffer([self._layer_tex], self._depth_rb)
         px, py, pw, ph = hud.graph_panel_rect(self.size)
         # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
         panel = geo.sprite_instances(
@@ -504,10 +526,19 @@ class Renderer:
         self._set_caption()
 
     def _release_fbo(self) -> None:
-        for obj in (self._fbo, self._color_rb, self._depth_rb):
+        for obj in (
+            self._fbo,
+            self._color_rb,
+            self._depth_rb,
+            self._resolved_fbo,
+            self._resolved_tex,
+            self._layer_tex,
+        ):
             if obj is not None:
                 obj.release()
-        self._fbo = self._color_rb = self._depth_rb = None
+        self._fbo = self._resolved_fbo = None
+        self._color_rb = self._depth_rb = None
+        self._resolved_tex = self._layer_tex = None
 
     # ----------------------------------------------------------------- per frame
     def render(
@@ -539,12 +570,15 @@ class Renderer:
         if options.show_help:
             self._help_text.set_lines(hud.help_text(options.help_lines))
 
-        fbo.use()
-        ctx.viewport = (0, 0, w, h)
-        fbo.clear(*options.background, 1.0, depth=1.0)
-        ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
+        viewport = (float(w), float(h))
+        _u(self._line, "u_viewport").value = viewport
+        _u(self._sprite, "u_viewport").value = viewport
+        _u(self._hud, "u_viewport").value = viewport
+        vp = camera.view_projection(w / h)
+        vp_bytes = gl_bytes(vp)
+        _u(self._line, "u_mvp").write(vp_bytes)
+        _u(self._sprite, "u_mvp").write(vp_bytes)
         ctx.disable(moderngl.CULL_FACE)
-        ctx.depth_func = "<="
         # separate alpha factors keep the target's alpha opaque; moderngl's stub types only
         # the 2-tuple form
         ctx.blend_func = (  # type: ignore[assignment]
@@ -553,41 +587,75 @@ class Renderer:
             moderngl.ONE,
             moderngl.ONE_MINUS_SRC_ALPHA,
         )
-        viewport = (float(w), float(h))
-        _u(self._line, "u_viewport").value = viewport
-        _u(self._sprite, "u_viewport").value = viewport
-        _u(self._hud, "u_viewport").value = viewport
-        vp = camera.view_projection(w / h)
-        vp_bytes = gl_bytes(vp)
 
-        _u(self._line, "u_mvp").write(vp_bytes)
-        _u(self._sprite, "u_mvp").write(vp_bytes)
-        # back to front in depth bias: spacing dots peek out from under the curve, tick
-        # marks and markers sit on top of it
+        focal = float(camera.projection_matrix(w / h)[1, 1])
+        positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
+        sizes = screen_sizes(self._object_sizes, self._object_largest, positions, vp, focal)
+        # 1. Everything made of lines and marks straight into the target, single-sampled,
+        # back to front (painter's order, no depth buffer): each carries its own
+        # anti-aliasing (coverage ramps in line.frag and sprite.frag), so multisampling
+        # adds nothing to them but cost (on llvmpipe a 4x MSAA clear + resolve of a
+        # 1280x720 frame alone is ~16 ms of CPU). Spacing dots peek out from under the
+        # curve, tick marks and markers sit on top of it.
+        target.scissor = None  # type: ignore[assignment]  # moderngl accepts None
+        target.use()
+        ctx.viewport = (0, 0, w, h)
+        target.clear(*options.background, 1.0)
+        ctx.disable(moderngl.DEPTH_TEST)
+        ctx.enable(moderngl.BLEND)
         self._draw_layers(
             [
                 (options.show_grid, self._grid, 0.0),
-                (options.show_axes, self._axes, 1e-5),
-                (options.show_polygon, self._edges, 2e-5),
-                (options.show_spacing, self._spacing, 3e-5),
-                (options.show_curve, self._curve, 6e-5),
-                (options.show_ticks, self._ticks.get(options.tick_mode), 2e-4),
-                (options.show_polygon, self._markers, 5e-4),
+                (options.show_axes, self._axes, 0.0),
+                (options.show_polygon, self._edges, 0.0),
+                (options.show_spacing, self._spacing, 0.0),
+                (options.show_curve, self._curve, 0.0),
+                (options.show_ticks, self._ticks.get(options.tick_mode), 0.0),
+                (options.show_polygon, self._markers, 0.0),
             ]
         )
-        if options.show_object:
-            focal = float(camera.projection_matrix(w / h)[1, 1])
-            self._draw_objects(vp, focal, poses, options.show_triad)
-
-        ctx.copy_framebuffer(target, fbo)
-        # The 2-D overlays go straight into the resolved target: they are anti-aliased on
-        # their own (text coverage, line ramps), and drawing them multisampled would
-        # multiply their fill cost by the sample count. This also leaves the caller's
-        # framebuffer bound (moderngl re-binds the "current" framebuffer after creating
-        # objects, which must not be our fbo once it is released).
-        target.use()
+        # 2. The objects (meshes, which need depth and gain from MSAA) into their own
+        # layer, transparent around them, and only inside the box they cover on screen.
+        box = self._layer_box(vp, positions, sizes) if options.show_object else None
+        self.layer_box = box
+        if box is not None:
+            fbo.scissor = box
+            fbo.use()
+            ctx.viewport = (0, 0, w, h)
+            fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
+            ctx.depth_func = "<="
+            self._draw_objects(vp, sizes, poses, options.show_triad)
+            ctx.disable(moderngl.DEPTH_TEST)
+            # 3. Resolve the box (a blit obeys the scissor), then lay it over the lines:
+            # premultiplied "over", so they are the same pixels inside and outside it.
+            layer = self._layer_tex
+            if self._resolved_fbo is not None:
+                self._resolved_fbo.scissor = box
+                self._resolved_fbo.use()
+                ctx.copy_framebuffer(self._resolved_fbo, fbo)
+                layer = self._resolved_tex
+            target.scissor = box
+            target.use()
+            ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+            assert layer is not None
+            layer.use(0)
+            _u(self._resolve, "u_layer").value = 0
+            self._resolve_vao.render(moderngl.TRIANGLES, vertices=3)
+            target.scissor = None  # type: ignore[assignment]
+            target.use()
+        # The 2-D overlays go straight into the target: they are anti-aliased on their
+        # own (text coverage, line ramps), and drawing them multisampled would multiply
+        # their fill cost by the sample count. This also leaves the caller's framebuffer
+        # bound (moderngl re-binds the "current" framebuffer after creating objects,
+        # which must not be our fbo once it is released).
+        ctx.blend_func = (  # type: ignore[assignment]
+            moderngl.SRC_ALPHA,
+            moderngl.ONE_MINUS_SRC_ALPHA,
+            moderngl.ONE,
+            moderngl.ONE_MINUS_SRC_ALPHA,
+        )
         ctx.viewport = (0, 0, w, h)
-        ctx.disable(moderngl.DEPTH_TEST)
         if options.show_graph and self._graph is not None:
             self._draw_graph(float(t), poses)
         if options.show_hud:
@@ -595,6 +663,32 @@ class Renderer:
         if options.show_help:
             hw, hh = self._help_text.content_size
             self._blit(self._help_text, max((w - hw) // 2, 0), max((h - hh) // 2, 0))
+
+    def _layer_box(
+        self, vp: NDArray[np.float64], positions: NDArray[np.float64], sizes: NDArray[np.float64]
+    ) -> tuple[int, int, int, int] | None:
+        """Scissor box (x, y, w, h; pixels, origin bottom left) around every dart and triad
+        this frame (a cube of 1.5 dart lengths around each pose, projected), or None if
+        none is on screen; a dart near or behind the eye gives the whole frame."""
+        if not len(positions):
+            return None
+        half = 0.75 * sizes[:, None, None]  # the dart reaches 0.6 of its length, its triad 0.7
+        pts = (positions[:, None, :] + half * _CUBE[None]).reshape(-1, 3)
+        w, h = self.size
+        clip = np.column_stack([pts, np.ones(len(pts))]) @ vp.T
+        if not np.all(clip[:, 3] > 1e-6) or not np.all(np.isfinite(clip)):
+            return 0, 0, w, h
+        ndc = clip[:, :2] / clip[:, 3:]
+        x = (ndc[:, 0] + 1.0) * 0.5 * w
+        y = (ndc[:, 1] + 1.0) * 0.5 * h
+        pad = LAYER_PAD
+        x0 = max(math.floor(float(x.min()) - pad), 0)
+        y0 = max(math.floor(float(y.min()) - pad), 0)
+        x1 = min(math.ceil(float(x.max()) + pad), w)
+        y1 = min(math.ceil(float(y.max()) + pad), h)
+        if x1 <= x0 or y1 <= y0:
+            return None
+        return x0, y0, x1 - x0, y1 - y0
 
     def _draw_layers(self, layers: Sequence[tuple[bool, _Lines | _Sprites | None, float]]) -> None:
         for show, batch, bias in layers:
@@ -604,14 +698,13 @@ class Renderer:
                 batch.draw()
 
     def _draw_objects(
-        self, vp: NDArray[np.float64], focal: float, poses: Any, show_triad: bool
+        self, vp: NDArray[np.float64], sizes: NDArray[np.float64], poses: Any, show_triad: bool
     ) -> None:
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
         _u(self._mesh, "u_light").value = self._light
         _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
         _u(self._line, "u_depth_bias").value = 0.0
-        sizes = screen_sizes(self._object_sizes, self._object_largest, positions, vp, focal)
         triads = triad_count(len(self._info)) if show_triad else 0
         for i, info in enumerate(self._info):
             model = dart.pose_matrix(positions[i], quats[i], float(sizes[i]))
@@ -737,6 +830,7 @@ class Renderer:
             self._mesh_vao,
             self._mesh_vbo,
             self._hud_vao,
+            self._resolve_vao,
             self._hud_quad,
             self._graph_panel,
             self._graph_panel_vbo,
@@ -746,6 +840,9 @@ class Renderer:
         for layer in (self._hud_text, self._help_text, self._caption):
             layer.release()
         self._release_fbo()
+
+
+_CUBE = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))  # corners of [-1, 1]^3
 
 
 def _stack(parts: list[NDArray[np.float32]]) -> NDArray[np.float32]:
