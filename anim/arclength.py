@@ -46,7 +46,7 @@ _FORWARD_PER_SEGMENT = 32  # default table intervals per piece (forward)
 _MAX_ROUNDS = 60  # halvings; 2^-60 of a segment is far below any useful width
 _MAX_TICKS = 10_000_000
 _TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
-_MAX_PENDING = 200_000  # safety net: never refine more intervals than this in one round
+_MAX_PENDING = 50_000  # safety net: never refine more intervals than this in one round
 _CHUNK = 16384  # lookups per pass: 128 KiB per array, so each Horner pass stays in cache
 
 
