@@ -11,8 +11,10 @@ Two methods:
   interval; s(u) and u(s) are cubic Hermite interpolants on the nodes with the exact
   slopes ds/du = |P'| and du/ds = 1/|P'|, checked against the quadrature at the quarter
   points. An interval that misses a tolerance (1e-10 of L for s, 1e-10 of the domain width
-  for u) is halved. A lookup is then a searchsorted plus one Horner cubic — about the
-  cost of a plain linear table, at ~1e-10 accuracy instead of ~1e-4.
+  for u) is halved. A lookup is then one binary search (np.interp on the node index) plus
+  four takes and a Horner cubic in the local fraction: measured 1.1x a plain np.interp
+  table on 1e6 shuffled values, ~2x on sorted ones, at ~1e-10 accuracy instead of the
+  forward table's ~1e-4.
 
 Degenerate geometry never divides by zero: intervals that do not move (repeated keys,
 zero-length spans) are kept as flat table entries, and where |P'| = 0 (cusps) the slope

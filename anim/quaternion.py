@@ -308,8 +308,9 @@ def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike, shortest: bool = True) -> 
     """Spherical linear interpolation, unit output, vectorised and broadcast over u.
 
     q0, q1 (..., 4), u (...) → broadcast(...) + (4,); u = 0 gives q0/|q0|, u = 1 gives
-    ±q1/|q1|. Takes the shorter arc (negates q1 when q0·q1 < 0) unless `shortest=False`;
-    antipodal inputs are the same rotation, so the result is constant. u outside [0, 1]
+    ±q1/|q1|. Takes the shorter arc (negates q1 when q0·q1 < 0) unless `shortest=False`
+    (the 4-D arc as given; undefined for exactly opposite q0, q1). By default antipodal
+    inputs are the same rotation, so the result is constant. u outside [0, 1]
     extrapolates along the same great circle.
     """
     a = _unit(_as_array(q0, 4, "quaternion q0"), "quaternion q0")
