@@ -103,6 +103,23 @@ def test_nurbs_circle_length_is_two_pi_r() -> None:
     np.testing.assert_allclose(a.s(np.arange(5.0)), np.arange(5) * np.pi * 2.5 / 2, atol=1e-12)
 
 
+def test_domain_not_starting_at_zero() -> None:
+    """NURBS keep their knot domain [t_p, t_n]: s is measured from t_p."""
+    c = make_curve(
+        "nurbs", KEYS, knots=[2, 2, 2, 2, 3.5, 4, 7, 7, 7, 7], weights=[1, 2, 1, 0.5, 1, 1]
+    )
+    assert c.domain == (2.0, 7.0)
+    a = ArcLength(c)
+    oracle = QuadOracle(c)
+    assert abs(a.length - oracle.length) <= 1e-9 * oracle.length
+    assert a.s(2.0) == 0.0 and a.u(0.0) == 2.0 and a.u(a.length) == 7.0
+    us = np.array([2.5, 3.5, 3.9, 4.0, 6.2])
+    ref = np.array([oracle.s(float(x)) for x in us])
+    np.testing.assert_allclose(a.s(us), ref, atol=1e-9 * oracle.length)
+    np.testing.assert_allclose(a.u(ref), us, atol=1e-9 * 5.0)
+    assert a.equal_arc_parameters(3)[[0, -1]].tolist() == [2.0, 7.0]
+
+
 def test_straight_line_with_uneven_speed() -> None:
     """A straight Bézier with bunched handles: length is the distance, u(s) is not linear."""
     c = BezierCurve.from_control_points([[0, 0, 0], [0.05, 0, 0], [0.1, 0, 0], [3, 0, 0]])
