@@ -214,3 +214,29 @@ def test_tab_starts_an_aligned_second_column() -> None:
     assert gaps(rows[0])[-1] > 80  # past the longer key, not right after 'A'
     help_lines = hud.help_text([("Space", "play / pause")])
     assert help_lines[1].text == "Space\tplay / pause"
+
+
+@given(
+    st.lists(
+        st.tuples(*[st.floats(-1.0, 1.0) for _ in range(4)]).filter(
+            lambda q: sum(c * c for c in q) > 1e-3
+        ),
+        min_size=1,
+        max_size=6,
+    )
+)
+def test_batched_rotation_matrices_match_scipy_and_the_single_one(quats) -> None:
+    q = np.array(quats)
+    got = mesh.rotation_matrices(q)
+    np.testing.assert_allclose(got, Rotation.from_quat(q).as_matrix(), atol=1e-12)
+    for qi, m in zip(q, got, strict=True):
+        np.testing.assert_allclose(m, mesh.rotation_matrix(qi), atol=1e-12)
+    np.testing.assert_array_equal(mesh.rotation_matrices([[0.0, 0.0, 0.0, 0.0]])[0], np.eye(3))
+
+
+def test_hull_points_hold_every_dart_vertex_and_the_triad() -> None:
+    hull = mesh.hull_points()
+    verts = mesh.dart_vertices()[:, :3].astype(np.float64)
+    assert all(np.isclose(hull, v, atol=1e-7).all(axis=1).any() for v in verts)
+    _, ends, _ = mesh.triad_segments()
+    assert all(np.isclose(hull, e).all(axis=1).any() for e in ends)

@@ -76,6 +76,31 @@ def rotation_matrix(q: ArrayLike) -> NDArray[np.float64]:
     )
 
 
+def rotation_matrices(q: ArrayLike) -> NDArray[np.float64]:
+    """(N, 3, 3) rotations for column vectors from (N, 4) quaternions (x, y, z, w), each
+    normalised first (zero or non-finite ones give the identity); vectorised."""
+    qs = np.asarray(q, dtype=np.float64).reshape(-1, 4)
+    n = np.einsum("ij,ij->i", qs, qs)
+    ok = (n > 0.0) & np.isfinite(n)
+    qs = np.where(ok[:, None], qs, [0.0, 0.0, 0.0, 1.0])
+    s = 2.0 / np.where(ok, n, 1.0)
+    x, y, z, w = qs.T
+    return np.stack(
+        [
+            np.stack([1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)], -1),
+            np.stack([s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)], -1),
+            np.stack([s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)], -1),
+        ],
+        axis=1,
+    )
+
+
+def hull_points(triad_length: float = 0.7) -> NDArray[np.float64]:
+    """Model-space points whose convex hull holds the dart and its triad (for bounds)."""
+    tips = np.array([_NOSE, _TAIL, _LEFT, _RIGHT, _KEEL, _FIN_ROOT_FRONT, _FIN_ROOT_BACK, _FIN_TOP])
+    return np.vstack([tips, np.zeros((1, 3)), np.eye(3) * float(triad_length)])
+
+
 def pose_matrix(position: ArrayLike, quaternion: ArrayLike, scale: float) -> NDArray[np.float64]:
     """Model matrix T(position) · R(quaternion) · S(scale) for column vectors, float64."""
     m = np.eye(4)

@@ -16,7 +16,6 @@ help, s(t) inset) on top.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -298,7 +297,7 @@ class Renderer:
         self._mesh_vao = ctx.vertex_array(
             self._mesh, [(self._mesh_vbo, dart.MESH_FORMAT, *dart.MESH_ATTRS)]
         )
-        starts, ends, colors = dart.triad_segments()
+        starts, ends, colors = dart.triad_segments()  # default length, as in _HULL
         self._triad = _Lines.build(
             ctx, self._line, geo.segment_vertices(starts, ends, TRIAD_WIDTH, colors)
         )
@@ -616,7 +615,8 @@ class Renderer:
         )
         # 2. The objects (meshes, which need depth and gain from MSAA) into their own
         # layer, transparent around them, and only inside the box they cover on screen.
-        box = self._layer_box(vp, positions, sizes) if options.show_object else None
+        quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
+        box = self._layer_box(vp, positions, quats, sizes) if options.show_object else None
         self.layer_box = box
         if box is not None:
             fbo.scissor = box
@@ -665,15 +665,19 @@ class Renderer:
             self._blit(self._help_text, max((w - hw) // 2, 0), max((h - hh) // 2, 0))
 
     def _layer_box(
-        self, vp: NDArray[np.float64], positions: NDArray[np.float64], sizes: NDArray[np.float64]
+        self,
+        vp: NDArray[np.float64],
+        positions: NDArray[np.float64],
+        quats: NDArray[np.float64],
+        sizes: NDArray[np.float64],
     ) -> tuple[int, int, int, int] | None:
         """Scissor box (x, y, w, h; pixels, origin bottom left) around every dart and triad
-        this frame (a cube of 1.5 dart lengths around each pose, projected), or None if
-        none is on screen; a dart near or behind the eye gives the whole frame."""
+        this frame (their posed hull points, projected), or None if none is on screen; a
+        dart near or behind the eye gives the whole frame."""
         if not len(positions):
             return None
-        half = 0.75 * sizes[:, None, None]  # the dart reaches 0.6 of its length, its triad 0.7
-        pts = (positions[:, None, :] + half * _CUBE[None]).reshape(-1, 3)
+        rot = dart.rotation_matrices(quats) * sizes[:, None, None]
+        pts = (positions[:, None, :] + np.einsum("oij,kj->oki", rot, _HULL)).reshape(-1, 3)
         w, h = self.size
         clip = np.column_stack([pts, np.ones(len(pts))]) @ vp.T
         if not np.all(clip[:, 3] > 1e-6) or not np.all(np.isfinite(clip)):
@@ -842,7 +846,7 @@ class Renderer:
         self._release_fbo()
 
 
-_CUBE = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))  # corners of [-1, 1]^3
+_HULL = dart.hull_points()  # model-space points bounding the dart and its triad
 
 
 def _stack(parts: list[NDArray[np.float32]]) -> NDArray[np.float32]:
