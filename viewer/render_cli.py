@@ -90,8 +90,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=4,
         metavar="N",
-        help="MSAA samples, clamped to the GL maximum (default 4; 0 renders about twice as fast "
-        "and only the dart's outline loses anti-aliasing)",
+        help="MSAA samples, clamped to the GL maximum (default 4; 0 = off)",
     )
     parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
     parser.add_argument(
