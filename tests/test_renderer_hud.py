@@ -138,3 +138,53 @@ def test_text_over_panel_is_straight_alpha_over(color, panel, a) -> None:
         np.testing.assert_allclose(out[:3], rgb, atol=0.51)
     else:
         np.testing.assert_array_equal(out[:3], 0)
+
+
+def _hud_only(ctx: moderngl.Context, scene: Any, **opt: Any) -> Any:
+    size = (1280, 720)
+    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    r = Renderer(ctx, scene, size, samples=0)
+    try:
+        show = {**GRAPH_ONLY, "show_graph": False, "show_hud": True, **opt}
+        r.render(fbo, 13.3, OrbitCamera.from_scene(scene.camera), ViewOptions(**show))
+        img = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)
+        lines = [x.text for x in r._hud_lines(13.3, scene.evaluate(13.3), ViewOptions(**show))]
+    finally:
+        r.release()
+        _spare(ctx).use()
+        fbo.release()
+    return img[::-1].astype(int), lines
+
+
+@pytest.mark.parametrize("mode", ["arclength", "parameter"])
+def test_hud_legend_explains_the_ticks_in_their_own_colour(ctx, mode) -> None:
+    """Before: one grey line "ticks: equal u"; nothing said which marks were which."""
+    from viewer import renderer as rmod
+
+    img, lines = _hud_only(ctx, lecture(), tick_mode=mode, show_ticks=True)
+    hud_px = img[:260, :800]  # the HUD panel, top left
+    want = np.rint(np.array(rmod.TICK_COLORS[mode][:3]) * 255)
+    ink = np.abs(hud_px - want).max(axis=2) < 30
+    assert ink.sum() > 80, "a legend line in the tick colour"
+    text = " ".join(lines)
+    assert ("arc length" in text) if mode == "arclength" else ("equal steps of u" in text)
+    # the other mode's colour is not in the HUD (magenta only where it explains magenta)
+    other = "parameter" if mode == "arclength" else "arclength"
+    if other == "parameter":
+        oc = np.rint(np.array(rmod.TICK_COLORS[other][:3]) * 255)
+        assert (np.abs(hud_px - oc).max(axis=2) < 30).sum() < 5
+
+
+def test_hud_legend_for_dots_and_markers_follows_what_is_shown(ctx) -> None:
+    from viewer import renderer as rmod
+
+    scene = lecture()
+    img, lines = _hud_only(ctx, scene, show_spacing=True, show_polygon=True)
+    dots = np.rint(np.array(rmod.SPACING_DOT[:3]) * 255)
+    assert (np.abs(img[:260, :800] - dots).max(axis=2) < 30).sum() > 80
+    assert any(x.startswith("dots: the object at every frame (30 fps)") for x in lines)
+    assert "keys: yellow discs" in lines  # Catmull-Rom: every marker is a key
+    _, bez = _hud_only(ctx, scene.with_options(spline="bezier"), show_polygon=True)
+    assert any("handles: blue diamonds" in x for x in bez)
+    _, none = _hud_only(ctx, scene, show_polygon=False, show_spacing=False, show_ticks=False)
+    assert not any(x.startswith(("dots:", "keys:", "ticks:")) for x in none)

@@ -74,7 +74,7 @@ OBJECT_MIN_SIZE = 1e-3  # but never below this fraction of the scene diagonal
 OBJECT_MIN_PX = 0.06
 OBJECT_MAX_GROW = 2.5
 LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA samples
-HUD_SIZE = (720, 300)
+HUD_SIZE = (760, 400)
 HELP_SIZE = (820, 640)
 CAPTION_SIZE = (300, 32)
 
@@ -376,6 +376,7 @@ class Renderer:
         spacing: list[NDArray[np.float32]] = []
         self._info: list[_ObjectInfo] = []
         dots, self.spacing_objects = 0, 0
+        self._has_controls = False  # any marker that is not a key (handles, B-spline points)
         for track in scene.objects:
             color = tuple(float(c) for c in track.color)[:3]
             drawn = curve_samples(track, diag)
@@ -388,6 +389,7 @@ class Renderer:
                     geo.segment_vertices(pts[e[:, 0]], pts[e[:, 1]], POLYGON_WIDTH, POLYGON_EDGE)
                 )
             is_key = np.asarray(poly.is_key, dtype=bool)
+            self._has_controls = self._has_controls or not bool(is_key.all())
             w = np.asarray(poly.weights, dtype=np.float64)
             scale = np.clip(np.sqrt(np.where(w > 0, w, 1.0)), 0.5, 3.0)
             radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale
@@ -795,12 +797,6 @@ class Renderer:
                         hud.DIM_COLOR,
                     )
                 )
-        tick = "equal arc length" if options.tick_mode == "arclength" else "equal u"
-        ds = (
-            f"   ds = {self._tick_ds:.4g}"
-            if self._tick_ds and options.tick_mode == "arclength"
-            else ""
-        )
         extra = []
         if options.fps is not None:
             extra.append(f"{options.fps:5.1f} fps")
@@ -808,7 +804,9 @@ class Renderer:
             extra.append("paused")
         if options.speed != 1.0:
             extra.append(f"x{options.speed:g}")
-        lines.append(hud.TextLine(f"ticks: {tick}{ds}   " + "   ".join(extra), hud.DIM_COLOR))
+        if extra:
+            lines.append(hud.TextLine("   ".join(extra), hud.DIM_COLOR))
+        lines.extend(self._legend(options))
         if options.show_spacing and self.spacing_objects < len(scene.objects):
             lines.append(
                 hud.TextLine(
@@ -821,6 +819,31 @@ class Renderer:
         if options.error:
             lines.extend(hud.TextLine(e, hud.ERROR_COLOR) for e in options.error.splitlines()[:3])
         return lines
+
+    def _legend(self, options: ViewOptions) -> list[hud.TextLine]:
+        """What the marks mean, each line in the colour of what it explains."""
+        out = []
+        if options.show_ticks:
+            if options.tick_mode == "arclength":
+                ds = f" = {self._tick_ds:.4g}" if self._tick_ds else ""
+                text = f"ticks: every ds{ds} of distance along the curve (equal arc length)"
+            else:
+                text = "ticks: equal steps of u - bunched where u runs slow, not equal distance"
+            out.append(hud.TextLine(text, _rgba8(TICK_COLORS[options.tick_mode])))
+        if options.show_spacing and self.spacing_objects:
+            fps = float(self.scene.fps)
+            out.append(
+                hud.TextLine(
+                    f"dots: the object at every frame ({fps:g} fps) - close = slow, apart = fast",
+                    _rgba8(SPACING_DOT),
+                )
+            )
+        if options.show_polygon:
+            text = "keys: yellow discs"
+            if self._has_controls:
+                text += "   control points and handles: blue diamonds"
+            out.append(hud.TextLine(text, _rgba8(KEY_MARKER)))
+        return out
 
     def release(self) -> None:
         """Free every GPU object this renderer made (cached shader programs stay)."""
@@ -847,6 +870,12 @@ class Renderer:
 
 
 _HULL = dart.hull_points()  # model-space points bounding the dart and its triad
+
+
+def _rgba8(color: Sequence[float]) -> hud.RGBA:
+    """A 0..1 colour as the HUD's 0..255 RGBA."""
+    r, g, b = (round(255 * float(c)) for c in color[:3])
+    return r, g, b, 255
 
 
 def _stack(parts: list[NDArray[np.float32]]) -> NDArray[np.float32]:
