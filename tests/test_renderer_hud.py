@@ -188,3 +188,45 @@ def test_hud_legend_for_dots_and_markers_follows_what_is_shown(ctx) -> None:
     assert any("handles: blue diamonds" in x for x in bez)
     _, none = _hud_only(ctx, scene, show_polygon=False, show_spacing=False, show_ticks=False)
     assert not any(x.startswith(("dots:", "keys:", "ticks:")) for x in none)
+
+
+def test_every_key_on_screen_is_labelled_with_its_number_and_time(ctx) -> None:
+    """Before: keys were bare discs; which one is reached when had to be looked up."""
+    from viewer import renderer as rmod
+
+    scene = lecture()
+    size = (640, 360)
+    cam = OrbitCamera.from_scene(scene.camera)
+    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    r = Renderer(ctx, scene, size, samples=0)
+    try:
+        show = {**GRAPH_ONLY, "show_graph": False}
+        imgs = {}
+        for polygon in (True, False):
+            r.render(fbo, 13.3, cam, ViewOptions(**{**show, "show_polygon": polygon}))
+            raw = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)
+            imgs[polygon] = raw[::-1].astype(int)
+        texts = [layer._lines[0].text for layer in r._labels]  # type: ignore[index]
+    finally:
+        r.release()
+        _spare(ctx).use()
+        fbo.release()
+    times = scene.objects[0].key_times
+    assert texts == [f"P{k + 1}  {t:g} s" for k, t in enumerate(times)]
+    keys = np.asarray(scene.objects[0].curve.keys)
+    w, h = size
+    clip = np.column_stack([keys, np.ones(len(keys))]) @ cam.view_projection(w / h).T
+    px = (clip[:, 0] / clip[:, 3] + 1) / 2 * w
+    py = (1 - clip[:, 1] / clip[:, 3]) / 2 * h
+    want = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)
+    text_px = np.abs(imgs[True] - want).max(axis=2) < 60
+    ys, xs = np.nonzero(text_px)
+    for x, y in zip(px, py, strict=True):
+        if not (10 < x < w - 60 and 30 < y < h):
+            continue
+        # yellow text up and to the right of the marker, clear of the marker disc itself
+        near = (xs > x + 9) & (xs < x + 90) & (ys > y - 30) & (ys < y)
+        assert near.sum() > 15, f"no label by the key at ({x:.0f}, {y:.0f})"
+    # labels go with the markers
+    no_poly = np.abs(imgs[False] - want).max(axis=2) < 60
+    assert no_poly.sum() < 0.05 * text_px.sum()

@@ -75,6 +75,9 @@ OBJECT_MIN_PX = 0.06
 OBJECT_MAX_GROW = 2.5
 LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA samples
 HUD_SIZE = (760, 400)
+LABEL_SIZE = (150, 28)  # one key label's texture ("P3  35 s")
+LABEL_OFFSET = 6  # pixels right of the key's marker centre
+LABEL_KEYS = 64  # keys labelled at most (the first object's, in scenes of few objects)
 HELP_SIZE = (820, 640)
 CAPTION_SIZE = (300, 32)
 
@@ -433,8 +436,46 @@ class Renderer:
             self._graph,
         ]
         self._graph_count = len(graphs)
+        self._build_labels(scene)
 
         self._set_caption()
+
+    def _build_labels(self, scene: Any) -> None:
+        """One small text layer per key of the first object ("P3  35 s": which key, and
+        the time it is reached), in scenes of a few objects; rebuilt once per scene."""
+        for layer in getattr(self, "_labels", []):
+            layer.release()
+        self._labels: list[hud.TextLayer] = []
+        self._label_points = np.zeros((0, 3))
+        objs = list(scene.objects)
+        if not objs or len(objs) > HUD_OBJECTS:
+            return
+        track = objs[0]
+        keys = np.asarray(track.curve.keys, dtype=np.float64)[:LABEL_KEYS, :3]
+        times = np.asarray(track.key_times, dtype=np.float64)[: len(keys)]
+        color = _rgba8(KEY_MARKER)
+        for k, tk in enumerate(times):
+            layer = hud.TextLayer(self.ctx, LABEL_SIZE, font_size=12)
+            layer.set_lines([hud.TextLine(f"P{k + 1}  {tk:g} s", color)])
+            self._labels.append(layer)
+        self._label_points = keys[: len(self._labels)]
+
+    def _draw_labels(self, vp: NDArray[np.float64]) -> None:
+        """Each key's label just above and right of its marker (skipped behind the eye)."""
+        if not self._labels:
+            return
+        w, h = self.size
+        p = self._label_points
+        clip = np.column_stack([p, np.ones(len(p))]) @ vp.T
+        for layer, c in zip(self._labels, clip, strict=True):
+            if not c[3] > 1e-6:
+                continue
+            x = (c[0] / c[3] + 1.0) * 0.5 * w
+            y = (1.0 - c[1] / c[3]) * 0.5 * h  # from the top
+            lw, lh = layer.content_size
+            if -lw < x < w and 0 < y < h + lh:
+                xi, yi = math.floor(float(x) + 0.5), math.floor(float(y) + 0.5)
+                self._blit(layer, xi + LABEL_OFFSET, yi - lh - 2)
 
     def _title_choices(self) -> list[str]:
         """The s(t) panel's title, most informative first (the widest that fits is shown)."""
@@ -612,9 +653,11 @@ class Renderer:
                 (options.show_spacing, self._spacing, 0.0),
                 (options.show_curve, self._curve, 0.0),
                 (options.show_ticks, self._ticks.get(options.tick_mode), 0.0),
-                (options.show_polygon, self._markers, 0.0),
             ]
         )
+        if options.show_polygon:  # key labels under the markers, so none hides a marker
+            self._draw_labels(vp)
+            self._draw_layers([(True, self._markers, 0.0)])
         # 2. The objects (meshes, which need depth and gain from MSAA) into their own
         # layer, transparent around them, and only inside the box they cover on screen.
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
@@ -864,7 +907,7 @@ class Renderer:
             self._quad,
         ):
             obj.release()
-        for layer in (self._hud_text, self._help_text, self._caption):
+        for layer in (self._hud_text, self._help_text, self._caption, *self._labels):
             layer.release()
         self._release_fbo()
 
