@@ -240,3 +240,14 @@ def test_hull_points_hold_every_dart_vertex_and_the_triad() -> None:
     assert all(np.isclose(hull, v, atol=1e-7).all(axis=1).any() for v in verts)
     _, ends, _ = mesh.triad_segments()
     assert all(np.isclose(hull, e).all(axis=1).any() for e in ends)
+
+
+def test_characters_the_font_lacks_fall_back_to_their_base_letter() -> None:
+    """Pillow's built-in font has no "é": before, "Bézier" showed a missing-glyph box."""
+    np.testing.assert_array_equal(hud.text_alpha("Bézier", 15), hud.text_alpha("Bezier", 15))
+    box = hud.glyph_cache(15).glyph("\uffff")[0]
+    for ch in "é→Δ":
+        mask = hud.glyph_cache(15).glyph(ch)[0]
+        assert not (mask.shape == box.shape and np.array_equal(mask, box))
+    # characters the font has are its own (not replaced)
+    assert not np.array_equal(hud.text_alpha("°", 15), hud.text_alpha("?", 15))

@@ -224,3 +224,39 @@ def test_crowd_darts_are_shorter_than_the_gap_to_their_neighbours(crowd) -> None
     assert np.all(size + size[d.argmin(axis=1)] < d.min(axis=1))
     assert rmod.triad_count(len(crowd.objects)) == 1
     assert rmod.triad_count(3) == 3
+
+
+def test_crowd_markers_and_ticks_are_smaller(crowd_renderer, target, crowd) -> None:
+    """A hundred paths' key discs at full size cover the paths (before: median key disc
+    ~180 px at 640x360); in a crowd they shrink to CROWD_MARKER_SCALE."""
+    from scipy import ndimage
+
+    cam = OrbitCamera.from_scene(crowd.camera)
+    img = grab(crowd_renderer, target, 3.3, cam, show_polygon=True)
+    want = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)
+    yellow = np.abs(img - want).max(axis=2) < 40
+    labels, n = ndimage.label(yellow)
+    areas = np.bincount(labels.ravel())[1:]
+    assert n > 100
+    r = rmod.KEY_RADIUS * rmod.CROWD_MARKER_SCALE
+    assert np.median(areas) <= np.pi * (r + 1.0) ** 2
+    assert np.median(areas) >= np.pi * (r - 1.5) ** 2  # still a visible disc
+
+
+def test_a_lone_path_keeps_full_size_markers(ctx, target) -> None:
+    from scipy import ndimage
+
+    from anim.scene import load_scene
+
+    scene = load_scene(SCENES / "lecture.toml")
+    r = Renderer(ctx, scene, SIZE, samples=0)
+    try:
+        img = grab(r, target, 3.3, OrbitCamera.from_scene(scene.camera), show_polygon=True)
+    finally:
+        r.release()
+    want = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)
+    labels, _ = ndimage.label(np.abs(img - want).max(axis=2) < 40)
+    areas = np.bincount(labels.ravel())[1:]
+    big = areas[areas > 20]  # the discs (label text is thin)
+    assert len(big) >= 5
+    assert np.median(big) >= np.pi * (rmod.KEY_RADIUS - 1.5) ** 2

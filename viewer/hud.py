@@ -7,6 +7,7 @@ and rewrites it in place only when its text changes.
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -24,6 +25,9 @@ ERROR_COLOR: RGBA = (255, 110, 100, 255)
 STATUS_COLOR: RGBA = (140, 220, 255, 255)
 PANEL_COLOR: RGBA = (10, 12, 16, 170)
 HELP_PANEL_COLOR: RGBA = (10, 12, 16, 238)
+
+
+_MISSING_PROBE = "\uffff"  # a non-character: every font draws its "missing glyph" box
 
 
 @dataclass(frozen=True)
@@ -57,16 +61,30 @@ class GlyphCache:
         self.height = int(ascent + descent)
         self._glyphs: dict[str, tuple[NDArray[np.uint8], float]] = {}
 
+    def _render(self, ch: str) -> tuple[NDArray[np.uint8], float]:
+        advance = float(self.font.getlength(ch))
+        img = Image.new("L", (int(np.ceil(advance)) + 4, self.height), 0)
+        ImageDraw.Draw(img).text((0, 0), ch, font=self.font, fill=255)
+        return np.asarray(img, dtype=np.uint8), advance
+
     def glyph(self, ch: str) -> tuple[NDArray[np.uint8], float]:
-        """(alpha mask (height, w), advance in pixels) of one character."""
+        """(alpha mask (height, w), advance in pixels) of one character. A character the
+        font lacks (its "missing" box) is drawn as its unaccented base letter ("é" as
+        "e", so "Bézier" reads "Bezier"), or "?" if it has none."""
         g = self._glyphs.get(ch)
         if g is None:
-            advance = float(self.font.getlength(ch))
-            img = Image.new("L", (int(np.ceil(advance)) + 4, self.height), 0)
-            ImageDraw.Draw(img).text((0, 0), ch, font=self.font, fill=255)
-            g = (np.asarray(img, dtype=np.uint8), advance)
+            g = self._render(ch)
+            if ch not in _MISSING_PROBE and not ch.isspace() and self._is_missing(g):
+                base = unicodedata.normalize("NFKD", ch)[:1]
+                g = self.glyph(base) if base and base != ch and base.isascii() else self.glyph("?")
             self._glyphs[ch] = g
         return g
+
+    def _is_missing(self, g: tuple[NDArray[np.uint8], float]) -> bool:
+        probe = self._glyphs.get(_MISSING_PROBE)
+        if probe is None:
+            probe = self._glyphs[_MISSING_PROBE] = self._render(_MISSING_PROBE)
+        return g[0].shape == probe[0].shape and bool(np.array_equal(g[0], probe[0]))
 
     def line_width(self, text: str) -> int:
         return int(np.ceil(sum(self.glyph(c)[1] for c in text)))

@@ -54,6 +54,7 @@ GRID_WIDTH = 1.0
 AXIS_WIDTH = 2.5
 TRIAD_WIDTH = 2.0
 KEY_RADIUS = 5.5
+CROWD_MARKER_SCALE = 0.55  # marker radii in scenes of more than HUD_OBJECTS objects
 CONTROL_RADIUS = 4.5
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_RADIUS = 2.6  # drawn under the 3 px curve: 1 px shows each side
@@ -65,7 +66,7 @@ OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the 
 # Dart length (world units) from the scene, the smallest of: a fraction of the scene's
 # key-box diagonal, of the object's own key-box diagonal, and of the distance to the
 # nearest other object (crowds), so darts never hide the paths they fly along.
-OBJECT_SCALE = 0.12
+OBJECT_SCALE = 0.09
 OBJECT_PATH_SCALE = 0.3
 OBJECT_SPACING_SCALE = 0.4
 OBJECT_MIN_SIZE = 1e-3  # but never below this fraction of the scene diagonal
@@ -380,6 +381,9 @@ class Renderer:
         self._info: list[_ObjectInfo] = []
         dots, self.spacing_objects = 0, 0
         self._has_controls = False  # any marker that is not a key (handles, B-spline points)
+        # a crowd's markers are smaller, or a hundred paths' keys hide the paths
+        crowd = 1.0 if len(scene.objects) <= HUD_OBJECTS else CROWD_MARKER_SCALE
+        self._mark_scale = crowd
         for track in scene.objects:
             color = tuple(float(c) for c in track.color)[:3]
             drawn = curve_samples(track, diag)
@@ -395,7 +399,7 @@ class Renderer:
             self._has_controls = self._has_controls or not bool(is_key.all())
             w = np.asarray(poly.weights, dtype=np.float64)
             scale = np.clip(np.sqrt(np.where(w > 0, w, 1.0)), 0.5, 3.0)
-            radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale
+            radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale * crowd
             shape = np.where(is_key, geo.SHAPE_DISC, geo.SHAPE_DIAMOND)
             mcol = np.where(is_key[:, None], KEY_MARKER, CONTROL_MARKER)
             markers.append(
@@ -511,19 +515,18 @@ class Renderer:
         longest = max((i.length for i in self._info), default=0.0)
         ds = float(tick_ds) if tick_ds is not None else geo.nice_step(longest, TARGET_TICKS)
         per_mode: dict[str, list[NDArray[np.float32]]] = {m: [] for m in TICK_MODES}
+        half = (TICK_HALF[0] * self._mark_scale, TICK_HALF[1])  # shorter marks in a crowd
         for track, info in zip(self.scene.objects, self._info, strict=True):
             if not info.length > 0.0:
                 continue
             pos, tan = track.ticks("arclength", ds=ds)
             per_mode["arclength"].append(
-                geo.sprite_instances(
-                    pos, TICK_HALF, TICK_COLORS["arclength"], geo.SHAPE_RECT, dirs=tan
-                )
+                geo.sprite_instances(pos, half, TICK_COLORS["arclength"], geo.SHAPE_RECT, dirs=tan)
             )
             ppos, ptan = track.ticks("parameter", count=len(pos))
             per_mode["parameter"].append(
                 geo.sprite_instances(
-                    ppos, TICK_HALF, TICK_COLORS["parameter"], geo.SHAPE_RECT, dirs=ptan
+                    ppos, half, TICK_COLORS["parameter"], geo.SHAPE_RECT, dirs=ptan
                 )
             )
         self._ticks = {
