@@ -182,9 +182,25 @@ def draw_text_image(
         x1 = min(pad + alpha.shape[1], panel_w)
         if x1 <= pad:
             continue
-        a = alpha[: y1 - y, : x1 - pad].astype(np.uint32)
-        out[y:y1, pad:x1] = _over(np.asarray(line.color[:3], dtype=np.uint32), a, panel)
+        if "\t" in line.text:  # columns depend on the other lines: not cached
+            a = alpha[: y1 - y, : x1 - pad].astype(np.uint32)
+            out[y:y1, pad:x1] = _over(np.asarray(line.color[:3], dtype=np.uint32), a, panel)
+        else:
+            rgba = _line_image(line.text, font_size, line.color, tuple(panel_color))
+            out[y:y1, pad:x1] = rgba[: y1 - y, : x1 - pad]
     return out
+
+
+@lru_cache(maxsize=512)
+def _line_image(text: str, font_size: int, color: RGBA, panel_color: RGBA) -> NDArray[np.uint8]:
+    """One line's text over the panel colour, cached: a HUD line that did not change since
+    the last frame (most of them) costs a copy, not a blend."""
+    a = text_alpha(text, font_size).astype(np.uint32)
+    img: NDArray[np.uint8] = _over(
+        np.asarray(color[:3], dtype=np.uint32), a, np.asarray(panel_color, dtype=np.uint32)
+    )
+    img.flags.writeable = False
+    return img
 
 
 def _over(color: NDArray[np.uint32], a: NDArray[np.uint32], panel: NDArray[np.uint32]) -> Any:
