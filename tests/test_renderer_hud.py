@@ -230,3 +230,23 @@ def test_every_key_on_screen_is_labelled_with_its_number_and_time(ctx) -> None:
     # labels go with the markers
     no_poly = np.abs(imgs[False] - want).max(axis=2) < 60
     assert no_poly.sum() < 0.05 * text_px.sum()
+
+
+def test_keys_at_one_point_share_one_label(ctx) -> None:
+    """A closed path's first and last key coincide: one label names both (before the
+    fix the second label was drawn exactly over the first)."""
+    from anim.scene import load_scene
+
+    scene = load_scene(SCENES / "nurbs_circle.toml")
+    keys = np.asarray(scene.objects[0].curve.keys)
+    assert np.allclose(keys[0], keys[-1])
+    r = Renderer(ctx, scene, (320, 240), samples=0)
+    try:
+        texts = [layer._lines[0].text for layer in r._labels]  # type: ignore[index]
+    finally:
+        r.release()
+        _spare(ctx).use()
+    n = len(keys)
+    times = scene.objects[0].key_times
+    assert len(texts) == n - 1
+    assert texts[0] == f"P1  {times[0]:g} s, P{n}  {times[-1]:g} s"

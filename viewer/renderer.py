@@ -76,7 +76,7 @@ OBJECT_MIN_PX = 0.06
 OBJECT_MAX_GROW = 2.5
 LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA samples
 HUD_SIZE = (760, 400)
-LABEL_SIZE = (150, 28)  # one key label's texture ("P3  35 s")
+LABEL_SIZE = (240, 28)  # one key label's texture ("P3  35 s", or "P1  0 s, P9  8 s")
 LABEL_OFFSET = 6  # pixels right of the key's marker centre
 LABEL_KEYS = 64  # keys labelled at most (the first object's, in scenes of few objects)
 HELP_SIZE = (820, 640)
@@ -458,11 +458,21 @@ class Renderer:
         keys = np.asarray(track.curve.keys, dtype=np.float64)[:LABEL_KEYS, :3]
         times = np.asarray(track.key_times, dtype=np.float64)[: len(keys)]
         color = _rgba8(KEY_MARKER)
-        for k, tk in enumerate(times):
+        # keys at one point (a closed path's first and last) share one label
+        diag = float(np.linalg.norm(np.ptp(keys, axis=0))) if len(keys) else 0.0
+        groups: list[list[int]] = []
+        for k in range(len(times)):
+            same = [g for g in groups if np.linalg.norm(keys[g[0]] - keys[k]) <= 1e-9 * diag]
+            if same:
+                same[0].append(k)
+            else:
+                groups.append([k])
+        for g in groups:
+            text = ", ".join(f"P{k + 1}  {times[k]:g} s" for k in g)
             layer = hud.TextLayer(self.ctx, LABEL_SIZE, font_size=12)
-            layer.set_lines([hud.TextLine(f"P{k + 1}  {tk:g} s", color)])
+            layer.set_lines([hud.TextLine(text, color)])
             self._labels.append(layer)
-        self._label_points = keys[: len(self._labels)]
+        self._label_points = np.array([keys[g[0]] for g in groups]).reshape(-1, 3)
 
     def _draw_labels(self, vp: NDArray[np.float64]) -> None:
         """Each key's label just above and right of its marker (skipped behind the eye)."""
