@@ -395,20 +395,21 @@ class ObjectTrack:
         n1 = int(np.floor(b * fps + 1e-9))
         return np.arange(n0, n1 + 1) / fps
 
-    def _without_orientation(self, times: F64) -> EngineResult:
+    def _one_pass(self, times: F64) -> EngineResult:
+        """Positions, u, s and speed over one pass (no loop wrap, no orientation)."""
         self.refresh()
-        return self._engine.evaluate(check_times(times), orientation=False)
+        return self._engine.evaluate(check_times(times), orientation=False, wrap=False)
 
     def spacing(self, fps: float) -> F64:
         """(F, 3): the position at every frame n/fps from the first to the last key (inbetweens)."""
-        return self._without_orientation(self.frame_times(fps)).position[:, 0]
+        return self._one_pass(self.frame_times(fps)).position[:, 0]
 
     def distance_graph(self, n: int = 256) -> tuple[F64, F64]:
         """t (n,) and s (n,) over one pass of the track: the distance-time curve."""
         if int(n) < 2:
             raise TrackError(f"distance_graph needs n >= 2, got {n}")
         t = np.linspace(self.timing_times[0], self.timing_times[-1], int(n)) / self.rate
-        return t, self._without_orientation(t).s[:, 0]
+        return t, self._one_pass(t).s[:, 0]
 
     @cached_property
     def length(self) -> float:

@@ -449,15 +449,18 @@ class Engine:
         self.y0 = np.where(arc, 0.0, self.u0)
         self.y1 = np.where(arc, self.length, self.u1)
 
-    def evaluate(self, times: F64, orientation: bool = True) -> EngineResult:
+    def evaluate(self, times: F64, orientation: bool = True, wrap: bool = True) -> EngineResult:
         """Evaluate clock times (T,) for every object → (T, O, …) arrays.
 
         `orientation=False` skips the quaternions (identity) when only positions, u, s and
         speed are wanted (frame dots, distance graphs): no frame tables are built for that.
+        `wrap=False` evaluates one pass as if every loop mode were `once`, so the end of the
+        pass is the last key's pose, not the wrapped start of the next period.
         """
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
-        tw, dtw = wrap_time(t, self.t0, self.t1, self.rate, self.loop)
+        loop = self.loop if wrap else np.zeros_like(self.loop)
+        tw, dtw = wrap_time(t, self.t0, self.t1, self.rate, loop)
         k, f = key_interval(tw, self.key_t, self.n_keys)
         cols = np.arange(O)[None, :]
         k1 = k + 1

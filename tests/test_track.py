@@ -342,3 +342,16 @@ def test_closed_paths_wrap_smoothly_back_to_the_first_key() -> None:
         ObjectTrack.from_keys([0.0, 2.0, 4.0], pts[:3], closed=True)
     with pytest.raises(TrackError, match="longer"):
         ObjectTrack.from_keys([0.0, 2.0, 4.0], pts[:3], closed=True, period=3.0)
+
+
+@pytest.mark.parametrize("mode", ["loop", "ping-pong"])
+def test_one_pass_helpers_do_not_wrap_at_the_end_of_the_pass(mode: str) -> None:
+    # The s(t) inset and the frame dots show one pass: at the last key the object is at the
+    # end of its path (s = L), not wrapped back to the start of the next period.
+    tr = looping(mode)
+    t, s = tr.distance_graph(64)
+    assert t[-1] == pytest.approx(tr.key_times[-1] / tr.rate)
+    assert s[-1] == pytest.approx(tr.length, rel=1e-9)
+    assert np.all(np.diff(s) >= -1e-12)
+    dots = tr.spacing(30.0)
+    np.testing.assert_allclose(dots[-1], tr.curve.evaluate(tr.curve.domain[1]), atol=1e-9)
