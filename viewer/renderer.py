@@ -298,9 +298,8 @@ class Renderer:
         self._hud_quad = ctx.buffer(geo.HUD_CORNERS.tobytes())
         self._hud_vao = ctx.vertex_array(self._hud, [(self._hud_quad, "2f", "in_corner")])
         self._mesh_vbo = ctx.buffer(dart.dart_vertices().tobytes())
-        self._mesh_vao = ctx.vertex_array(
-            self._mesh, [(self._mesh_vbo, dart.MESH_FORMAT, *dart.MESH_ATTRS)]
-        )
+        self._mesh_vao: moderngl.VertexArray | None = None
+        self._mesh_inst: moderngl.Buffer | None = None
         starts, ends, colors = dart.triad_segments()  # default length, as in _HULL
         self._triad = _Lines.build(
             ctx, self._line, geo.segment_vertices(starts, ends, TRIAD_WIDTH, colors)
@@ -441,8 +440,28 @@ class Renderer:
         ]
         self._graph_count = len(graphs)
         self._build_labels(scene)
+        self._build_instances(len(self._info))
 
         self._set_caption()
+
+    def _build_instances(self, count: int) -> None:
+        """The objects' per-instance buffer (model matrix, colour) and its vertex array,
+        sized once per scene; each frame only writes into it."""
+        for obj in (self._mesh_vao, self._mesh_inst):
+            if obj is not None:
+                obj.release()
+        self._mesh_vao = self._mesh_inst = None
+        if count == 0:
+            return
+        self._mesh_inst = self.ctx.buffer(reserve=count * _INSTANCE_FLOATS * 4)
+        self._mesh_vao = self.ctx.vertex_array(
+            self._mesh,
+            [
+                (self._mesh_vbo, dart.MESH_FORMAT, *dart.MESH_ATTRS),
+                (self._mesh_inst, "16f 3f/i", "in_model", "in_color"),
+            ],
+        )
+        self._inst_colors = np.array([i.color for i in self._info], dtype=np.float64)
 
     def _build_labels(self, scene: Any) -> None:
         """One small text layer per key of the first object ("P3  35 s": which key, and
@@ -767,17 +786,24 @@ class Renderer:
         _u(self._mesh, "u_light").value = self._light
         _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
         _u(self._line, "u_depth_bias").value = 0.0
-        triads = triad_count(len(self._info)) if show_triad else 0
-        for i, info in enumerate(self._info):
-            model = dart.pose_matrix(positions[i], quats[i], float(sizes[i]))
-            mvp = gl_bytes(vp @ model)
-            _u(self._mesh, "u_mvp").write(mvp)
-            _u(self._mesh, "u_model").write(gl_bytes(model))
-            _u(self._mesh, "u_color").value = info.color
-            self._mesh_vao.render(moderngl.TRIANGLES)
-            if i < triads and self._triad is not None:
-                _u(self._line, "u_mvp").write(mvp)
-                _u(self._line, "u_depth_bias").value = OBJECT_DEPTH_BIAS
+        n = len(self._info)
+        if self._mesh_vao is None or self._mesh_inst is None or n == 0:
+            return
+        # model = T(position) R(quaternion) S(size), for column vectors; GLSL reads each
+        # mat4 attribute column by column, i.e. the transposed rows here
+        model = np.zeros((n, 4, 4))
+        model[:, :3, :3] = dart.rotation_matrices(quats) * sizes[:, None, None]
+        model[:, :3, 3] = positions
+        model[:, 3, 3] = 1.0
+        inst = np.concatenate([model.transpose(0, 2, 1).reshape(n, 16), self._inst_colors], 1)
+        self._mesh_inst.write(inst.astype("f4").tobytes())
+        _u(self._mesh, "u_vp").write(gl_bytes(vp))
+        self._mesh_vao.render(moderngl.TRIANGLES, instances=n)
+        triads = triad_count(n) if show_triad else 0
+        if self._triad is not None:
+            _u(self._line, "u_depth_bias").value = OBJECT_DEPTH_BIAS
+            for i in range(triads):
+                _u(self._line, "u_mvp").write(gl_bytes(vp @ model[i]))
                 self._triad.draw()
 
     def _draw_graph(self, t: float, poses: Any) -> None:
@@ -909,8 +935,10 @@ class Renderer:
         _release_all(self._static)
         _release_all(list(self._ticks.values()))
         _release_all([self._triad, self._graph_axes, self._cursor, self._cursor_dot])
+        for obj in (self._mesh_vao, self._mesh_inst):
+            if obj is not None:
+                obj.release()
         for obj in (
-            self._mesh_vao,
             self._mesh_vbo,
             self._hud_vao,
             self._resolve_vao,
@@ -925,6 +953,7 @@ class Renderer:
         self._release_fbo()
 
 
+_INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
 _HULL = dart.hull_points()  # model-space points bounding the dart and its triad
 
 
