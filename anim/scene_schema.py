@@ -37,6 +37,8 @@ EULER_ORDERS = tuple(
 MAX_FILE_BYTES = 20_000_000
 MAX_KEYS = 100_000
 MAX_OBJECTS = 10_000
+# Larger magnitudes overflow cubes and squared norms on the way to a frame; no scene needs them.
+MAX_MAGNITUDE = 1e12
 
 SCENE_FIELDS = ("title", "fps", "duration", "camera", "objects", "description")
 CAMERA_FIELDS = ("eye", "target", "up", "fov")
@@ -307,6 +309,8 @@ def _number(ctx: _Ctx, v: Any, name: str) -> float:
     f = float(v) if abs(v) < 1e300 else math.inf
     if not math.isfinite(f):
         raise ctx.fail(f"{name} is {v!r}; it must be a finite number")
+    if abs(f) > MAX_MAGNITUDE:
+        raise ctx.fail(f"{name} is {v!r}; scene numbers must lie within ±{MAX_MAGNITUDE:g}")
     return f
 
 

@@ -251,3 +251,13 @@ def test_closed_path_errors(tmp_path: Path) -> None:
     assert "true or false" in error_of(tmp_path, keys_toml([0, 1, 2], 'closed = "yes"'))
     sc = loads_scene(keys_toml([0, 1, 2], "closed = true\nperiod = 4"))
     assert sc.duration == 4.0 and sc.objects[0].closed
+
+
+def test_numbers_too_large_to_evaluate_are_refused(tmp_path: Path) -> None:
+    # 1e200 is finite, but its cube (Hermite/Bezier coefficients) overflows to inf.
+    f = tmp_path / "huge.toml"
+    f.write_text('[[objects]]\nname = "ship"\nspline = "linear"\n'
+                 '[[objects.keys]]\nt = 0.0\np = [0.0, 0.0, 0.0]\n'
+                 '[[objects.keys]]\nt = 1.0\np = [1e200, 0.0, 0.0]\n')
+    with pytest.raises(SceneError, match=r'object "ship", key 1: .*p\[0\].*within'):
+        load_scene(f)
