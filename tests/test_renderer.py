@@ -16,6 +16,7 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
+from glsupport import NOTHING, read_rgb
 from scipy import integrate, ndimage
 from scipy.spatial import cKDTree
 
@@ -24,22 +25,12 @@ from viewer.camera import OrbitCamera
 from viewer.options import ViewOptions
 from viewer.renderer import Renderer
 
+pytestmark = pytest.mark.usefixtures("no_gl_error")
+
 W, H = 320, 240
 KEYS = [[0.0, 0.0, 0.0], [2.0, 0.0, 3.0], [4.0, 0.0, -1.0], [6.0, 0.0, 2.0], [8.0, 0.0, 0.0]]
 TIMES = [0.0, 2.0, 3.0, 4.0, 6.0]
 COLOR = (0.9, 0.3, 0.2)
-NOTHING = dict(
-    show_grid=False,
-    show_axes=False,
-    show_polygon=False,
-    show_curve=False,
-    show_ticks=False,
-    show_spacing=False,
-    show_graph=False,
-    show_hud=False,
-    show_object=False,
-    show_triad=False,
-)
 
 
 def scene_toml(
@@ -82,19 +73,6 @@ def make_scene(
 
 
 @pytest.fixture(scope="module")
-def ctx() -> Iterator[moderngl.Context]:
-    c = moderngl.create_standalone_context(backend="egl")
-    yield c
-    c.release()
-
-
-@pytest.fixture(autouse=True)
-def _no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
-    yield
-    assert ctx.error == "GL_NO_ERROR"
-
-
-@pytest.fixture(scope="module")
 def target(ctx: moderngl.Context) -> moderngl.Framebuffer:
     return ctx.framebuffer(ctx.renderbuffer((W, H), 4))
 
@@ -116,8 +94,7 @@ def grab(
 ) -> np.ndarray:
     """Render and read back as (H, W, 3), row 0 at the top."""
     r.render(fbo, t, cam, opt)
-    w, h = fbo.size
-    return np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1].copy()
+    return read_rgb(fbo)
 
 
 def project(cam: OrbitCamera, pts: np.ndarray, size: tuple[int, int] = (W, H)) -> np.ndarray:

@@ -6,13 +6,12 @@ Oracles: pixel rectangles found in rendered frames, the float "over" formula.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import moderngl
 import numpy as np
 import pytest
+from glsupport import SCENES
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -21,7 +20,8 @@ from viewer.camera import OrbitCamera
 from viewer.options import ViewOptions
 from viewer.renderer import Renderer
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
+pytestmark = pytest.mark.usefixtures("no_gl_error")
+
 GRAPH_ONLY = dict(
     show_grid=False,
     show_axes=False,
@@ -34,19 +34,6 @@ GRAPH_ONLY = dict(
     show_object=False,
     show_triad=False,
 )
-
-
-@pytest.fixture(scope="module")
-def ctx() -> Iterator[moderngl.Context]:
-    c = moderngl.create_standalone_context(backend="egl")
-    yield c
-    c.release()
-
-
-@pytest.fixture(autouse=True)
-def _no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
-    yield
-    assert ctx.error == "GL_NO_ERROR"
 
 
 def render(ctx: moderngl.Context, scene: Any, size: tuple[int, int], t: float = 13.3) -> Any:

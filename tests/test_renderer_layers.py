@@ -8,32 +8,20 @@ Oracles: the camera's projection, bit-exact pixel comparisons between frames.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import moderngl
 import numpy as np
 import pytest
+from glsupport import SCENES
 
 from viewer.camera import OrbitCamera
 from viewer.options import ViewOptions
 from viewer.renderer import Renderer
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
+pytestmark = pytest.mark.usefixtures("no_gl_error")
+
 SIZE = (640, 360)
-
-
-@pytest.fixture(scope="module")
-def ctx() -> Iterator[moderngl.Context]:
-    c = moderngl.create_standalone_context(backend="egl")
-    yield c
-    c.release()
-
-
-@pytest.fixture(autouse=True)
-def _no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
-    yield
-    assert ctx.error == "GL_NO_ERROR"
 
 
 @pytest.fixture(scope="module")

@@ -8,13 +8,13 @@ of real offscreen frames, and scale/translation invariance of the size rule.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 import moderngl
 import numpy as np
 import pytest
+from glsupport import NOTHING, SCENES
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
@@ -23,33 +23,9 @@ from viewer.camera import OrbitCamera
 from viewer.options import ViewOptions
 from viewer.renderer import Renderer
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
-NOTHING = dict(
-    show_grid=False,
-    show_axes=False,
-    show_polygon=False,
-    show_curve=False,
-    show_ticks=False,
-    show_spacing=False,
-    show_graph=False,
-    show_hud=False,
-    show_object=False,
-    show_triad=False,
-)
+pytestmark = pytest.mark.usefixtures("no_gl_error")
+
 SIZE = (640, 360)
-
-
-@pytest.fixture(scope="module")
-def ctx() -> Iterator[moderngl.Context]:
-    c = moderngl.create_standalone_context(backend="egl")
-    yield c
-    c.release()
-
-
-@pytest.fixture(autouse=True)
-def _no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
-    yield
-    assert ctx.error == "GL_NO_ERROR"
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,48 @@
+"""Shared offscreen-GL pieces for the renderer tests.
+
+Loaded as a pytest plugin by conftest.py: `ctx` is one EGL context per test module, and a
+module that sets `pytestmark = pytest.mark.usefixtures("no_gl_error")` has the GL error state
+checked after every test. `NOTHING` turns every layer off so a test can enable one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import moderngl
+import numpy as np
+import pytest
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+NOTHING = dict(
+    show_grid=False,
+    show_axes=False,
+    show_polygon=False,
+    show_curve=False,
+    show_ticks=False,
+    show_spacing=False,
+    show_graph=False,
+    show_hud=False,
+    show_object=False,
+    show_triad=False,
+)
+
+
+@pytest.fixture(scope="module")
+def ctx() -> Iterator[moderngl.Context]:
+    c = moderngl.create_standalone_context(backend="egl")
+    yield c
+    c.release()
+
+
+@pytest.fixture
+def no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
+    yield
+    assert ctx.error == "GL_NO_ERROR"
+
+
+def read_rgb(fbo: moderngl.Framebuffer) -> np.ndarray:
+    """The framebuffer as (H, W, 3) uint8, row 0 at the top."""
+    w, h = fbo.size
+    return np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1].copy()
