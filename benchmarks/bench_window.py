@@ -83,8 +83,8 @@ def main() -> int:
         display = xvfb.start()
     try:
         configs: list[tuple[str, int | None, bool]] = [
-            ("default (auto samples)", None, True),
-            ("4x MSAA", 4, True),
+            ("default (4x MSAA on the objects)", None, True),
+            ("no MSAA", 0, True),
             ("no MSAA, swap interval 0", 0, False),
         ]
         print(f"inbetween view, default scene, {args.size}, {args.seconds:g} s per run, "

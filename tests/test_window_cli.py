@@ -17,7 +17,7 @@ def parse(*argv: str) -> argparse.Namespace:
     return parser.parse_args(list(argv))
 
 
-def test_defaults_open_the_default_scene_at_1280x720_with_auto_samples() -> None:
+def test_defaults_open_the_default_scene_at_1280x720_with_default_samples() -> None:
     args = parse()
     assert args.scene is None and args.size == (1280, 720) and args.samples is None
     assert args.max_frames is None and args.quit_after is None and not args.paused

@@ -55,7 +55,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH",
                         help="window size in screen units (default 1280x720)")  # fmt: skip
     parser.add_argument("--samples", type=int, choices=(0, 2, 4), default=None,
-                        help="MSAA samples (default: 4 on a GPU, 0 on software GL)")  # fmt: skip
+                        help="MSAA samples for the moving objects (default 4)")  # fmt: skip
     parser.add_argument("--at", type=_seconds, default=0.0, metavar="SECONDS",
                         help="start at this scene time")  # fmt: skip
     parser.add_argument("--paused", action="store_true", help="start paused")

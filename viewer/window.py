@@ -276,7 +276,7 @@ class WindowConfig:
     """How to run the window (the CLI's options; defaults are the interactive ones)."""
 
     size: tuple[int, int] = (1280, 720)
-    samples: int | None = None  # None: auto_samples (4 on a GPU, 0 on software GL)
+    samples: int | None = None  # None: DEFAULT_SAMPLES
     start: float = 0.0
     paused: bool = False
     speed: float = 1.0
@@ -412,9 +412,9 @@ class _Window:
         glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
         glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
         glfw.window_hint(glfw.SCALE_TO_MONITOR, True)  # HiDPI: window grows, fb in pixels
-        # The Renderer draws into its own MSAA colour+depth framebuffer and resolves only
-        # colour into the window: a window without depth/stencil makes that blit a plain
-        # colour copy (on llvmpipe ~30 % less CPU per 1280x720 frame than with depth 24).
+        # The Renderer needs no depth or multisampling in the window: lines are drawn
+        # straight into it, back to front, and the objects come from its own MSAA layer,
+        # composited as colour only. A plain colour window keeps every blit cheap.
         glfw.window_hint(glfw.SAMPLES, 0)
         glfw.window_hint(glfw.DEPTH_BITS, 0)
         glfw.window_hint(glfw.STENCIL_BITS, 0)
@@ -490,9 +490,7 @@ class _Window:
         try:
             ctx = moderngl.create_context(require=330)
             fb_size = _fb_size(glfw, win)
-            samples = self.cfg.samples
-            if samples is None:
-                samples = auto_samples(str(ctx.info.get("GL_RENDERER", "")))
+            samples = DEFAULT_SAMPLES if self.cfg.samples is None else self.cfg.samples
             self._samples = samples
             renderer = _make_renderer(ctx, self.session.scene, fb_size, samples)
             built, shown = self.session.version, self.session.scene
@@ -661,15 +659,7 @@ def _make_renderer(ctx: Any, scene: Scene, size: tuple[int, int], samples: int) 
     return Renderer(ctx, scene, size, samples=samples)
 
 
-SOFTWARE_GL = ("llvmpipe", "softpipe", "swrast", "software")
-
-
-def auto_samples(renderer_name: str) -> int:
-    """MSAA for the window when not asked: 4 on a GPU, 0 on a software rasteriser.
-
-    On llvmpipe 4x MSAA about doubles the CPU time of a 1280x720 frame (the resolve is
-    done in software) and costs the 60 fps goal; the renderer's lines are antialiased
-    in their shaders anyway. Offscreen capture keeps its own default (quality over speed).
-    """
-    name = renderer_name.lower()
-    return 0 if any(word in name for word in SOFTWARE_GL) else 4
+# MSAA for the window when not asked. The renderer multisamples only the objects' screen box
+# (lines carry their own anti-aliasing), so 4x costs ~8 % on llvmpipe (bench_window.py) and
+# is the default everywhere; the renderer clamps it to the context's maximum.
+DEFAULT_SAMPLES = 4
