@@ -1,4 +1,4 @@
-"""The window's state and verbs (viewer.window.Session) on real scenes, without a window.
+"""The viewer's state and verbs (viewer.session.Session) on real scenes, without a window.
 
 The keys go through the same table as in the window (viewer.hotkeys.dispatch); the oracle
 for each effect is the scene file itself (key times, families) or a freshly loaded scene.
@@ -15,7 +15,7 @@ import pytest
 from anim.curves import FAMILIES
 from anim.scene import DEFAULT_SCENE, load_scene
 from viewer.hotkeys import dispatch
-from viewer.window import Session
+from viewer.session import Session
 
 THREE_KEYS = """
 title = "three keys"
@@ -175,3 +175,21 @@ def test_reload_keeps_the_users_view_unless_the_file_moves_the_camera(
     path.write_text(good.replace("eye = [4.0, 14.0, 24.0]", "eye = [0.0, 5.0, 30.0]"))
     assert session.reload()
     assert np.allclose(session.camera.eye, [0.0, 5.0, 30.0])  # the file's new camera wins
+
+
+def test_the_window_module_still_exports_the_session_and_needs_no_display(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Moving Session out of viewer.window kept the old import path (same objects)."""
+    import subprocess
+    import sys
+
+    from viewer import session, window
+
+    for name in ("Session", "FAMILIES", "ALPHAS", "TIMINGS", "MESSAGE_SECONDS"):
+        assert getattr(window, name) is getattr(session, name)
+    # viewer.session is GL-free: importing it pulls in neither glfw nor moderngl.
+    code = "import sys, viewer.session; print(sorted({'glfw', 'moderngl'} & set(sys.modules)))"
+    monkeypatch.delenv("DISPLAY", raising=False)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

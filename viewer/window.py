@@ -1,13 +1,11 @@
-"""The interactive window: a thin GLFW shell around the Renderer.
+"""The interactive window: a thin GLFW shell around the Renderer and a Session.
 
-Two parts. `Session` is the viewer's state and verbs (the scene as loaded and as
-currently shown, the clock, the orbit camera, the view options, the hotkey verbs); it
-has no GL in it, so tests drive it directly. `run_window` opens a GLFW window with an
-OpenGL 3.3 core context, puts moderngl on it and runs the loop
-`t, dt = clock.next_frame()` → render → swap, feeding key presses through the hotkey
-table (viewer.hotkeys) and mouse drags to the camera. glfw and moderngl are imported
-inside the functions that need them, so importing this module needs no display.
-"""
+The viewer's state and hotkey verbs live GL-free in viewer.session (`Session`,
+re-exported here). `run_window` opens a GLFW window with an OpenGL 3.3 core context,
+puts moderngl on it and runs the loop `t, dt = clock.next_frame()` → render → swap,
+feeding key presses through the hotkey table (viewer.hotkeys) and mouse drags to the
+camera. glfw and moderngl are imported inside the functions that need them, so
+importing this module needs no display."""
 
 from __future__ import annotations
 
@@ -15,260 +13,35 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from anim.errors import AnimError
 from viewer import hotkeys
-from viewer.camera import OrbitCamera
-from viewer.clock import LOOP_MODES, Clock
-from viewer.options import ViewOptions
+from viewer.session import ALPHAS, FAMILIES, MESSAGE_SECONDS, TIMINGS, Session
 from viewer.watch import FileWatcher
 
 if TYPE_CHECKING:
     from anim.scene import Scene
 
+# ALPHAS, FAMILIES, MESSAGE_SECONDS, TIMINGS and Session live in viewer.session now; they
+# stay importable from here, as before the split.
+__all__ = [
+    "ALPHAS", "DEFAULT_SAMPLES", "FAMILIES", "IDLE_WAIT", "MESSAGE_SECONDS", "NO_DISPLAY",
+    "TIMINGS", "DisplayError", "FrameStats", "Session", "WindowConfig", "has_display",
+    "import_glfw", "process_age", "read_framebuffer", "run_window", "save_png",
+]  # fmt: skip
+
 NO_DISPLAY = 'no display: use "inbetween render" for offscreen capture'
-FAMILIES: tuple[str, ...] = tuple(f for _, f, _ in hotkeys.FAMILY_KEYS)
-ALPHAS: tuple[tuple[float, str], ...] = ((0.0, "uniform"), (0.5, "centripetal"), (1.0, "chordal"))
-TIMINGS: tuple[str, ...] = ("keys", "arclength", "parametric")
-"""The contract's timing modes; the T key cycles anim's full list when it has one."""
 IDLE_WAIT = 0.05
 """Seconds to sleep in GLFW's event wait when paused with nothing to redraw (or minimised)."""
-MESSAGE_SECONDS = 3.0
-"""How long a transient HUD message (reloaded, screenshot path, refused option) stays."""
 
 
 class DisplayError(AnimError):
     """No display to open a window on (or no OpenGL 3.3 core context on it)."""
-
-
-def _easing_names() -> tuple[str, ...]:
-    """Easing names in anim.easing's own order (the E key cycles through them)."""
-    try:
-        from anim.easing import EASINGS
-    except ImportError:  # pragma: no cover - anim.easing is part of the package
-        return ("linear",)
-    return tuple(EASINGS)
-
-
-def _timing_names() -> tuple[str, ...]:
-    """Timing modes in anim's order (beyond the contract: keys-cubic, arclength-keys)."""
-    try:
-        from anim.scene_schema import TIMINGS as names
-    except ImportError:  # not part of the contract: fall back to its three modes
-        return TIMINGS
-    return tuple(names) or TIMINGS
-
-
-def _key_times(scene: Scene) -> np.ndarray:
-    """Sorted distinct key times of all objects: where Up/Down jump to."""
-    times = [np.asarray(obj.key_times, dtype=np.float64).reshape(-1) for obj in scene.objects]
-    if not times:
-        return np.zeros(0)
-    return np.unique(np.concatenate(times))
-
-
-def _scene_loop(scene: Scene) -> str:
-    """The timeline mode the clock needs for a scene's objects' loop modes."""
-    loops = {getattr(obj, "loop", "once") for obj in scene.objects}
-    for mode in ("ping-pong", "loop"):
-        if mode in loops:
-            return mode
-    return "once"
-
-
-def _orbit_camera(scene: Scene) -> OrbitCamera:
-    """The scene file's camera as an orbit camera.
-
-    (cast: anim.scene.Camera is a frozen dataclass, viewer.camera.SceneCameraLike asks for
-    settable attributes; the protocol is stricter than from_scene needs.)
-    """
-    return OrbitCamera.from_scene(cast(Any, scene.camera))
-
-
-def _same_camera(a: Any, b: Any) -> bool:
-    try:
-        names = ("eye", "target", "up", "fov")
-        return all(np.allclose(getattr(a, n), getattr(b, n)) for n in names)
-    except (TypeError, ValueError, AttributeError):
-        return False
-
-
-@dataclass
-class Session:
-    """The viewer's state and the verbs the hotkeys call (viewer.hotkeys.Controls).
-
-    `base` is the scene as the file says; `scene` is what is shown: `base` with the
-    overrides the user picked by hotkey (spline family, alpha, timing, easing, loop),
-    re-applied after every reload. `version` goes up whenever `scene` changes, so the
-    window knows to rebuild the renderer's static geometry (once per change).
-    """
-
-    base: Scene
-    path: Path | None = None
-    now: Callable[[], float] = time.perf_counter
-    screenshot_dir: Path = field(default_factory=Path.cwd)
-    scene: Scene = field(init=False)
-    clock: Clock = field(init=False)
-    camera: OrbitCamera = field(init=False)
-    options: ViewOptions = field(init=False)
-    overrides: dict[str, Any] = field(default_factory=dict, init=False)
-    version: int = field(default=0, init=False)
-    should_quit: bool = field(default=False, init=False)
-    screenshot_requested: bool = field(default=False, init=False)
-    screenshots: list[Path] = field(default_factory=list, init=False)
-    message: str = field(default="", init=False)
-    _message_until: float = field(default=0.0, init=False)
-
-    def __post_init__(self) -> None:
-        self.scene = self.base
-        self.clock = Clock(self.base.duration, self.base.fps, loop=_scene_loop(self.base),
-                           now=self.now)  # fmt: skip
-        self.camera = _orbit_camera(self.base)
-        self.options = ViewOptions(help_lines=hotkeys.help_rows())
-
-    # -- what is shown ----------------------------------------------------------------
-    def current(self, option: str) -> Any:
-        """The shown value of an option: the override if any, else the first object's."""
-        if option in self.overrides:
-            return self.overrides[option]
-        obj = self.scene.objects[0] if self.scene.objects else None
-        attr = {"spline": "family"}.get(option, option)
-        if hasattr(obj, attr):
-            return getattr(obj, attr)
-        return getattr(getattr(obj, "spec", None), option, None)  # e.g. alpha: in the spec
-
-    def _apply(self, **changes: Any) -> bool:
-        """Show `base` with the overrides plus `changes`; refused changes leave it as it was."""
-        wanted = {**self.overrides, **changes}
-        try:
-            scene = self.base.with_options(**wanted)
-        except AnimError as err:
-            self.say(f"cannot: {err}")
-            return False
-        self.overrides, self.scene = wanted, scene
-        self.version += 1
-        if "loop" in changes:
-            self.clock.set_loop(_scene_loop(scene))
-        return True
-
-    def say(self, text: str, *, error: bool = False) -> None:
-        """A transient HUD message (and one line on stdout, or stderr for an error)."""
-        self.message = text
-        self._message_until = self.now() + MESSAGE_SECONDS
-        print(text, file=sys.stderr if error else sys.stdout, flush=True)
-
-    # -- hotkey verbs (viewer.hotkeys.Controls) ------------------------------------------
-    def set_family(self, family: str) -> None:
-        if self._apply(spline=family):
-            self.say(f"spline: {family}")
-
-    def cycle_family(self, step: int) -> None:
-        now = self.current("spline")
-        i = FAMILIES.index(now) if now in FAMILIES else -1
-        self.set_family(FAMILIES[(i + step) % len(FAMILIES)])
-
-    def cycle_alpha(self) -> None:
-        alphas = [a for a, _ in ALPHAS]
-        now = self.current("alpha")
-        i = alphas.index(now) if now in alphas else 0
-        alpha, name = ALPHAS[(i + 1) % len(ALPHAS)]
-        if self._apply(alpha=alpha):
-            note = "" if self.current("spline") == "catmull-rom" else " (used by Catmull-Rom)"
-            self.say(f"alpha: {name} ({alpha:g}){note}")
-
-    def cycle_timing(self) -> None:
-        names = _timing_names()
-        now = self.current("timing")
-        i = names.index(now) if now in names else -1
-        timing = names[(i + 1) % len(names)]
-        if self._apply(timing=timing):
-            self.say(f"timing: {timing}")
-
-    def cycle_easing(self, step: int) -> None:
-        names = _easing_names()
-        now = self.current("ease")
-        i = names.index(now) if now in names else -1
-        ease = names[(i + step) % len(names)]
-        if self._apply(ease=ease):
-            self.say(f"easing: {ease}")
-
-    def cycle_loop(self) -> None:
-        now = self.current("loop")
-        i = LOOP_MODES.index(now) if now in LOOP_MODES else -1
-        loop = LOOP_MODES[(i + 1) % len(LOOP_MODES)]
-        if self._apply(loop=loop):
-            self.say(f"loop: {loop}")
-
-    def jump_key(self, step: int) -> None:
-        """Pause on the next (step > 0) or previous key time."""
-        times = _key_times(self.scene)
-        t = self.clock.t
-        eps = 0.5 / self.clock.fps
-        if step > 0:
-            later = times[times > t + eps]
-            target = float(later[0]) if later.size else self.clock.duration
-        else:
-            earlier = times[times < t - eps]
-            target = float(earlier[-1]) if earlier.size else 0.0
-        self.clock.pause()
-        self.clock.seek(target)
-
-    def frame_all(self) -> None:
-        lo, hi = self.scene.bounds()
-        self.camera.frame(lo, hi)
-
-    def reload(self, automatic: bool = False) -> bool:
-        """Load the scene file again; on error keep the last good scene, error in the HUD."""
-        if self.path is None:
-            self.say("no scene file to reload (built-in scene)")
-            return False
-        from anim.scene import load_scene
-
-        try:
-            base = load_scene(self.path)
-        except (AnimError, OSError) as err:
-            self.options.error = str(err)
-            print(f"reload failed: {err}", file=sys.stderr, flush=True)
-            return False
-        camera_moved = not _same_camera(base.camera, self.base.camera)
-        self.base = base
-        if not self._apply():
-            self.overrides = {}
-            self.scene = base
-            self.version += 1
-        self.options.error = None
-        self.clock.set_timeline(base.duration, base.fps)
-        self.clock.set_loop(_scene_loop(self.scene))
-        if camera_moved:
-            self.camera = _orbit_camera(base)
-        self.say(f"reloaded {self.path.name}" + (" (changed on disk)" if automatic else ""))
-        return True
-
-    def screenshot(self) -> None:
-        self.screenshot_requested = True
-
-    def quit(self) -> None:
-        self.should_quit = True
-
-    # -- per frame ------------------------------------------------------------------
-    def next_screenshot_path(self) -> Path:
-        stem = self.path.stem if self.path else "inbetween"
-        n = len(self.screenshots) + 1
-        return self.screenshot_dir / f"{stem}-f{self.clock.frame:05d}-{n:03d}.png"
-
-    def refresh_hud(self, fps: float | None) -> None:
-        """Hand the clock state and the transient message to the HUD (the renderer
-        already prints family, timing, easing, loop, t and frame from the scene)."""
-        opts, clock = self.options, self.clock
-        opts.playing, opts.speed, opts.fps = clock.playing, clock.speed, fps
-        active = self.message and self.now() < self._message_until
-        opts.status = self.message if active else ""
 
 
 @dataclass
@@ -584,8 +357,7 @@ class _Window:
             age = self._first_frame_age
             print(
                 f"first frame: window {wid} {ws[0]}x{ws[1]} framebuffer {fb_size[0]}x{fb_size[1]}"
-                f" samples {self._samples}"
-                + (f" after {age:.3f} s" if age is not None else ""),
+                f" samples {self._samples}" + (f" after {age:.3f} s" if age is not None else ""),
                 flush=True,
             )
 
