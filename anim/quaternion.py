@@ -347,18 +347,39 @@ def _locate(n: int, u: ArrayLike) -> tuple[NDArray[np.intp], F64, bool]:
     return i, uu - i, scalar
 
 
-def squad_controls(keys: ArrayLike) -> tuple[F64, F64]:
-    """Hemisphere-aligned unit keys q (N, 4) and Shoemake's inner points a (N, 4).
+def _inner_points(q: F64) -> F64:
+    """Shoemake's a_i for the interior rows 1..n−2 of aligned unit keys q (n, 4) → (n − 2, 4)."""
+    inv = q[1:-1] * _CONJ
+    l_next = _log(_mul(inv, q[2:]))
+    l_prev = _log(_mul(inv, q[:-2]))
+    return _mul(q[1:-1], _exp(-(l_next + l_prev) / 4.0))
 
-    a_i = q_i·exp(−(log(q_i⁻¹q_{i+1}) + log(q_i⁻¹q_{i−1}))/4); at the two ends a = q.
+
+def _wrap(q: F64) -> F64:
+    """Aligned keys (N, 4) of a closed loop → (N + 1, 4): the closing key ±q_0 appended."""
+    return _align(np.vstack([q, q[:1]]))
+
+
+def squad_controls(keys: ArrayLike, closed: bool = False) -> tuple[F64, F64]:
+    """Hemisphere-aligned unit keys q and Shoemake's inner points a, both (N, 4).
+
+    a_i = q_i·exp(−(log(q_i⁻¹q_{i+1}) + log(q_i⁻¹q_{i−1}))/4). Open: at the two ends a = q.
+    `closed=True`: the keys form a loop (key 0 follows key N−1), so q and a are (N + 1, 4)
+    with the closing key ±q_0 last, and a_0, a_N come from the neighbours across the seam
+    (a_N = ±a_0): squad is C¹ there too, not only C⁰.
     """
     q = _align(_as_keys(keys))
+    if closed:
+        q = _wrap(q)
+        n = q.shape[0]
+        if n < 3:  # one key: a loop that stays put
+            return q, q.copy()
+        s = 1.0 if float(np.dot(q[-1], q[0])) >= 0.0 else -1.0  # q_N = s·q_0
+        ext = np.vstack([s * q[-2], q, s * q[1]])  # neighbours across the seam, same hemisphere
+        return q, _inner_points(ext)
     a = q.copy()
     if q.shape[0] > 2:
-        inv = q[1:-1] * _CONJ
-        l_next = _log(_mul(inv, q[2:]))
-        l_prev = _log(_mul(inv, q[:-2]))
-        a[1:-1] = _mul(q[1:-1], _exp(-(l_next + l_prev) / 4.0))
+        a[1:-1] = _inner_points(q)
     return q, a
 
 
@@ -369,12 +390,14 @@ def squad_eval(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:
     return _slerp(outer, inner, 2.0 * h * (1.0 - h), shortest=False)
 
 
-def squad(keys: ArrayLike, u: ArrayLike) -> F64:
+def squad(keys: ArrayLike, u: ArrayLike, closed: bool = False) -> F64:
     """C¹ rotation through N keys (Shoemake's squad), global u in [0, N − 1] (clamped).
 
     Key k is reached at u = k, like a curve's global parameter. Scalar u → (4,), (M,) → (M, 4).
+    `closed=True` adds the segment from the last key back to the first, u in [0, N] (like a
+    closed curve's domain), C¹ across that seam as well.
     """
-    q, a = squad_controls(keys)
+    q, a = squad_controls(keys, closed)
     i, h, scalar = _locate(q.shape[0], u)
     if q.shape[0] == 1:
         out = np.repeat(q, h.shape[0], axis=0)
@@ -383,9 +406,14 @@ def squad(keys: ArrayLike, u: ArrayLike) -> F64:
     return out[0] if scalar else out
 
 
-def slerp_keys(keys: ArrayLike, u: ArrayLike) -> F64:
-    """Piecewise slerp through N keys, global u in [0, N − 1]: C⁰ only (speed jumps at keys)."""
+def slerp_keys(keys: ArrayLike, u: ArrayLike, closed: bool = False) -> F64:
+    """Piecewise slerp through N keys, global u in [0, N − 1]: C⁰ only (speed jumps at keys).
+
+    `closed=True` adds the segment back to the first key, u in [0, N].
+    """
     q = _align(_as_keys(keys))
+    if closed:
+        q = _wrap(q)
     i, h, scalar = _locate(q.shape[0], u)
     out = q[i] if q.shape[0] == 1 else _slerp(q[i], q[i + 1], h, shortest=False)
     return out[0] if scalar else out
@@ -440,9 +468,11 @@ def _dslerp(p: F64, dp: F64, q: F64, dq: F64, t: F64, dt: F64) -> tuple[F64, F64
     return _mul(p, e), _mul(dp, e) + _mul(p, de)
 
 
-def squad_derivative(keys: ArrayLike, u: ArrayLike) -> tuple[F64, F64]:
-    """(squad(keys, u), d squad/du), analytic; u clamped to [0, N − 1] (one-sided at keys)."""
-    q, a = squad_controls(keys)
+def squad_derivative(
+    keys: ArrayLike, u: ArrayLike, closed: bool = False
+) -> tuple[F64, F64]:
+    """(squad(keys, u, closed), d squad/du), analytic; u clamped (one-sided at keys)."""
+    q, a = squad_controls(keys, closed)
     i, h, scalar = _locate(q.shape[0], u)
     if q.shape[0] == 1:
         val = np.repeat(q, h.shape[0], axis=0)

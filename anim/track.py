@@ -23,6 +23,7 @@ from anim.arclength import ArcLength
 from anim.curves import Curve, make_curve
 from anim.easing import get_easing, get_easing_derivative
 from anim.errors import AnimError, TrackError
+from anim.quaternion import squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
 from anim.track_engine import Engine, EngineResult
@@ -202,9 +203,12 @@ class ObjectTrack:
         self.key_u = self._key_parameters()
         self.key_slopes = monotone_slopes(self.timing_times, self.key_u)
         self._built_version = self.curve.version
-        self.rotations = _rotations(spec)
-        if self.rotations is not None and self.closed:
-            self.rotations = np.vstack([self.rotations, self.rotations[:1]])
+        rotations = _rotations(spec)
+        # Aligned keys and squad inner points, built once; a closed track wraps both (the
+        # closing key ±q_0 last, inner points from neighbours across the seam: C¹ there).
+        self.rotation_controls = (None if rotations is None
+                                  else squad_controls(rotations, closed=self.closed))
+        self.rotations = None if self.rotation_controls is None else self.rotation_controls[0]
         if spec.orientation == "keys" and self.rotations is None:
             raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
                              "every key")

@@ -388,8 +388,8 @@ class Engine:
         self.rq[..., 3] = 1.0
         self.ra[..., 3] = 1.0
         for o, t in enumerate(tracks):
-            if t.rotations is not None:
-                q, a = orient.squad_controls(t.rotations)
+            if t.rotation_controls is not None:
+                q, a = t.rotation_controls
                 self.rq[o, : q.shape[0]] = q
                 self.ra[o, : a.shape[0]] = a if t.rotation == "squad" else q
         self.rq_flat = self.rq.reshape(-1, 4)

@@ -317,6 +317,37 @@ def test_squad_small_key_counts_and_sign_flips() -> None:
     assert Q.squad(keys, 1.5).shape == (4,)
 
 
+@pytest.mark.parametrize("seed", [3, 21, 40])
+@pytest.mark.parametrize("n", [2, 3, 5])
+def test_closed_squad_is_the_periodic_extension_and_c1_at_the_seam(seed: int, n: int) -> None:
+    """A closed key loop K_0..K_N−1 behaves like the middle of the open sequence
+    K_N−1, K_0, …, K_N−1, K_0, K_1 (oracle: the ordinary open squad), so the seam u = N ≡ 0
+    is just another interior key: same rotation and angular velocity on both sides."""
+    keys = _random_quats(n, seed=seed)
+    keys[1::2] *= -1.0  # signs must not matter
+    ext = np.vstack([keys[-1:], keys, keys[:2]])
+    u = np.linspace(0.0, n, 8 * n + 1)
+    _same_rotation(Q.squad(keys, u, closed=True), Q.squad(ext, u + 1.0), atol=1e-13)
+    q, a = Q.squad_controls(keys, closed=True)
+    assert q.shape == a.shape == (n + 1, 4)
+    _same_rotation(q[-1], q[0], atol=1e-15)
+    np.testing.assert_allclose(a[-1] * np.sign(q[-1] @ q[0]), a[0], atol=0.0)
+    w_end = Q.angular_velocity(*Q.squad_derivative(keys, np.nextafter(float(n), 0.0), True))
+    w_start = Q.angular_velocity(*Q.squad_derivative(keys, 0.0, True))
+    np.testing.assert_allclose(w_end, w_start, atol=1e-9)
+    # The open squad stops there instead: a = q at the ends, a different velocity.
+    w_open = Q.angular_velocity(*Q.squad_derivative(keys, 0.0))
+    assert np.abs(w_open - w_start).max() > 1e-3
+    # Piecewise slerp closes the loop too (C0 only).
+    _same_rotation(Q.slerp_keys(keys, u, closed=True), Q.slerp_keys(ext, u + 1.0), atol=1e-13)
+
+
+def test_closed_squad_of_one_key_stays_put() -> None:
+    key = _random_quats(1, seed=5)
+    _same_rotation(Q.squad(key, np.array([0.0, 0.3, 1.0]), closed=True),
+                   np.repeat(key, 3, axis=0), atol=1e-15)
+
+
 # ------------------------------------------------------------------ errors
 
 

@@ -344,6 +344,34 @@ def test_closed_paths_wrap_smoothly_back_to_the_first_key() -> None:
         ObjectTrack.from_keys([0.0, 2.0, 4.0], pts[:3], closed=True, period=3.0)
 
 
+def _angular_velocity(tr: ObjectTrack, t: float, dt: float = 1e-6) -> np.ndarray:
+    """Finite-difference world angular velocity (rad/s) of a track's orientation at t."""
+    from anim.quaternion import conjugate, log, multiply
+
+    q0, q1 = tr.evaluate(t).quaternion, tr.evaluate(t + dt).quaternion
+    d = multiply(q1, conjugate(q0))
+    return 2.0 * log(d * np.sign(d[3])) / dt
+
+
+@pytest.mark.parametrize("spline", ["catmull-rom", "linear"])
+def test_squad_on_a_closed_path_is_c1_across_the_seam(spline: str) -> None:
+    """Closed path, equally spaced keys: angular velocity just before the last key → first key
+    seam equals the one just after it, as at every other key (squad wraps its controls)."""
+    pts = np.array([[4, 0, 0], [0, 1, 4], [-4, 0, 0], [0, -1, -4]], float)
+    rots = np.array([[0, 0, 0, 1], [0, 0.6, 0, 0.8], [0.5, 0.5, 0.5, 0.5], [0.8, 0, 0, 0.6]],
+                    float)
+    tr = ObjectTrack.from_keys([0.0, 2.0, 4.0, 6.0], pts, rots, spline=spline, closed=True,
+                               period=8.0, loop="loop", rotation="squad")
+    d = 1e-4
+    for t_key in (2.0, 4.0, 6.0, 8.0):  # 8.0 is the seam (back at key 0)
+        before = _angular_velocity(tr, t_key - d)
+        after = _angular_velocity(tr, t_key + d)
+        np.testing.assert_allclose(before, after, atol=1e-2 * np.abs(after).max())
+    # slerp keys stay C0 at the seam: the velocity jumps there.
+    sl = tr.with_options(rotation="slerp")
+    assert np.abs(_angular_velocity(sl, 8.0 - d) - _angular_velocity(sl, 8.0 + d)).max() > 0.05
+
+
 @pytest.mark.parametrize("mode", ["loop", "ping-pong"])
 def test_one_pass_helpers_do_not_wrap_at_the_end_of_the_pass(mode: str) -> None:
     # The s(t) inset and the frame dots show one pass: at the last key the object is at the
