@@ -1,14 +1,20 @@
-"""`inbetween view` options: parsing, refusals as AnimError / usage errors, --keys."""
+"""`inbetween view` options: parsing, refusals as AnimError / usage errors, --keys; and the
+parsers and stand-alone entry both CLIs share (viewer.cli_args)."""
 
 from __future__ import annotations
 
 import argparse
+import re
+from collections.abc import Callable
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from anim.errors import AnimError
-from viewer import view_cli
+from viewer import cli_args, render_cli, view_cli
 from viewer.hotkeys import help_lines
+from viewer.writers import CaptureError
 
 
 def parse(*argv: str) -> argparse.Namespace:
@@ -70,3 +76,109 @@ def test_a_missing_scene_is_an_anim_error_before_any_window(
     monkeypatch.delenv("DISPLAY", raising=False)  # the scene is checked first, display second
     with pytest.raises(AnimError, match=r"no-such-scene\.toml"):
         view_cli.run(parse("no-such-scene.toml"))
+
+
+# ------------------------------------------------- the shared parsers (viewer.cli_args)
+
+sides = st.integers(1, 20000)
+separators = st.sampled_from(["x", "X", "×", " x ", "x "])
+
+
+@given(sides, sides, separators)
+def test_sizes_in_range_parse_to_their_sides_and_others_are_refused_with_the_range(
+    w: int, h: int, sep: str
+) -> None:
+    text = f"{w}{sep}{h}"
+    if 16 <= min(w, h) and max(w, h) <= 16384:
+        assert cli_args.parse_size(text, smallest=16, largest=16384) == (w, h)
+    else:
+        with pytest.raises(cli_args.ArgumentError) as err:
+            cli_args.parse_size(text, smallest=16, largest=16384)
+        assert str(err.value) == f"--size {text!r}: size must be 16x16 to 16384x16384"
+    assert cli_args.parse_size(text) == (w, h)  # no upper bound unless asked
+
+
+@pytest.mark.parametrize("bad", ["1280", "x720", "12.5x10", "-4x4", "axb", "1x2x3", ""])
+def test_a_size_that_is_not_w_x_h_names_the_form(bad: str) -> None:
+    with pytest.raises(cli_args.ArgumentError, match=r"WIDTHxHEIGHT.*1280x720") as err:
+        cli_args.parse_size(bad)
+    assert str(err.value).startswith(f"--size {bad!r}: ")
+    with pytest.raises(CaptureError, match="--size"):  # render's own error class, same words
+        cli_args.parse_size(bad, error=CaptureError)
+
+
+def test_a_size_below_the_minimum_names_the_minimum_and_the_option() -> None:
+    with pytest.raises(
+        cli_args.ArgumentError, match=r"^--out-size '0x10': size must be at least 1x1$"
+    ):
+        cli_args.parse_size("0x10", option="--out-size")
+    with pytest.raises(cli_args.ArgumentError, match=r"^size must be at least 1x1, got '0x10'$"):
+        cli_args.parse_size("0x10", option=None)
+
+
+@given(st.floats(min_value=0, max_value=1e9, allow_nan=False))
+def test_seconds_accept_every_finite_non_negative_number(value: float) -> None:
+    assert cli_args.parse_seconds(repr(value)) == value
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("-1", "expected seconds >= 0, got '-1'"),
+        ("inf", "expected seconds >= 0, got 'inf'"),
+        ("nan", "expected seconds >= 0, got 'nan'"),
+        ("soon", "expected seconds (a number), got 'soon'"),
+    ],
+)
+def test_bad_seconds_say_what_would_do(text: str, message: str) -> None:
+    with pytest.raises(cli_args.ArgumentError) as err:
+        cli_args.parse_seconds(text)
+    assert str(err.value) == message
+    with pytest.raises(cli_args.ArgumentError, match=rf"^--at {text!r}: "):
+        cli_args.parse_seconds(text, option="--at")
+
+
+@given(st.integers(-1000, 1000))
+def test_positive_ints_are_the_whole_numbers_from_one(n: int) -> None:
+    if n >= 1:
+        assert cli_args.parse_positive_int(str(n)) == n
+    else:
+        with pytest.raises(cli_args.ArgumentError, match=rf"^expected a number >= 1, got '{n}'$"):
+            cli_args.parse_positive_int(str(n))
+
+
+@pytest.mark.parametrize("text", ["2.5", "three", ""])
+def test_a_positive_int_that_is_not_whole_says_so(text: str) -> None:
+    with pytest.raises(cli_args.ArgumentError, match=rf"^expected a whole number, got {text!r}$"):
+        cli_args.parse_positive_int(text)
+
+
+def test_argparse_shows_the_parsers_own_message_as_a_usage_error(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit) as stop:
+        parse("--max-frames", "2.5")
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --max-frames: expected a whole number, got '2.5'" in err
+
+
+@pytest.mark.parametrize(
+    ("entry", "argv", "line"),
+    [
+        (view_cli.main, ["no-such-scene.toml"], r"^inbetween: .*no-such-scene\.toml"),
+        (render_cli.main, ["--out", "x.gif", "--size", "0x5"],
+         r"^inbetween render: error: --size '0x5': size must be at least 1x1$"),
+    ],
+)  # fmt: skip
+def test_each_cli_run_on_its_own_prints_one_line_and_exits_2(
+    entry: Callable[[list[str]], int],
+    argv: list[str],
+    line: str,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    assert entry(argv) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and re.match(line, err[0]), err

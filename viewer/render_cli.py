@@ -14,25 +14,19 @@ import re
 import sys
 from collections.abc import Sequence
 
+from viewer import cli_args
 from viewer.writers import CaptureError
 
 __all__ = ["add_arguments", "main", "parse_frames", "parse_size", "run"]
 
 EXIT_INTERRUPTED = 130
 
-_SIZE = re.compile(r"^\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
 _FRAMES = re.compile(r"^\s*(\d*)\s*:\s*(\d*)\s*$")
 
 
 def parse_size(text: str) -> tuple[int, int]:
     """Parse "1280x720" → (1280, 720); CaptureError naming the accepted form otherwise."""
-    match = _SIZE.match(text)
-    if not match:
-        raise CaptureError(f"--size {text!r}: expected WIDTHxHEIGHT in pixels, e.g. 1280x720")
-    width, height = int(match[1]), int(match[2])
-    if width < 1 or height < 1:
-        raise CaptureError(f"--size {text!r}: width and height must be at least 1 pixel")
-    return width, height
+    return cli_args.parse_size(text, option="--size", error=CaptureError)
 
 
 def parse_frames(text: str | None, frame_count: int) -> range:
@@ -169,16 +163,14 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Stand-alone entry (``python -m viewer.render_cli``), same exit codes as ``inbetween``."""
-    from anim.errors import AnimError
-
-    parser = argparse.ArgumentParser(prog="inbetween render", description=__doc__)
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except AnimError as exc:
-        print(f"inbetween render: error: {exc}", file=sys.stderr)
-        return 2
+    return cli_args.standalone_main(
+        "inbetween render",
+        __doc__,
+        add_arguments,
+        run,
+        argv,
+        error_prefix="inbetween render: error: ",
+    )
 
 
 if __name__ == "__main__":

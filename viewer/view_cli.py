@@ -12,40 +12,26 @@ import sys
 from pathlib import Path
 
 from anim.errors import AnimError
+from viewer.cli_args import (
+    argparse_type,
+    parse_positive_int,
+    parse_seconds,
+    parse_size,
+    standalone_main,
+)
 
 
 class ViewArgumentError(AnimError):
     """A `view` option with a value it cannot use."""
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 1280x720, got {text!r}") from None
-    if not (16 <= w <= 16384 and 16 <= h <= 16384):
-        raise argparse.ArgumentTypeError(f"size must be 16x16 to 16384x16384, got {text!r}")
-    return w, h
+def _window_size(text: str) -> tuple[int, int]:
+    return parse_size(text, option=None, smallest=16, largest=16384)
 
 
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds (a number), got {text!r}") from None
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(f"expected seconds >= 0, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {text!r}")
-    return value
+_size = argparse_type(_window_size, "size")
+_seconds = argparse_type(parse_seconds, "seconds")
+_positive_int = argparse_type(parse_positive_int, "positive int")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -112,14 +98,8 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Stand-alone entry (python -m viewer.view_cli) for when anim.cli is not at hand."""
-    parser = argparse.ArgumentParser(prog="inbetween view", description=__doc__)
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except AnimError as err:
-        print(f"inbetween: {err}", file=sys.stderr)
-        return 2
+    return standalone_main("inbetween view", __doc__, add_arguments, run, argv,
+                           error_prefix="inbetween: ")  # fmt: skip
 
 
 if __name__ == "__main__":
