@@ -171,25 +171,24 @@ def test_fps_override_changes_the_frame_count(tmp_path: Path) -> None:
     assert len(png_frames(out)) == 30  # 60 s at 0.5 fps
 
 
-def test_spline_override_changes_the_picture(tmp_path: Path) -> None:
-    default, bspline = tmp_path / "cr", tmp_path / "bs"
-    args = ("--size", "96x54", "--frames", "450")
+@pytest.mark.parametrize(
+    ("option", "value", "frame", "changed"),
+    [
+        ("--spline", "bspline", 450, 50),
+        # keys timing vs constant speed along the path: the dart is elsewhere mid-way
+        ("--timing", "arclength", 200, 20),
+    ],
+)
+def test_an_override_changes_the_picture(
+    tmp_path: Path, option: str, value: str, frame: int, changed: int
+) -> None:
+    default, override = tmp_path / "default", tmp_path / "override"
+    args = ("--size", "96x54", "--frames", str(frame))
     assert run_cli("--out", str(default), *args) == 0
-    assert run_cli("--out", str(bspline), "--spline", "bspline", *args) == 0
-    a = png_frames(default)[frame_filename(450)]
-    b = png_frames(bspline)[frame_filename(450)]
-    assert np.count_nonzero(np.any(a != b, axis=2)) > 50
-
-
-def test_timing_override_changes_the_picture(tmp_path: Path) -> None:
-    """Keys timing vs constant speed along the path: the dart is elsewhere mid-way."""
-    keys, arclength = tmp_path / "keys", tmp_path / "arc"
-    args = ("--size", "96x54", "--frames", "200")
-    assert run_cli("--out", str(keys), *args) == 0
-    assert run_cli("--out", str(arclength), "--timing", "arclength", *args) == 0
-    a = png_frames(keys)[frame_filename(200)]
-    b = png_frames(arclength)[frame_filename(200)]
-    assert np.count_nonzero(np.any(a != b, axis=2)) > 20
+    assert run_cli("--out", str(override), option, value, *args) == 0
+    a = png_frames(default)[frame_filename(frame)]
+    b = png_frames(override)[frame_filename(frame)]
+    assert np.count_nonzero(np.any(a != b, axis=2)) > changed
 
 
 # --------------------------------------------------------------------------- refusals
