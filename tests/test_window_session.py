@@ -13,7 +13,10 @@ import numpy as np
 import pytest
 
 from anim.curves import FAMILIES
+from anim.easing import EASINGS
 from anim.scene import DEFAULT_SCENE, load_scene
+from anim.scene_schema import TIMINGS as SCHEMA_TIMINGS
+from viewer.clock import LOOP_MODES
 from viewer.hotkeys import dispatch
 from viewer.session import Session
 
@@ -193,3 +196,31 @@ def test_the_window_module_still_exports_the_session_and_needs_no_display(
     monkeypatch.delenv("DISPLAY", raising=False)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize(
+    ("key", "shift", "attr", "label", "names"),
+    [
+        ("T", False, "timing", "timing", tuple(SCHEMA_TIMINGS)),
+        ("E", False, "ease", "easing", tuple(EASINGS)),
+        ("E", True, "ease", "easing", tuple(reversed(EASINGS))),
+        ("L", False, "loop", "loop", LOOP_MODES),
+    ],
+)
+def test_each_cycling_key_walks_anims_whole_list_in_order_and_back_to_the_start(
+    lecture: tuple[Session, Path, Wall],
+    key: str,
+    shift: bool,
+    attr: str,
+    label: str,
+    names: tuple[str, ...],
+) -> None:
+    session, _, _ = lecture
+    start = getattr(session.scene.objects[0], attr)
+    seen = []
+    for _ in names:
+        dispatch(session, key, shift=shift)
+        seen.append(getattr(session.scene.objects[0], attr))
+        assert session.message == f"{ {'ease': 'easing'}.get(attr, attr) }: {seen[-1]}"
+    i = names.index(start)
+    assert seen == [*names[i + 1 :], *names[: i + 1]]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -158,9 +158,7 @@ class Session:
             self.say(f"spline: {family}")
 
     def cycle_family(self, step: int) -> None:
-        now = self.current("spline")
-        i = FAMILIES.index(now) if now in FAMILIES else -1
-        self.set_family(FAMILIES[(i + step) % len(FAMILIES)])
+        self._cycle("spline", FAMILIES, step, "spline")
 
     def cycle_alpha(self) -> None:
         alphas = [a for a, _ in ALPHAS]
@@ -172,27 +170,22 @@ class Session:
             self.say(f"alpha: {name} ({alpha:g}){note}")
 
     def cycle_timing(self) -> None:
-        names = _timing_names()
-        now = self.current("timing")
-        i = names.index(now) if now in names else -1
-        timing = names[(i + 1) % len(names)]
-        if self._apply(timing=timing):
-            self.say(f"timing: {timing}")
+        self._cycle("timing", _timing_names(), 1, "timing")
 
     def cycle_easing(self, step: int) -> None:
-        names = _easing_names()
-        now = self.current("ease")
-        i = names.index(now) if now in names else -1
-        ease = names[(i + step) % len(names)]
-        if self._apply(ease=ease):
-            self.say(f"easing: {ease}")
+        self._cycle("ease", _easing_names(), step, "easing")
 
     def cycle_loop(self) -> None:
-        now = self.current("loop")
-        i = LOOP_MODES.index(now) if now in LOOP_MODES else -1
-        loop = LOOP_MODES[(i + 1) % len(LOOP_MODES)]
-        if self._apply(loop=loop):
-            self.say(f"loop: {loop}")
+        self._cycle("loop", LOOP_MODES, 1, "loop")
+
+    def _cycle(self, option: str, names: Sequence[str], step: int, label: str) -> None:
+        """Show the option's next (step > 0) or previous value in `names` and say so;
+        from an unlisted value, step 1 gives the first."""
+        now = self.current(option)
+        i = names.index(now) if now in names else -1
+        value = names[(i + step) % len(names)]
+        if self._apply(**{option: value}):
+            self.say(f"{label}: {value}")
 
     def jump_key(self, step: int) -> None:
         """Pause on the next (step > 0) or previous key time."""
