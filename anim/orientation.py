@@ -1,5 +1,6 @@
-"""Orientation of a moving object: quaternion keys (slerp / squad, from
-anim.quaternion) or frames from the path (forward = tangent) or looking at a point.
+"""Orientation of a moving object: quaternion keys (slerp / squad: anim.quaternion's, the
+one implementation, re-exported here) or frames from the path (forward = tangent) or
+looking at a point.
 
 Model space convention (shared with viewer/mesh.py): the object's nose is local +x and its
 top is local +y. Quaternions are (x, y, z, w), unit. All functions are batched: leading axes
@@ -31,7 +32,6 @@ __all__ = [
     "slerp",
     "squad_controls",
     "squad_eval",
-    "squad_fast",
 ]
 
 # Pull of the path frame towards the up vector, by |tangent × up|: none below LO, full above HI.
@@ -61,62 +61,30 @@ def _unit(v: F64, axis: int = -1) -> F64:
     return v / np.where(n > 0, n, 1.0)
 
 
-def _slerp_aligned(q0: F64, q1: F64, h: F64) -> F64:
-    """slerp of unit quaternions as given (no hemisphere flip): few ufuncs, for the hot path."""
-    d = np.minimum(np.maximum(np.einsum("...i,...i->...", q0, q1), -1.0), 1.0)
-    theta = np.arccos(d)
-    st = np.sin(theta)
-    small = st < 1e-6
-    inv = 1.0 / np.where(small, 1.0, st)
-    w0 = np.where(small, 1.0 - h, np.sin((1.0 - h) * theta) * inv)
-    w1 = np.where(small, h, np.sin(h * theta) * inv)
-    out = w0[..., None] * q0 + w1[..., None] * q1
-    return out / np.sqrt(np.einsum("...i,...i->...", out, out))[..., None]
-
-
-def squad_fast(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:
-    """Shoemake's squad on one interval (as anim.quaternion.squad_eval, fewer operations).
-
-    Keys must be hemisphere-aligned and a the squad controls (see `squad_controls`).
-    """
-    outer = _slerp_aligned(q0, q1, h)
-    inner = _slerp_aligned(a0, a1, h)
-    return _slerp_aligned(outer, inner, 2.0 * h * (1.0 - h))
-
-
 def matrix_to_quat(m: F64) -> F64:
-    """Rotation matrices (…, 3, 3) (column-vector convention) → unit quaternions (…, 4).
-
-    Shepperd's method: 4·q·qᵀ = K; take the row of K with the largest diagonal entry, so
-    the division is always by a number ≥ 1 (accurate for every rotation). Sign: w ≥ 0.
-    """
-    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
-    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
-    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
-    d = np.stack([1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22,
-                  1 + m00 + m11 + m22], axis=-1)
-    a, b, c = m01 + m10, m02 + m20, m12 + m21
-    x, y, z = m21 - m12, m02 - m20, m10 - m01
-    k = np.stack([d[..., 0], a, b, x, a, d[..., 1], c, y, b, c, d[..., 2], z,
-                  x, y, z, d[..., 3]], axis=-1).reshape((*m.shape[:-2], 4, 4))
-    i = np.argmax(d, axis=-1)
-    row = np.take_along_axis(k, i[..., None, None], axis=-2)[..., 0, :]
-    q = row / np.sqrt(np.take_along_axis(d, i[..., None], axis=-1))
-    q = q * np.where(q[..., 3:4] < 0, -1.0, 1.0)
-    return _unit(q)
+    """Rotation matrices (…, 3, 3) (column-vector convention) → unit quaternions (…, 4), w ≥ 0."""
+    return _quat_from_columns(m[..., :, 0], m[..., :, 1], m[..., :, 2])
 
 
 def frame_quat(forward: F64, normal: F64) -> F64:
     """Quaternion taking local +x to `forward` and local +y to `normal` (⊥ forward, unit).
 
-    Shepperd's method on the matrix with columns (forward, normal, forward × normal), written
-    out from the columns directly (this runs for every path-following object every frame).
+    The rotation whose matrix has columns (forward, normal, forward × normal); this runs for
+    every path-following object every frame, so the matrix is never stacked.
     """
-    side = cross3(forward, normal)
-    m00, m10, m20 = forward[..., 0], forward[..., 1], forward[..., 2]
-    m01, m11, m21 = normal[..., 0], normal[..., 1], normal[..., 2]
-    m02, m12, m22 = side[..., 0], side[..., 1], side[..., 2]
-    k = np.empty((*forward.shape[:-1], 4, 4))
+    return _quat_from_columns(forward, normal, cross3(forward, normal))
+
+
+def _quat_from_columns(c0: F64, c1: F64, c2: F64) -> F64:
+    """Unit quaternions (…, 4), w ≥ 0, of the rotation matrices with columns c0, c1, c2 (…, 3).
+
+    Shepperd's method: 4·q·qᵀ = K; take the row of K with the largest diagonal entry, so
+    the division is always by a number ≥ 1 (accurate for every rotation).
+    """
+    m00, m10, m20 = c0[..., 0], c0[..., 1], c0[..., 2]
+    m01, m11, m21 = c1[..., 0], c1[..., 1], c1[..., 2]
+    m02, m12, m22 = c2[..., 0], c2[..., 1], c2[..., 2]
+    k = np.empty((*np.broadcast_shapes(c0.shape, c1.shape, c2.shape)[:-1], 4, 4))
     k[..., 0, 0] = 1 + m00 - m11 - m22
     k[..., 1, 1] = 1 - m00 + m11 - m22
     k[..., 2, 2] = 1 - m00 - m11 + m22

@@ -6,9 +6,10 @@ broadcasts like numpy: a (..., 4) array is a stack of quaternions, (..., 3) of v
 to_matrix(a) @ to_matrix(b)`: rotate by b first, then by a.
 
 slerp and squad are written here (not taken from pyrr, whose slerp neither negates
-consistently in its lerp branch nor renormalises). slerp uses the sinc form
-sin(uθ)/sin θ = u·sinc(uθ)/sinc(θ), which is exact down to θ = 0, so no lerp fallback and no
-division by a vanishing sine is needed; the result is renormalised anyway.
+consistently in its lerp branch nor renormalises). slerp takes θ from atan2 (accurate at
+every angle) and its weights as sin(uθ)/sin θ, which is exact for every θ > 0, so there is
+no lerp fallback for small angles; the result is renormalised anyway. The same `squad_eval`
+serves the batched per-frame path (anim.track_engine), so there is one slerp in the project.
 """
 
 from __future__ import annotations
@@ -290,18 +291,30 @@ def angle_between(q0: ArrayLike, q1: ArrayLike) -> F64:
 # --------------------------------------------------------------------------- slerp
 
 
+def _dot(a: F64, b: F64) -> F64:
+    """Dot products along the last axis (one einsum: the per-frame path calls this a lot)."""
+    return np.einsum("...i,...i->...", a, b)
+
+
 def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:
-    """slerp of unit quaternions without input checks (used by squad)."""
+    """slerp of unit quaternions without input checks (squad and the per-frame path use it).
+
+    θ comes from atan2 of |q1 − q0| and |q1 + q0| (accurate near 0 and π, unlike acos of the
+    dot product); the weights sin((1−u)θ)/sin θ and sin(uθ)/sin θ are plain quotients, exact
+    for every θ > 0 in floating point, and tend to 1 − u and u as θ → 0.
+    """
     if shortest:
-        flip = np.sum(q0 * q1, axis=-1) < 0.0
+        flip = _dot(q0, q1) < 0.0
         q1 = np.where(flip[..., None], -q1, q1)
-    theta = 2.0 * np.arctan2(_norm(q1 - q0), _norm(q1 + q0))  # angle between the 4-vectors
-    # sin(kθ)/sin(θ) = k·sinc(kθ/π)/sinc(θ/π); sinc(θ/π) > 0 for θ < π (always, if shortest)
-    den = np.maximum(np.sinc(theta / np.pi), 1e-300)
-    w0 = (1.0 - u) * np.sinc((1.0 - u) * theta / np.pi) / den
-    w1 = u * np.sinc(u * theta / np.pi) / den
+    dm = q1 - q0
+    dp = q1 + q0
+    # θ ≥ 1e-300 instead of a branch: there sin x = x exactly, so the weights are 1 − u and u
+    theta = np.maximum(2.0 * np.arctan2(np.sqrt(_dot(dm, dm)), np.sqrt(_dot(dp, dp))), 1e-300)
+    inv = 1.0 / np.sin(theta)
+    w0 = np.sin((1.0 - u) * theta) * inv
+    w1 = np.sin(u * theta) * inv
     out = w0[..., None] * q0 + w1[..., None] * q1
-    return out / _norm(out)[..., None]
+    return out / np.sqrt(_dot(out, out))[..., None]
 
 
 def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike, shortest: bool = True) -> F64:

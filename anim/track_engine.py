@@ -540,7 +540,7 @@ class Engine:
                 # slerp objects carry a = q: one squad pass serves both (squad, a = q, is slerp).
                 i0 = self.rq_off[c] + k[:, c]
                 i1 = i0 + 1
-                q[:, c] = orient.squad_fast(self.rq_flat[i0], self.rq_flat[i1], self.ra_flat[i0],
+                q[:, c] = orient.squad_eval(self.rq_flat[i0], self.rq_flat[i1], self.ra_flat[i0],
                                             self.ra_flat[i1], h[:, c])
             elif mode == ORIENT_CODES["path"]:
                 x = (u[:, c] - self.pf_u0) * self.pf_scale

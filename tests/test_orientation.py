@@ -167,16 +167,33 @@ def test_check_unit_quaternions() -> None:
         check_unit_quaternions([0, 0, 1])
 
 
-def test_fast_squad_matches_anim_quaternion() -> None:
-    from anim.orientation import squad_controls, squad_eval, squad_fast
+def test_batched_key_orientation_is_anim_quaternion_and_scipy_slerp() -> None:
+    """The per-frame path (Engine, several objects at once) gives the same rotations as
+    anim.quaternion.squad at the local key parameter, and slerp objects agree with scipy's
+    Slerp over the key times, open and closed."""
+    from scipy.spatial.transform import Slerp
 
-    rng = np.random.default_rng(5)
-    keys = Rotation.random(12, random_state=4).as_quat()
-    keys[5] = keys[4] * np.array([1, 1, 1, 1]) + 1e-9  # nearly equal neighbours
-    q, a = squad_controls(keys)
-    i = rng.integers(0, 11, 500)
-    h = rng.uniform(0, 1, 500)
-    h[:3] = [0.0, 1.0, 0.5]
-    ref = squad_eval(q[i], q[i + 1], a[i], a[i + 1], h)
-    got = squad_fast(q[i], q[i + 1], a[i], a[i + 1], h)
-    assert np.abs(got - ref).max() < 1e-12
+    from anim.quaternion import squad
+    from anim.track_engine import Engine
+
+    times = np.array([0.0, 1.0, 2.5, 3.0, 4.5])
+    pts = np.array([[0, 0, 0], [2, 1, 0], [3, 2, 1], [1, 3, 2], [-1, 1, 1]], float)
+    keys = Rotation.random(5, random_state=8).as_quat()
+    keys[1] *= -1.0  # signs must not matter
+    keys[3] = keys[2] + 1e-9  # nearly equal neighbours
+    keys /= np.linalg.norm(keys, axis=1, keepdims=True)
+    opts = {"spline": "catmull-rom", "period": 6.0, "loop": "once"}
+    tracks = [ObjectTrack.from_keys(times, pts, keys, rotation=r, closed=c, **opts)
+              for r in ("squad", "slerp") for c in (False, True)]
+    t = np.linspace(0.0, 6.0, 241)
+    q = Engine(tracks).evaluate(t).quaternion
+    tt = np.append(times, 6.0)
+    k = np.clip(np.searchsorted(tt, t, side="right") - 1, 0, 4)
+    u = k + (t - tt[k]) / np.diff(tt)[k]
+    open_u = np.clip(np.where(t <= 4.5, u, 4.0), 0, 4)
+    assert _angle(q[:, 0], squad(keys, open_u)).max() < 1e-12
+    assert _angle(q[:, 1], squad(keys, u, closed=True)).max() < 1e-12
+    ref_open = Slerp(times, Rotation.from_quat(keys))(np.minimum(t, 4.5)).as_quat()
+    assert _angle(q[:, 2], ref_open).max() < 1e-9
+    loop = Slerp(tt, Rotation.from_quat(np.vstack([keys, keys[:1]])))(t).as_quat()
+    assert _angle(q[:, 3], loop).max() < 1e-9
