@@ -265,35 +265,68 @@ def _bezier_monotone(p: Mapping[str, float]) -> bool:
 # --------------------------------------------------------------------------- Penner set
 
 
-def _power_in(n: int) -> tuple[EaseFunc, EaseFunc]:
+# Penner builds each family from one motion, `in` (or, for bounce, `out`): the other is the
+# same motion played backwards, out(t) = 1 − in(1 − t), and in-out plays in over the first
+# half of the time and out over the second, each squeezed to half the distance. The three
+# helpers below are that construction, written once, for values and derivatives alike.
+
+EasePair = tuple[EaseFunc, EaseFunc]  # (s(t, **params), ds/dt(t, **params))
+
+
+def _reverse(pair: EasePair, doc: str) -> EasePair:
+    """The motion played backwards: 1 − f(1 − t), with derivative f'(1 − t)."""
+    f0, d0 = pair
+
+    def f(t: FloatArray, **p: float) -> FloatArray:
+        return 1.0 - f0(1.0 - t, **p)
+
+    def d(t: FloatArray, **p: float) -> FloatArray:
+        return d0(1.0 - t, **p)
+
+    f.__doc__ = doc
+    return f, d
+
+
+def _in_out(ease_in: EasePair, ease_out: EasePair, doc: str) -> EasePair:
+    """`in` over the first half of the time and distance, `out` over the second."""
+    fi, di = ease_in
+    fo, do = ease_out
+
+    def f(t: FloatArray, **p: float) -> FloatArray:
+        return np.where(t < 0.5, fi(2.0 * t, **p) / 2.0, (1.0 + fo(2.0 * t - 1.0, **p)) / 2.0)
+
+    def d(t: FloatArray, **p: float) -> FloatArray:
+        return np.where(t < 0.5, di(2.0 * t, **p), do(2.0 * t - 1.0, **p))
+
+    f.__doc__ = doc
+    return f, d
+
+
+def _penner(
+    stem: str,
+    ease_in: EasePair | None = None,
+    ease_out: EasePair | None = None,
+    in_out_doc: str | None = None,
+) -> dict[str, EasePair]:
+    """`{stem}-in`, `-out`, `-in-out` from the one or two motions given (the missing one is
+    the other reversed)."""
+    if ease_out is None:
+        assert ease_in is not None
+        ease_out = _reverse(ease_in, f"Penner {stem}-out: 1 − {stem}-in(1 − t).")
+    if ease_in is None:
+        ease_in = _reverse(ease_out, f"Penner {stem}-in: 1 − {stem}-out(1 − t).")
+    doc = in_out_doc or f"Penner {stem}-in-out: {stem}-in, then {stem}-out, half the time each."
+    return {"in": ease_in, "out": ease_out, "in-out": _in_out(ease_in, ease_out, doc)}
+
+
+def _power(n: int, stem: str) -> EasePair:
     def f(t: FloatArray) -> FloatArray:
         return t**n
 
     def d(t: FloatArray) -> FloatArray:
         return n * t ** (n - 1)
 
-    return f, d
-
-
-def _power_out(n: int) -> tuple[EaseFunc, EaseFunc]:
-    def f(t: FloatArray) -> FloatArray:
-        return 1.0 - (1.0 - t) ** n
-
-    def d(t: FloatArray) -> FloatArray:
-        return n * (1.0 - t) ** (n - 1)
-
-    return f, d
-
-
-def _power_in_out(n: int) -> tuple[EaseFunc, EaseFunc]:
-    c = 2.0 ** (n - 1)
-
-    def f(t: FloatArray) -> FloatArray:
-        return np.where(t < 0.5, c * t**n, 1.0 - (2.0 - 2.0 * t) ** n / 2.0)
-
-    def d(t: FloatArray) -> FloatArray:
-        return np.where(t < 0.5, n * c * t ** (n - 1), n * (2.0 - 2.0 * t) ** (n - 1))
-
+    f.__doc__ = f"Penner {stem}-in: t^{n}."
     return f, d
 
 
@@ -310,26 +343,8 @@ def _d_expo_in(t: FloatArray) -> FloatArray:
     return _EXPO_K * np.exp(_EXPO_K * t) / _EXPO_N
 
 
-def expo_out(t: FloatArray) -> FloatArray:
-    """1 − expo_in(1 − t)."""
-    return 1.0 - expo_in(1.0 - t)
-
-
-def _d_expo_out(t: FloatArray) -> FloatArray:
-    return _d_expo_in(1.0 - t)
-
-
-def expo_in_out(t: FloatArray) -> FloatArray:
-    """expo_in on the first half, expo_out on the second, each squeezed to half the time."""
-    return np.where(t < 0.5, expo_in(2.0 * t) / 2.0, (1.0 + expo_out(2.0 * t - 1.0)) / 2.0)
-
-
-def _d_expo_in_out(t: FloatArray) -> FloatArray:
-    return np.where(t < 0.5, _d_expo_in(2.0 * t), _d_expo_out(2.0 * t - 1.0))
-
-
 def circ_in(t: FloatArray) -> FloatArray:
-    """1 − √(1 − t²): a quarter circle; speed is infinite at t = 1."""
+    """1 − √(1 − t²): a quarter circle; speed is infinite at t = 1 (circ-in-out: at t = 1/2)."""
     return 1.0 - np.sqrt(np.maximum(1.0 - t * t, 0.0))
 
 
@@ -337,24 +352,6 @@ def _d_circ_in(t: FloatArray) -> FloatArray:
     r = np.sqrt(np.maximum(1.0 - t * t, 0.0))
     with np.errstate(divide="ignore"):
         return np.where(r > 0.0, t / np.where(r > 0.0, r, 1.0), np.inf)
-
-
-def circ_out(t: FloatArray) -> FloatArray:
-    """√(1 − (t − 1)²): speed is infinite at t = 0."""
-    return 1.0 - circ_in(1.0 - t)
-
-
-def _d_circ_out(t: FloatArray) -> FloatArray:
-    return _d_circ_in(1.0 - t)
-
-
-def circ_in_out(t: FloatArray) -> FloatArray:
-    """circ_in then circ_out, each over half the time (infinite speed at t = 1/2)."""
-    return np.where(t < 0.5, circ_in(2.0 * t) / 2.0, (1.0 + circ_out(2.0 * t - 1.0)) / 2.0)
-
-
-def _d_circ_in_out(t: FloatArray) -> FloatArray:
-    return np.where(t < 0.5, _d_circ_in(2.0 * t), _d_circ_out(2.0 * t - 1.0))
 
 
 def _check_overshoot(name: str) -> Validator:
@@ -377,24 +374,18 @@ def _d_back_in(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
     return 3.0 * (overshoot + 1.0) * t * t - 2.0 * overshoot * t
 
 
-def back_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
-    """1 − back_in(1 − t): overshoots past 1, then settles."""
-    return 1.0 - back_in(1.0 - t, overshoot)
+def _back_in_out(plain: EasePair) -> EasePair:
+    """Penner's back-in-out: the plain in-out construction with overshoot·1.525."""
+    f0, d0 = plain
 
+    def f(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+        return f0(t, overshoot=overshoot * 1.525)
 
-def _d_back_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
-    return _d_back_in(1.0 - t, overshoot)
+    def d(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
+        return d0(t, overshoot=overshoot * 1.525)
 
-
-def back_in_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
-    """Penner back-in-out: both halves with overshoot·1.525, as in his code."""
-    c = overshoot * 1.525
-    return np.where(t < 0.5, back_in(2.0 * t, c) / 2.0, (1.0 + back_out(2.0 * t - 1.0, c)) / 2.0)
-
-
-def _d_back_in_out(t: FloatArray, overshoot: float = 1.70158) -> FloatArray:
-    c = overshoot * 1.525
-    return np.where(t < 0.5, _d_back_in(2.0 * t, c), _d_back_out(2.0 * t - 1.0, c))
+    f.__doc__ = "Penner back-in-out: both halves with overshoot·1.525, as in his code."
+    return f, d
 
 
 def _check_elastic(name: str) -> Validator:
@@ -433,91 +424,64 @@ def _d_elastic_in(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) ->
     return -env * (_EXPO_K * np.sin(ph) + w * np.cos(ph))
 
 
-def _elastic_out_raw(x: FloatArray, amplitude: float, period: float) -> FloatArray:
-    """a·2^(−10x)·sin((x − σ)·2π/p): Penner's ring-down, without the +1 and the pins."""
-    sg = _elastic_phase(amplitude, period)
-    return amplitude * np.exp2(-10.0 * x) * np.sin((x - sg) * (2.0 * np.pi / period))
-
-
-def _d_elastic_out_raw(x: FloatArray, amplitude: float, period: float) -> FloatArray:
-    sg = _elastic_phase(amplitude, period)
-    w = 2.0 * np.pi / period
-    ph = (x - sg) * w
-    return amplitude * np.exp2(-10.0 * x) * (w * np.cos(ph) - _EXPO_K * np.sin(ph))
-
-
 def elastic_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) -> FloatArray:
-    """Penner elastic-out: 1 + a·2^(−10t)·sin((t − σ)·2π/p), springs past 1 and rings down."""
-    v = 1.0 + _elastic_out_raw(t, amplitude, period)
+    """Penner elastic-out: 1 + a·2^(−10t)·sin((t − σ)·2π/p), springs past 1 and rings down.
+
+    Penner's own formula, not elastic-in reversed (that would ring with the other phase).
+    """
+    sg = _elastic_phase(amplitude, period)
+    v = 1.0 + amplitude * np.exp2(-10.0 * t) * np.sin((t - sg) * (2.0 * np.pi / period))
     return np.where(t <= 0.0, 0.0, np.where(t >= 1.0, 1.0, v))
 
 
 def _d_elastic_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) -> FloatArray:
-    return _d_elastic_out_raw(t, amplitude, period)
-
-
-def elastic_in_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.45) -> FloatArray:
-    """Penner elastic-in-out: his in and out formulas, each over half the time."""
-    x = 2.0 * t - 1.0
-    v = np.where(
-        t < 0.5,
-        elastic_in(2.0 * t, amplitude, period) / 2.0,
-        1.0 + _elastic_out_raw(x, amplitude, period) / 2.0,
-    )
-    return np.where(t >= 1.0, 1.0, v)
-
-
-def _d_elastic_in_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.45) -> FloatArray:
-    return np.where(
-        t < 0.5,
-        _d_elastic_in(2.0 * t, amplitude, period),
-        _d_elastic_out_raw(2.0 * t - 1.0, amplitude, period),
-    )
+    sg = _elastic_phase(amplitude, period)
+    w = 2.0 * np.pi / period
+    ph = (t - sg) * w
+    return amplitude * np.exp2(-10.0 * t) * (w * np.cos(ph) - _EXPO_K * np.sin(ph))
 
 
 _B_N = 7.5625
 _B_D = 2.75
 
 
-def bounce_out(t: FloatArray) -> FloatArray:
-    """Penner bounce-out: four parabolic arcs touching 1 (ball dropped on the floor)."""
-    c = np.select(
+def _bounce_arc(t: FloatArray) -> FloatArray:
+    """Centre of the parabolic arc each t falls in (the ball's 4 arcs)."""
+    return np.select(
         [t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D],
         [0.0, 1.5 / _B_D, 2.25 / _B_D],
         2.625 / _B_D,
     )
+
+
+def bounce_out(t: FloatArray) -> FloatArray:
+    """Penner bounce-out: four parabolic arcs touching 1 (ball dropped on the floor)."""
     k = np.select([t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D], [0.0, 0.75, 0.9375], 0.984375)
-    d = t - c
+    d = t - _bounce_arc(t)
     return _B_N * d * d + k
 
 
 def _d_bounce_out(t: FloatArray) -> FloatArray:
-    c = np.select(
-        [t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D],
-        [0.0, 1.5 / _B_D, 2.25 / _B_D],
-        2.625 / _B_D,
-    )
-    return 2.0 * _B_N * (t - c)
+    return 2.0 * _B_N * (t - _bounce_arc(t))
 
 
-def bounce_in(t: FloatArray) -> FloatArray:
-    """1 − bounce_out(1 − t)."""
-    return 1.0 - bounce_out(1.0 - t)
-
-
-def _d_bounce_in(t: FloatArray) -> FloatArray:
-    return _d_bounce_out(1.0 - t)
-
-
-def bounce_in_out(t: FloatArray) -> FloatArray:
-    """bounce_in then bounce_out over half the time each."""
-    return np.where(
-        t < 0.5, (1.0 - bounce_out(1.0 - 2.0 * t)) / 2.0, (1.0 + bounce_out(2.0 * t - 1.0)) / 2.0
-    )
-
-
-def _d_bounce_in_out(t: FloatArray) -> FloatArray:
-    return np.where(t < 0.5, _d_bounce_out(1.0 - 2.0 * t), _d_bounce_out(2.0 * t - 1.0))
+def _penner_set() -> dict[str, tuple[EaseFunc, EaseFunc, bool]]:
+    """Every Penner easing by registry name: (value, derivative, monotone)."""
+    out: dict[str, tuple[EaseFunc, EaseFunc, bool]] = {}
+    families = {stem: _penner(stem, _power(n, stem))
+                for n, stem in ((2, "quad"), (3, "cubic"), (4, "quart"), (5, "quint"))}
+    families["expo"] = _penner("expo", (expo_in, _d_expo_in))
+    families["circ"] = _penner("circ", (circ_in, _d_circ_in))
+    back = _penner("back", (back_in, _d_back_in))
+    families["back"] = {**back, "in-out": _back_in_out(back["in-out"])}
+    families["elastic"] = _penner(
+        "elastic", (elastic_in, _d_elastic_in), (elastic_out, _d_elastic_out),
+        "Penner elastic-in-out: his in and out formulas, each over half the time.")
+    families["bounce"] = _penner("bounce", ease_out=(bounce_out, _d_bounce_out))
+    for stem, fam in families.items():
+        for kind, (f, d) in fam.items():
+            out[f"{stem}-{kind}"] = (f, d, stem not in ("back", "elastic", "bounce"))
+    return out
 
 
 # --------------------------------------------------------------------------- registry
@@ -577,47 +541,16 @@ def _build_registry() -> dict[str, Easing]:
         _check_bezier,
         _bezier_monotone,
     )
-    for n, stem in ((2, "quad"), (3, "cubic"), (4, "quart"), (5, "quint")):
-        for kind, maker in (("in", _power_in), ("out", _power_out), ("in-out", _power_in_out)):
-            f, d = maker(n)
-            f.__doc__ = f"Penner {stem}-{kind}: power {n}."
-            add(f"{stem}-{kind}", f, d, True)
-    add("expo-in", expo_in, _d_expo_in, True)
-    add("expo-out", expo_out, _d_expo_out, True)
-    add("expo-in-out", expo_in_out, _d_expo_in_out, True)
-    add("circ-in", circ_in, _d_circ_in, True)
-    add("circ-out", circ_out, _d_circ_out, True)
-    add("circ-in-out", circ_in_out, _d_circ_in_out, True)
-    for kind, f, d in (
-        ("in", back_in, _d_back_in),
-        ("out", back_out, _d_back_out),
-        ("in-out", back_in_out, _d_back_in_out),
-    ):
-        add(
-            f"back-{kind}",
-            f,
-            d,
-            False,
-            {"overshoot": 1.70158},
-            _check_overshoot(f"back-{kind}"),
-            lambda p: p["overshoot"] == 0.0,
-        )
-    for kind, f, d, period in (
-        ("in", elastic_in, _d_elastic_in, 0.3),
-        ("out", elastic_out, _d_elastic_out, 0.3),
-        ("in-out", elastic_in_out, _d_elastic_in_out, 0.45),
-    ):
-        add(
-            f"elastic-{kind}",
-            f,
-            d,
-            False,
-            {"amplitude": 1.0, "period": period},
-            _check_elastic(f"elastic-{kind}"),
-        )
-    add("bounce-in", bounce_in, _d_bounce_in, False)
-    add("bounce-out", bounce_out, _d_bounce_out, False)
-    add("bounce-in-out", bounce_in_out, _d_bounce_in_out, False)
+    for name, (f, d, monotone) in _penner_set().items():
+        stem, kind = name.split("-", 1)
+        if stem == "back":
+            add(name, f, d, monotone, {"overshoot": 1.70158}, _check_overshoot(name),
+                lambda p: p["overshoot"] == 0.0)
+        elif stem == "elastic":
+            period = 0.45 if kind == "in-out" else 0.3
+            add(name, f, d, monotone, {"amplitude": 1.0, "period": period}, _check_elastic(name))
+        else:
+            add(name, f, d, monotone)
     return reg
 
 

@@ -98,6 +98,9 @@ CLOSED = {
     # expo: documented renormalisation of Penner's 2^(10t-10) (see test_expo_close_to_penner)
     "expo-in": lambda t: (2 ** (10 * t) - 1) / 1023,
     "expo-out": lambda t: 1 - (2 ** (10 * (1 - t)) - 1) / 1023,
+    "expo-in-out": lambda t: (
+        (2 ** (20 * t) - 1) / 2046 if t < 0.5 else 1 - (2 ** (20 - 20 * t) - 1) / 2046
+    ),
     "circ-in": lambda t: 1 - math.sqrt(1 - t * t),
     "circ-out": lambda t: math.sqrt(1 - (t - 1) ** 2),
     "circ-in-out": lambda t: (
