@@ -23,7 +23,7 @@ from anim.arclength import ArcLength
 from anim.curves import Curve, make_curve
 from anim.easing import get_easing, get_easing_derivative
 from anim.errors import AnimError, TrackError
-from anim.quaternion import squad_controls
+from anim.quaternion import from_euler, squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
 from anim.track_engine import Engine, EngineResult
@@ -136,8 +136,6 @@ def _rotations(spec: ObjectSpec) -> F64 | None:
         if k.q is not None:
             out[i] = k.q
         else:
-            from anim.quaternion import from_euler
-
             assert k.euler is not None
             out[i] = np.asarray(from_euler(k.euler, order=spec.euler_order), dtype=np.float64)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
