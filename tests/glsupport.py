@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -46,3 +47,12 @@ def read_rgb(fbo: moderngl.Framebuffer) -> np.ndarray:
     """The framebuffer as (H, W, 3) uint8, row 0 at the top."""
     w, h = fbo.size
     return np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1].copy()
+
+
+def project(cam: Any, pts: Any, size: tuple[int, int]) -> np.ndarray:
+    """World points → pixel coordinates through the camera's own matrices (x right, y down)."""
+    w, h = size
+    p = np.atleast_2d(np.asarray(pts, dtype=np.float64))
+    clip = np.column_stack([p, np.ones(len(p))]) @ cam.view_projection(w / h).T
+    ndc = clip[:, :3] / clip[:, 3:]
+    return np.column_stack([(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h])

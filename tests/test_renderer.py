@@ -17,6 +17,7 @@ import moderngl
 import numpy as np
 import pytest
 from glsupport import NOTHING, read_rgb
+from glsupport import project as project_to
 from scipy import integrate, ndimage
 from scipy.spatial import cKDTree
 
@@ -99,11 +100,7 @@ def grab(
 
 def project(cam: OrbitCamera, pts: np.ndarray, size: tuple[int, int] = (W, H)) -> np.ndarray:
     """World points → pixel coordinates (x right, y down, pixel centres at +0.5)."""
-    w, h = size
-    p = np.atleast_2d(np.asarray(pts, dtype=np.float64))
-    clip = np.column_stack([p, np.ones(len(p))]) @ cam.view_projection(w / h).T
-    ndc = clip[:, :3] / clip[:, 3:]
-    return np.column_stack([(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h])
+    return project_to(cam, pts, size)
 
 
 def lit(img: np.ndarray, background: tuple[float, float, float], tol: int = 24) -> np.ndarray:

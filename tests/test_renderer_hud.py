@@ -11,7 +11,7 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from glsupport import SCENES
+from glsupport import NOTHING, SCENES
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -22,18 +22,7 @@ from viewer.renderer import Renderer
 
 pytestmark = pytest.mark.usefixtures("no_gl_error")
 
-GRAPH_ONLY = dict(
-    show_grid=False,
-    show_axes=False,
-    show_polygon=False,
-    show_curve=False,
-    show_ticks=False,
-    show_spacing=False,
-    show_graph=True,
-    show_hud=False,
-    show_object=False,
-    show_triad=False,
-)
+GRAPH_ONLY = {**NOTHING, "show_graph": True}
 
 
 def render(ctx: moderngl.Context, scene: Any, size: tuple[int, int], t: float = 13.3) -> Any:

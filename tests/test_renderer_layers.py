@@ -13,7 +13,8 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from glsupport import SCENES
+from glsupport import SCENES, read_rgb
+from glsupport import project as project_to
 
 from viewer.camera import OrbitCamera
 from viewer.options import ViewOptions
@@ -45,16 +46,11 @@ def msaa(ctx: moderngl.Context, lecture: Any) -> Iterator[Renderer]:
 
 def grab(r: Renderer, fbo: moderngl.Framebuffer, t: float, cam: OrbitCamera, **opt: Any) -> Any:
     r.render(fbo, t, cam, ViewOptions(**opt))
-    w, h = fbo.size
-    return np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1].astype(int)
+    return read_rgb(fbo).astype(int)
 
 
 def project(cam: OrbitCamera, pts: Any) -> np.ndarray:
-    w, h = SIZE
-    p = np.atleast_2d(np.asarray(pts, dtype=np.float64))
-    clip = np.column_stack([p, np.ones(len(p))]) @ cam.view_projection(w / h).T
-    ndc = clip[:, :3] / clip[:, 3:]
-    return np.column_stack([(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h])
+    return project_to(cam, pts, SIZE)
 
 
 def box_mask(box: tuple[int, int, int, int]) -> np.ndarray:

@@ -14,7 +14,8 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from glsupport import NOTHING, SCENES
+from glsupport import NOTHING, SCENES, read_rgb
+from glsupport import project as project_to
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
@@ -49,17 +50,11 @@ def crowd_renderer(ctx: moderngl.Context, crowd: Any) -> Iterator[Renderer]:
 
 def grab(r: Renderer, fbo: moderngl.Framebuffer, t: float, cam: OrbitCamera, **show: bool) -> Any:
     r.render(fbo, t, cam, ViewOptions(**{**NOTHING, **show}))
-    w, h = fbo.size
-    img = np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3)[::-1]
-    return img.astype(int)
+    return read_rgb(fbo).astype(int)
 
 
 def project(cam: OrbitCamera, pts: Any, size: tuple[int, int] = SIZE) -> np.ndarray:
-    w, h = size
-    p = np.atleast_2d(np.asarray(pts, dtype=np.float64))
-    clip = np.column_stack([p, np.ones(len(p))]) @ cam.view_projection(w / h).T
-    ndc = clip[:, :3] / clip[:, 3:]
-    return np.column_stack([(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h])
+    return project_to(cam, pts, size)
 
 
 def changed(a: np.ndarray, b: np.ndarray, tol: int = 24) -> np.ndarray:
