@@ -11,37 +11,17 @@ from __future__ import annotations
 import argparse
 import importlib
 import platform
-import time
-from collections.abc import Callable
 from functools import partial
 from typing import Any
 
 import numpy as np
+from benchtools import best, fmt_time
 from numpy.typing import NDArray
 from scipy.interpolate import BSpline
 
 from anim.curves import FAMILIES, make_curve
 
 F64 = NDArray[np.float64]
-
-
-def best(fn: Callable[[], Any], repeat: int) -> float:
-    """Best wall time in seconds of `repeat` calls (after one warm-up call)."""
-    fn()
-    t = float("inf")
-    for _ in range(repeat):
-        a = time.perf_counter()
-        fn()
-        t = min(t, time.perf_counter() - a)
-    return t
-
-
-def fmt_time(sec: float) -> str:
-    if sec < 1e-3:
-        return f"{sec * 1e6:8.2f} µs"
-    if sec < 1.0:
-        return f"{sec * 1e3:8.2f} ms"
-    return f"{sec:8.3f} s "
 
 
 class Table:

@@ -12,25 +12,14 @@ from __future__ import annotations
 import argparse
 import platform
 import statistics
-import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from benchtools import best, fmt_time
 
 from anim.scene import Scene, load_scene, scene_path
 from anim.track_engine import Engine
-
-
-def best(fn: Callable[[], Any], repeat: int) -> float:
-    """Best wall time in seconds of `repeat` calls (after one warm-up call)."""
-    fn()
-    t = float("inf")
-    for _ in range(repeat):
-        a = time.perf_counter()
-        fn()
-        t = min(t, time.perf_counter() - a)
-    return t
 
 
 def per_frame(fn: Callable[[float], Any], times: np.ndarray, repeat: int) -> float:
@@ -39,14 +28,6 @@ def per_frame(fn: Callable[[float], Any], times: np.ndarray, repeat: int) -> flo
     for t in times:
         out.append(best(lambda t=float(t): fn(t), repeat))
     return statistics.median(out)
-
-
-def fmt(sec: float) -> str:
-    if sec < 1e-3:
-        return f"{sec * 1e6:8.1f} µs"
-    if sec < 1.0:
-        return f"{sec * 1e3:8.2f} ms"
-    return f"{sec:8.2f} s "
 
 
 def naive_loop(scene: Scene) -> Callable[[float], Any]:
@@ -94,14 +75,15 @@ def main() -> None:
         goal = "<= 1 ms" if n >= 100 else ""
         ok = ("✓" if batched <= 1e-3 else "✗") if goal else ""
         rows += [
-            (f"{name} ({n} obj): load_scene", fmt(t_load), "", ""),
-            (f"{name}: first evaluate (builds batched tables)", fmt(max(t_build, 0.0)), "", ""),
-            (f"{name}: Scene.evaluate(t), per frame", fmt(batched), goal, ok),
-            (f"{name}: naive loop of ObjectTrack.evaluate, per frame", fmt(naive),
+            (f"{name} ({n} obj): load_scene", fmt_time(t_load), "", ""),
+            (f"{name}: first evaluate (builds batched tables)", fmt_time(max(t_build, 0.0)),
+             "", ""),
+            (f"{name}: Scene.evaluate(t), per frame", fmt_time(batched), goal, ok),
+            (f"{name}: naive loop of ObjectTrack.evaluate, per frame", fmt_time(naive),
              f"{naive / batched:5.1f}x slower", ""),
-            (f"{name}: per-object Curve+ArcLength reference, per frame", fmt(direct),
+            (f"{name}: per-object Curve+ArcLength reference, per frame", fmt_time(direct),
              f"{direct / batched:5.1f}x slower", ""),
-            (f"{name}: evaluate_many(all {len(all_t)} frames), per frame", fmt(many), "", ""),
+            (f"{name}: evaluate_many(all {len(all_t)} frames), per frame", fmt_time(many), "", ""),
         ]
 
     w0 = max(len(r[0]) for r in rows)
