@@ -9,7 +9,7 @@ nothing can go stale. Evaluation runs through the batched `Engine` with O = 1.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -22,7 +22,7 @@ from anim._validate import did_you_mean
 from anim.arclength import ArcLength
 from anim.curves import Curve, make_curve
 from anim.easing import get_easing, get_easing_derivative
-from anim.errors import AnimError, TrackError
+from anim.errors import TrackError
 from anim.quaternion import from_euler, squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
@@ -426,15 +426,3 @@ class ObjectTrack:
     def __repr__(self) -> str:
         return f"ObjectTrack({self.name!r}, {self.family}, {len(self.key_times)} keys)"
 
-
-def build_tracks(specs: Sequence[ObjectSpec]) -> list[ObjectTrack]:
-    """Tracks for specs, with curve/easing errors re-raised as TrackError naming the object."""
-    out = []
-    for s in specs:
-        try:
-            out.append(ObjectTrack(s))
-        except TrackError:
-            raise
-        except AnimError as exc:
-            raise TrackError(f"object {s.name!r}: {exc}") from None
-    return out
