@@ -12,6 +12,7 @@ from collections.abc import Iterator
 
 import numpy as np
 import pytest
+from glsupport import NOTHING
 from numpy.typing import NDArray
 
 from anim.scene import DEFAULT_SCENE, Scene, load_scene
@@ -25,17 +26,7 @@ from viewer.options import ViewOptions
 from viewer.writers import CaptureError
 
 SIZE = (192, 108)
-ONLY_OBJECT = ViewOptions(
-    show_polygon=False,
-    show_ticks=False,
-    show_spacing=False,
-    show_graph=False,
-    show_hud=False,
-    show_grid=False,
-    show_axes=False,
-    show_curve=False,
-    show_triad=False,
-)
+ONLY_OBJECT = ViewOptions(**{**NOTHING, "show_object": True})
 
 
 @pytest.fixture(scope="module")
