@@ -417,7 +417,7 @@ class Renderer:
                 graphs.append(geo.polyline_vertices(g, 2.0, color))
             self._info.append(
                 _ObjectInfo(
-                    float(track.arclength.length),
+                    float(track.length),
                     t_range,
                     (color[0], color[1], color[2]),
                     float(getattr(track, "rate", 1.0)),
