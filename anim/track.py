@@ -21,6 +21,7 @@ from anim import scene_schema as schema
 from anim._validate import did_you_mean
 from anim.arclength import ArcLength
 from anim.curves import Curve, make_curve
+from anim.curves.cubic import default_tangents, phantom_extended
 from anim.easing import get_easing, get_easing_derivative
 from anim.errors import TrackError
 from anim.quaternion import from_euler, squad_controls
@@ -72,18 +73,9 @@ def _ease_fns(spec: EaseSpec) -> EaseFns:
             get_easing_derivative(spec.name, **params))
 
 
-def default_tangents(p: F64) -> F64:
-    """Finite-difference tangents: (P_i+1 − P_i−1)/2 inside, one-sided at the ends."""
-    r = np.empty_like(p)
-    r[1:-1] = (p[2:] - p[:-2]) / 2.0
-    r[0] = p[1] - p[0]
-    r[-1] = p[-1] - p[-2]
-    return r
-
-
 def auto_handles(p: F64) -> F64:
     """Automatic Bézier handles (S, 2, 3): P_i ± (P_i+1 − P_i−1)/6 with phantom end points."""
-    ext = np.vstack([2 * p[0] - p[1], p, 2 * p[-1] - p[-2]])
+    ext = phantom_extended(p, closed=False)
     out = np.empty((p.shape[0] - 1, 2, 3))
     out[:, 0] = p[:-1] + (ext[2:-1] - ext[:-3]) / 6.0
     out[:, 1] = p[1:] - (ext[3:] - ext[1:-2]) / 6.0
