@@ -58,19 +58,9 @@ def _check_finite(arr: NDArray[np.float64], what: str, error: type[AnimError]) -
 
 
 def as_points(
-    value: ArrayLike,
-    what: str = "keys",
-    *,
-    error: type[AnimError] = CurveError,
-    min_count: int = 1,
-    dims: tuple[int, ...] | None = None,
-    need: str | None = None,
+    value: ArrayLike, what: str = "keys", *, error: type[AnimError] = CurveError
 ) -> NDArray[np.float64]:
-    """Return `value` as a fresh finite float64 array of shape (N, D), N >= min_count.
-
-    `dims` restricts D (e.g. (2, 3)); `need` is the phrase used when N is too small,
-    e.g. "a cubic B-spline needs at least 4 keys".
-    """
+    """Return `value` as a fresh finite float64 array of shape (N, D), N >= 1, D >= 1."""
     arr = _as_float_array(value, what, error)
     if arr.ndim != 2:
         raise error(
@@ -79,12 +69,8 @@ def as_points(
     n, d = arr.shape
     if d < 1:
         raise error(f"{what} must have at least one coordinate per point, got shape {arr.shape}")
-    if dims is not None and d not in dims:
-        accepted = " or ".join(str(x) for x in dims)
-        raise error(f"{what} must have {accepted} coordinates per point, got {d}")
-    if n < min_count:
-        msg = need or f"{what} needs at least {min_count} points"
-        raise error(f"{msg}, got {n}")
+    if n < 1:
+        raise error(f"{what} needs at least 1 points, got {n}")
     _check_finite(arr, what, error)
     return np.array(arr, dtype=np.float64, order="C", copy=True)
 
