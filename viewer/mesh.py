@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anim import quaternion
+
 FORWARD = np.array([1.0, 0.0, 0.0])
 UP = np.array([0.0, 1.0, 0.0])
 
@@ -62,37 +64,19 @@ def triad_segments(length: float = 0.7) -> tuple[NDArray[np.float64], ...]:
 
 def rotation_matrix(q: ArrayLike) -> NDArray[np.float64]:
     """(3, 3) rotation for column vectors from a quaternion (x, y, z, w), normalised first."""
-    x, y, z, w = np.asarray(q, dtype=np.float64).reshape(4)
-    n = x * x + y * y + z * z + w * w
-    if not n > 0.0 or not np.isfinite(n):
-        return np.eye(3)
-    s = 2.0 / n
-    return np.array(
-        [
-            [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
-            [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
-            [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
-        ]
-    )
+    return rotation_matrices(np.asarray(q, dtype=np.float64).reshape(4))[0]
 
 
 def rotation_matrices(q: ArrayLike) -> NDArray[np.float64]:
     """(N, 3, 3) rotations for column vectors from (N, 4) quaternions (x, y, z, w), each
-    normalised first (zero or non-finite ones give the identity); vectorised."""
+    normalised first (zero or non-finite ones give the identity); `anim.quaternion.to_matrix`
+    without its errors."""
     qs = np.asarray(q, dtype=np.float64).reshape(-1, 4)
     n = np.einsum("ij,ij->i", qs, qs)
     ok = (n > 0.0) & np.isfinite(n)
-    qs = np.where(ok[:, None], qs, [0.0, 0.0, 0.0, 1.0])
-    s = 2.0 / np.where(ok, n, 1.0)
-    x, y, z, w = qs.T
-    return np.stack(
-        [
-            np.stack([1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)], -1),
-            np.stack([s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)], -1),
-            np.stack([s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)], -1),
-        ],
-        axis=1,
-    )
+    unit = qs / np.sqrt(np.where(ok, n, 1.0))[:, None]
+    unit = np.where(ok[:, None], unit, [0.0, 0.0, 0.0, 1.0])
+    return quaternion.to_matrix(unit)[:, :3, :3]
 
 
 def hull_points(triad_length: float = 0.7) -> NDArray[np.float64]:
