@@ -48,6 +48,11 @@ OBJECT_FIELDS = (
     "rotation", "euler_order", "up", "look_at", "loop", "rate", "color", "keys",
 )
 KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "ease")
+# Object options that name one of a fixed set of choices.
+CHOICES: dict[str, tuple[str, ...]] = {
+    "spline": FAMILIES, "timing": TIMINGS, "orientation": ORIENTATIONS, "rotation": ROTATIONS,
+    "loop": LOOPS, "euler_order": EULER_ORDERS,
+}
 
 # A colour-blind friendly default palette (Okabe-Ito), cycled by object index.
 PALETTE: tuple[tuple[float, float, float], ...] = (
@@ -226,30 +231,12 @@ def check_option(name: str, value: Any, obj: str, error: type[AnimError]) -> Any
     Same rules and messages as in a scene file; returns the cleaned value.
     """
     ctx = _Ctx("", json.dumps(obj), None, error)
-    if name == "spline":
-        return _choice(ctx, value, "spline", FAMILIES)
-    if name == "timing":
-        return _choice(ctx, value, "timing", TIMINGS)
-    if name == "orientation":
-        return _choice(ctx, value, "orientation", ORIENTATIONS)
-    if name == "rotation":
-        return _choice(ctx, value, "rotation", ROTATIONS)
-    if name == "loop":
-        return _choice(ctx, value, "loop", LOOPS)
-    if name == "euler_order":
-        return _choice(ctx, value, "euler_order", EULER_ORDERS)
+    if name in CHOICES:
+        return _choice(ctx, value, name, CHOICES[name])
     if name == "alpha":
-        if isinstance(value, str):
-            return ALPHAS[_choice(ctx, value, "alpha", tuple(ALPHAS))]
-        a = _number(ctx, value, "alpha")
-        if not 0.0 <= a <= 1.0:
-            raise ctx.fail(f"alpha must be in 0..1 (0 uniform, 0.5 centripetal, 1 chordal),"
-                           f" got {a}")
-        return a
+        return _alpha(ctx, value)
     if name == "degree":
-        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 9:
-            raise ctx.fail(f"degree must be a whole number 1..9, got {value!r}")
-        return value
+        return _degree(ctx, value)
     if name == "closed":
         if not isinstance(value, bool):
             raise ctx.fail(f"closed must be True or False, not {_kind(value)}")
@@ -344,6 +331,22 @@ def _choice(ctx: _Ctx, v: Any, name: str, allowed: Sequence[str]) -> str:
     return v
 
 
+def _alpha(ctx: _Ctx, v: Any) -> float:
+    """Catmull-Rom alpha: a name (uniform, centripetal, chordal) or a number in 0..1."""
+    if isinstance(v, str):
+        return ALPHAS[_choice(ctx, v, "alpha", tuple(ALPHAS))]
+    a = _number(ctx, v, "alpha")
+    if not 0.0 <= a <= 1.0:
+        raise ctx.fail(f"alpha must be in 0..1 (0 uniform, 0.5 centripetal, 1 chordal), got {a}")
+    return a
+
+
+def _degree(ctx: _Ctx, v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 9:
+        raise ctx.fail(f"degree must be a whole number 1..9, got {v!r}")
+    return v
+
+
 def _string(ctx: _Ctx, v: Any, name: str) -> str:
     if not isinstance(v, str):
         raise ctx.fail(f"{name} must be a string, not {_kind(v)}")
@@ -425,22 +428,8 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     _check_fields(octx, v, OBJECT_FIELDS, "object")
     name = _string(octx, v["name"], "name") if "name" in v else f"object {index}"
     spline = _choice(octx, v.get("spline", "catmull-rom"), "spline", FAMILIES)
-    alpha = 0.0
-    if "alpha" in v:
-        a = v["alpha"]
-        if isinstance(a, str):
-            alpha = ALPHAS[_choice(octx, a, "alpha", tuple(ALPHAS))]
-        else:
-            alpha = _number(octx, a, "alpha")
-            if not 0.0 <= alpha <= 1.0:
-                raise octx.fail(f"alpha must be in 0..1 (0 uniform, 0.5 centripetal, 1 chordal),"
-                                f" got {alpha}")
-    degree = 3
-    if "degree" in v:
-        d = v["degree"]
-        if isinstance(d, bool) or not isinstance(d, int) or not 1 <= d <= 9:
-            raise octx.fail(f"degree must be a whole number 1..9, got {d!r}")
-        degree = d
+    alpha = _alpha(octx, v["alpha"]) if "alpha" in v else 0.0
+    degree = _degree(octx, v["degree"]) if "degree" in v else 3
     knots = None
     if "knots" in v:
         kv = v["knots"]
