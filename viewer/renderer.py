@@ -692,8 +692,12 @@ class Renderer:
             self._draw_layers([(True, self._markers, 0.0)])
         # 2. The objects (meshes, which need depth and gain from MSAA) into their own
         # layer, transparent around them, and only inside the box they cover on screen.
-        quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
-        box = self._layer_box(vp, positions, quats, sizes) if options.show_object else None
+        box = None
+        if options.show_object:
+            # each dart's rotation and size, R(quaternion) S(size), once for box and draw
+            quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
+            rot = dart.rotation_matrices(quats) * sizes[:, None, None]
+            box = self._layer_box(vp, positions, rot)
         self.layer_box = box
         if box is not None:
             fbo.scissor = box
@@ -702,7 +706,7 @@ class Renderer:
             fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
             ctx.depth_func = "<="
-            self._draw_objects(vp, sizes, poses, options.show_triad)
+            self._draw_objects(vp, positions, rot, options.show_triad)
             ctx.disable(moderngl.DEPTH_TEST)
             # 3. Resolve the box (a blit obeys the scissor), then lay it over the lines:
             # premultiplied "over", so they are the same pixels inside and outside it.
@@ -745,15 +749,14 @@ class Renderer:
         self,
         vp: NDArray[np.float64],
         positions: NDArray[np.float64],
-        quats: NDArray[np.float64],
-        sizes: NDArray[np.float64],
+        rot: NDArray[np.float64],
     ) -> tuple[int, int, int, int] | None:
         """Scissor box (x, y, w, h; pixels, origin bottom left) around every dart and triad
         this frame (their posed hull points, projected), or None if none is on screen; a
-        dart near or behind the eye gives the whole frame."""
+        dart near or behind the eye gives the whole frame. `rot` is (N, 3, 3): each dart's
+        rotation times its size."""
         if not len(positions):
             return None
-        rot = dart.rotation_matrices(quats) * sizes[:, None, None]
         pts = (positions[:, None, :] + np.einsum("oij,kj->oki", rot, _HULL)).reshape(-1, 3)
         w, h = self.size
         clip = np.column_stack([pts, np.ones(len(pts))]) @ vp.T
@@ -779,10 +782,12 @@ class Renderer:
                 batch.draw()
 
     def _draw_objects(
-        self, vp: NDArray[np.float64], sizes: NDArray[np.float64], poses: Any, show_triad: bool
+        self,
+        vp: NDArray[np.float64],
+        positions: NDArray[np.float64],
+        rot: NDArray[np.float64],
+        show_triad: bool,
     ) -> None:
-        positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
-        quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
         _u(self._mesh, "u_light").value = self._light
         _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
         _u(self._line, "u_depth_bias").value = 0.0
@@ -792,7 +797,7 @@ class Renderer:
         # model = T(position) R(quaternion) S(size), for column vectors; GLSL reads each
         # mat4 attribute column by column, i.e. the transposed rows here
         model = np.zeros((n, 4, 4))
-        model[:, :3, :3] = dart.rotation_matrices(quats) * sizes[:, None, None]
+        model[:, :3, :3] = rot
         model[:, :3, 3] = positions
         model[:, 3, 3] = 1.0
         inst = np.concatenate([model.transpose(0, 2, 1).reshape(n, 16), self._inst_colors], 1)
