@@ -141,6 +141,16 @@ def _quat4(q: F64) -> tuple[float, float, float, float]:
     return (x, y, z, w)
 
 
+def _clean_options(options: dict[str, Any], name: str) -> dict[str, Any]:
+    """ObjectSpec options given in code, checked by the scene rules (TrackError otherwise)."""
+    fields = {f.name for f in dataclasses.fields(ObjectSpec)} - {"keys", "name"}
+    unknown = sorted(set(options) - fields)
+    if unknown:
+        raise TrackError(f"unknown track option {unknown[0]!r}; known: "
+                         f"{', '.join(sorted(fields))}")
+    return {k: schema.check_option(k, v, name, TrackError) for k, v in options.items()}
+
+
 class ObjectTrack:
     """One animated object built from an `ObjectSpec` (see anim.scene_schema)."""
 
@@ -157,13 +167,8 @@ class ObjectTrack:
         self.color = spec.color
         self.up = spec.up
         self.look_at = spec.look_at
-        for label, value, allowed in (
-            ("spline", spec.spline, schema.FAMILIES),
-            ("timing", spec.timing, schema.TIMINGS),
-            ("orientation", spec.orientation, schema.ORIENTATIONS),
-            ("rotation", spec.rotation, schema.ROTATIONS),
-            ("loop", spec.loop, schema.LOOPS),
-        ):
+        for label in ("spline", "timing", "orientation", "rotation", "loop"):
+            value, allowed = getattr(spec, label), schema.CHOICES[label]
             if value not in allowed:
                 raise TrackError(f"object {spec.name!r}: {label} {value!r} is not one of "
                                  f"{', '.join(allowed)}{did_you_mean(str(value), allowed)}")
@@ -285,26 +290,14 @@ class ObjectTrack:
             for i in range(t.shape[0])
         )
         options.setdefault("orientation", "keys" if q is not None else "path")
-        fields = {f.name for f in dataclasses.fields(ObjectSpec)} - {"keys", "name"}
-        unknown = sorted(set(options) - fields)
-        if unknown:
-            raise TrackError(f"unknown track option {unknown[0]!r}; known: "
-                             f"{', '.join(sorted(fields))}")
-        clean = {k: schema.check_option(k, v, name, TrackError) for k, v in options.items()}
-        return cls(ObjectSpec(name=name, keys=keys, **clean))
+        return cls(ObjectSpec(name=name, keys=keys, **_clean_options(options, name)))
 
     def with_options(self, **changes: Any) -> ObjectTrack:
         """A rebuilt copy with some options changed: spline=, alpha=, timing=, ease=, loop=, …
 
         `ease` may be a name, an EaseSpec or a dict with 'name' and parameters.
         """
-        fields = {f.name for f in dataclasses.fields(ObjectSpec)} - {"keys", "name"}
-        unknown = sorted(set(changes) - fields)
-        if unknown:
-            raise TrackError(f"unknown track option {unknown[0]!r}; known: "
-                             f"{', '.join(sorted(fields))}")
-        clean = {k: schema.check_option(k, v, self.name, TrackError) for k, v in changes.items()}
-        return ObjectTrack(dataclasses.replace(self.spec, **clean))
+        return ObjectTrack(dataclasses.replace(self.spec, **_clean_options(changes, self.name)))
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, t: float) -> Pose:
