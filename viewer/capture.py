@@ -344,15 +344,11 @@ def capture_scene(
     **encoder: Any,
 ) -> tuple[CaptureResult, int]:
     """Like ``render_to`` but returns the full CaptureResult and the MSAA samples used."""
-    from viewer.offscreen import OffscreenRenderer, check_size
+    from viewer.offscreen import OffscreenRenderer, check_size, scene_at_rate
 
     width, height = check_size(size)
-    rate = float(scene.fps if fps is None else fps)
-    if not np.isfinite(rate) or rate <= 0:
-        raise CaptureError(f"fps must be a positive number, got {fps!r}")
-    if rate != scene.fps:  # the HUD's frame numbers and the spacing dots follow the new rate
-        scene = scene.replace(fps=rate)
-    frame_count = round(scene.duration * rate)
+    scene, rate = scene_at_rate(scene, fps)
+    frame_count = scene.frame_count
     if frames is None:
         wanted = range(frame_count)
     elif isinstance(frames, range):

@@ -29,6 +29,7 @@ __all__ = [
     "OffscreenRenderer",
     "OffscreenUnavailable",
     "check_size",
+    "scene_at_rate",
     "supported_samples",
 ]
 
@@ -51,6 +52,19 @@ def check_size(size: Any) -> tuple[int, int]:
             f"size must be whole pixels between 1 and {MAX_SIZE} on each side, got {size!r}"
         )
     return width, height
+
+
+def scene_at_rate(scene: Scene, fps: float | None) -> tuple[Scene, float]:
+    """``scene`` played at ``fps`` (None: its own rate), and that rate, checked finite and > 0.
+
+    A new rate is put into the scene, so the HUD's frame numbers and the spacing dots follow it.
+    """
+    rate = float(scene.fps if fps is None else fps)
+    if not np.isfinite(rate) or rate <= 0:
+        raise CaptureError(f"fps must be a positive number, got {fps!r}")
+    if rate != scene.fps and hasattr(scene, "replace"):
+        scene = scene.replace(fps=rate)
+    return scene, rate
 
 
 def supported_samples(requested: int, max_samples: int) -> int:
@@ -87,11 +101,7 @@ class OffscreenRenderer:
         from viewer.renderer import Renderer
 
         self.size = check_size(size)
-        self.fps = float(scene.fps if fps is None else fps)
-        if not np.isfinite(self.fps) or self.fps <= 0:
-            raise CaptureError(f"fps must be a positive number, got {fps!r}")
-        if self.fps != scene.fps and hasattr(scene, "replace"):
-            scene = scene.replace(fps=self.fps)  # HUD frame numbers, spacing dots follow
+        scene, self.fps = scene_at_rate(scene, fps)
         self.scene = scene
         try:
             self.ctx = moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]

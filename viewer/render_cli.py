@@ -116,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
 
     from anim.scene import DEFAULT_SCENE, load_scene
     from viewer.capture import CaptureInterrupted, capture_scene
+    from viewer.offscreen import scene_at_rate
 
     size = parse_size(args.size)
     if args.samples < 0:
@@ -133,8 +134,8 @@ def run(args: argparse.Namespace) -> int:
     changes = {k: v for k, v in (("spline", args.spline), ("timing", args.timing)) if v}
     if changes:
         scene = scene.with_options(**changes)
-    fps = float(scene.fps if args.fps is None else args.fps)
-    frames = parse_frames(args.frames, round(scene.duration * fps))
+    scene, fps = scene_at_rate(scene, args.fps)
+    frames = parse_frames(args.frames, scene.frame_count)
     tty = sys.stderr.isatty()
     try:
         result, samples = capture_scene(
