@@ -51,9 +51,12 @@ def _check_finite(arr: NDArray[np.float64], what: str, error: type[AnimError]) -
     """Raise naming the first NaN/inf entry (row index for 2-D input)."""
     if arr.size and not np.isfinite(arr).all():
         bad = np.argwhere(~np.isfinite(arr))[0]
-        where = f" at index {tuple(int(i) for i in bad)}" if arr.ndim > 1 else f" at index {bad[0]}"
         if arr.ndim == 2:
             where = f" in row {int(bad[0])} (value {arr[tuple(bad)]})"
+        elif arr.ndim == 1:
+            where = f" at index {bad[0]}"
+        else:  # 3-D and up: the full index; a 0-d scalar has none to name
+            where = f" at index {tuple(int(i) for i in bad)}" if arr.ndim else ""
         raise error(f"{what} must be finite numbers, found NaN or inf{where}")
 
 
