@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anim._validate import _as_float_array, _check_finite
 from anim.errors import QuaternionError
 
 F64 = NDArray[np.float64]
@@ -54,22 +55,14 @@ _ZERO_NORM = 1e-12  # below this a quaternion or axis is treated as zero (cannot
 
 def _as_array(value: Any, last: int, what: str) -> F64:
     """Finite float64 array whose last axis has length `last`, or one QuaternionError."""
-    if isinstance(value, str | bytes):
-        raise QuaternionError(f"{what} must be numbers, got the string {value!r}")
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise QuaternionError(
-            f"{what} must be an array of numbers with last axis {last}, got {value!r}"
-        ) from None
+    arr = _as_float_array(value, what, QuaternionError)
     if arr.ndim == 0 or arr.shape[-1] != last:
         raise QuaternionError(
             f"{what} must have shape (..., {last})"
             + (" as (x, y, z, w)" if last == 4 else "")
             + f", got shape {arr.shape}"
         )
-    if not np.isfinite(arr).all():
-        raise QuaternionError(f"{what} contains NaN or inf")
+    _check_finite(arr, what, QuaternionError)
     return arr
 
 
@@ -78,8 +71,7 @@ def _as_param(value: Any, what: str) -> F64:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise QuaternionError(f"{what} must be a number or an array of numbers") from None
-    if not np.isfinite(arr).all():
-        raise QuaternionError(f"{what} contains NaN or inf")
+    _check_finite(arr, what, QuaternionError)
     return arr
 
 
