@@ -855,9 +855,10 @@ class Renderer:
         if scene.objects:
             track = scene.objects[0]
             info = self._info[0]
-            u = float(np.asarray(poses.u).reshape(-1)[0])
-            s = float(np.asarray(poses.s).reshape(-1)[0])
-            speed = float(np.asarray(poses.speed).reshape(-1)[0])
+            us = np.asarray(poses.u).reshape(-1)
+            ss = np.asarray(poses.s).reshape(-1)
+            vs = np.asarray(poses.speed).reshape(-1)
+            u, s, speed = float(us[0]), float(ss[0]), float(vs[0])
             frac = s / info.length * 100.0 if info.length > 0 else 0.0
             hidden = len(scene.objects) - HUD_OBJECTS
             more = f"  (+{hidden} more objects)" if hidden > 0 else ""
@@ -871,9 +872,6 @@ class Renderer:
             )
             lines.append(hud.TextLine(f"speed = {speed:.4g} units/s"))
             # a compact line for each further object, up to HUD_OBJECTS in all
-            us = np.asarray(poses.u).reshape(-1)
-            ss = np.asarray(poses.s).reshape(-1)
-            vs = np.asarray(poses.speed).reshape(-1)
             for i in range(1, min(len(scene.objects), HUD_OBJECTS)):
                 o, inf = scene.objects[i], self._info[i]
                 pct = ss[i] / inf.length * 100.0 if inf.length > 0 else 0.0
