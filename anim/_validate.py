@@ -60,6 +60,12 @@ def _check_finite(arr: NDArray[np.float64], what: str, error: type[AnimError]) -
         raise error(f"{what} must be finite numbers, found NaN or inf{where}")
 
 
+def _finite_copy(arr: NDArray[np.float64], what: str, error: type[AnimError]) -> NDArray[np.float64]:
+    """`arr` checked finite, as a fresh C-ordered float64 copy the caller may keep."""
+    _check_finite(arr, what, error)
+    return np.array(arr, dtype=np.float64, order="C", copy=True)
+
+
 def as_points(
     value: ArrayLike, what: str = "keys", *, error: type[AnimError] = CurveError
 ) -> NDArray[np.float64]:
@@ -74,8 +80,7 @@ def as_points(
         raise error(f"{what} must have at least one coordinate per point, got shape {arr.shape}")
     if n < 1:
         raise error(f"{what} needs at least 1 points, got {n}")
-    _check_finite(arr, what, error)
-    return np.array(arr, dtype=np.float64, order="C", copy=True)
+    return _finite_copy(arr, what, error)
 
 
 def as_finite_array(
@@ -96,8 +101,7 @@ def as_finite_array(
             if len(shape) == 1:
                 expected = expected[:-1] + ",)"
             raise error(f"{what} must have shape {expected}, got {arr.shape}")
-    _check_finite(arr, what, error)
-    return np.array(arr, dtype=np.float64, order="C", copy=True)
+    return _finite_copy(arr, what, error)
 
 
 def as_positive_array(
