@@ -13,11 +13,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anim import scene_schema
 from anim.errors import TrackError
 
 F64 = NDArray[np.float64]
-LOOP_MODES = ("once", "loop", "ping-pong")
-TIMING_MODES = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric")
+LOOP_MODES = scene_schema.LOOPS
+TIMING_MODES = scene_schema.TIMINGS
 # Timings that work key interval by key interval (per-key easing applies) vs over the whole track.
 INTERVAL_TIMINGS = ("keys", "keys-cubic", "arclength-keys")
 

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anim import orientation as orient
+from anim.scene_schema import ORIENTATIONS
 from anim.timing import (
     INTERVAL_TIMINGS,
     TIMING_MODES,
@@ -37,7 +38,7 @@ if TYPE_CHECKING:
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
 
-ORIENT_CODES = {"keys": 0, "path": 1, "look-at": 2, "fixed": 3}
+ORIENT_CODES = {mode: i for i, mode in enumerate(ORIENTATIONS)}
 GL_NODES = 8
 SUB_PER_SEGMENT = 128
 FRAME_SAMPLES_PER_SEGMENT = 32
@@ -438,12 +439,13 @@ class Engine:
                             for m in range(len(TIMING_MODES)) if np.any(self.timing == m)}
         self.orient_cols = {m: np.flatnonzero(self.orient == m)
                             for m in ORIENT_CODES.values() if np.any(self.orient == m)}
-        arc = np.isin(self.timing, [2, 3])
+        arc = np.isin(self.timing, [TIMING_MODES.index("arclength"),
+                                    TIMING_MODES.index("arclength-keys")])
         self.arc_cols = np.flatnonzero(arc)
         self.nonarc_cols = np.flatnonzero(~arc)
         self.all_interval = bool(self.interval_based.all())
         self.no_interval = not bool(self.interval_based.any())
-        self.cubic_cols = np.flatnonzero(self.timing == 1)
+        self.cubic_cols = np.flatnonzero(self.timing == TIMING_MODES.index("keys-cubic"))
         # Per-object tables of the quantity each timing mode interpolates (u or s).
         self.key_y = np.where(arc[:, None], self.key_s, self.key_u)
         self.y0 = np.where(arc, 0.0, self.u0)
