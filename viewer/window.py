@@ -258,14 +258,15 @@ class _Window:
         glfw = import_glfw()
         import moderngl
 
+        from viewer.renderer import Renderer
+
         win = self._open()
-        renderer: Any = None
+        renderer: Renderer | None = None
         try:
             ctx = moderngl.create_context(require=330)
             fb_size = _fb_size(glfw, win)
-            samples = DEFAULT_SAMPLES if self.cfg.samples is None else self.cfg.samples
-            self._samples = samples
-            renderer = _make_renderer(ctx, self.session.scene, fb_size, samples)
+            self._samples = DEFAULT_SAMPLES if self.cfg.samples is None else self.cfg.samples
+            renderer = Renderer(ctx, self.session.scene, fb_size, samples=self._samples)
             built, shown = self.session.version, self.session.scene
             screen = ctx.detect_framebuffer(0)
             watcher = (
@@ -423,12 +424,6 @@ def _window_id(glfw: Any, win: Any) -> str:
         return hex(glfw.get_x11_window(win))
     except Exception:  # not on X11 (Wayland, macOS, Windows)
         return "?"
-
-
-def _make_renderer(ctx: Any, scene: Scene, size: tuple[int, int], samples: int) -> Any:
-    from viewer.renderer import Renderer
-
-    return Renderer(ctx, scene, size, samples=samples)
 
 
 # MSAA for the window when not asked. The renderer multisamples only the objects' screen box
