@@ -60,7 +60,9 @@ def _check_finite(arr: NDArray[np.float64], what: str, error: type[AnimError]) -
         raise error(f"{what} must be finite numbers, found NaN or inf{where}")
 
 
-def _finite_copy(arr: NDArray[np.float64], what: str, error: type[AnimError]) -> NDArray[np.float64]:
+def _finite_copy(
+    arr: NDArray[np.float64], what: str, error: type[AnimError]
+) -> NDArray[np.float64]:
     """`arr` checked finite, as a fresh C-ordered float64 copy the caller may keep."""
     _check_finite(arr, what, error)
     return np.array(arr, dtype=np.float64, order="C", copy=True)
