@@ -40,6 +40,9 @@ class Clock:
     scene time to show and the wall seconds since the previous frame.
     """
 
+    loop: str  # set (and checked) by set_loop
+    speed: float  # set (and checked) by set_speed
+
     def __init__(
         self,
         duration: float,
@@ -54,12 +57,10 @@ class Clock:
         self._now = now
         self.duration = _positive("duration", duration)
         self.fps = _positive("fps", fps)
-        self.loop = "loop"
+        self._t = 0.0
         self.set_loop(loop)
-        self.speed = 1.0
         self.set_speed(speed)
         self.playing = bool(playing)
-        self._t = 0.0
         self.seek(start)
         self._last: float | None = None
 
@@ -164,8 +165,7 @@ class Clock:
         if loop not in LOOP_MODES:
             raise ClockError(f"unknown loop mode {loop!r}; use one of {', '.join(LOOP_MODES)}")
         self.loop = loop
-        if hasattr(self, "_t"):
-            self.seek(self._t)
+        self.seek(self._t)
 
     def set_timeline(self, duration: float, fps: float) -> None:
         """Adopt a reloaded scene's duration and fps, keeping the current time if it fits."""
