@@ -135,8 +135,7 @@ class Piecewise:
         self.uniform = bool(
             self.u0 == 0.0 and math.frexp(h0)[0] == 0.5 and np.all(breaks == h0 * np.arange(s + 1))
         )
-        self._h0 = float(h[0])
-        self._inv_h0 = 1.0 / self._h0
+        self._inv_h0 = 1.0 / h0
         self._inner = breaks[1:-1].copy()
         self._inner_list = self._inner.tolist()
         self._grid: tuple[float, int, NDArray[np.intp], NDArray[np.float64], int] | None = None
