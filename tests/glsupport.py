@@ -2,7 +2,8 @@
 
 Loaded as a pytest plugin by conftest.py: `ctx` is one EGL context per test module, and a
 module that sets `pytestmark = pytest.mark.usefixtures("no_gl_error")` has the GL error state
-checked after every test. `NOTHING` turns every layer off so a test can enable one.
+checked after every test. `NOTHING` turns every layer off so a test can enable one. `target`
+is one offscreen framebuffer per module, of the module's `SIZE`.
 """
 
 from __future__ import annotations
@@ -41,6 +42,23 @@ def ctx() -> Iterator[moderngl.Context]:
 def no_gl_error(ctx: moderngl.Context) -> Iterator[None]:
     yield
     assert ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture(scope="module")
+def target(ctx: moderngl.Context, request: pytest.FixtureRequest) -> moderngl.Framebuffer:
+    return framebuffer(ctx, request.module.SIZE)
+
+
+def framebuffer(ctx: moderngl.Context, size: tuple[int, int]) -> moderngl.Framebuffer:
+    """An offscreen RGBA8 target of `size` (width, height)."""
+    return ctx.framebuffer(ctx.renderbuffer(size, 4))
+
+
+def load(name: str) -> Any:
+    """A scene of `scenes/` by file name, e.g. ``load("lecture.toml")``."""
+    from anim.scene import load_scene
+
+    return load_scene(SCENES / name)
 
 
 def read_rgb(fbo: moderngl.Framebuffer) -> np.ndarray:

@@ -11,7 +11,7 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from glsupport import NOTHING, SCENES
+from glsupport import NOTHING, framebuffer, load
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -26,7 +26,7 @@ GRAPH_ONLY = {**NOTHING, "show_graph": True}
 
 
 def render(ctx: moderngl.Context, scene: Any, size: tuple[int, int], t: float = 13.3) -> Any:
-    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    fbo = framebuffer(ctx, size)
     r = Renderer(ctx, scene, size, samples=0)
     try:
         r.render(fbo, t, OrbitCamera.from_scene(scene.camera), ViewOptions(**GRAPH_ONLY))
@@ -43,14 +43,12 @@ _SPARE: dict[int, moderngl.Framebuffer] = {}
 
 def _spare(ctx: moderngl.Context) -> moderngl.Framebuffer:
     if id(ctx) not in _SPARE:
-        _SPARE[id(ctx)] = ctx.framebuffer(ctx.renderbuffer((4, 4), 4))
+        _SPARE[id(ctx)] = framebuffer(ctx, (4, 4))
     return _SPARE[id(ctx)]
 
 
 def lecture() -> Any:
-    from anim.scene import load_scene
-
-    return load_scene(SCENES / "lecture.toml")
+    return load("lecture.toml")
 
 
 @pytest.mark.parametrize("size", [(1280, 720), (640, 360), (320, 240)])
@@ -118,7 +116,7 @@ def test_text_over_panel_is_straight_alpha_over(color, panel, a) -> None:
 
 def _hud_only(ctx: moderngl.Context, scene: Any, **opt: Any) -> Any:
     size = (1280, 720)
-    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    fbo = framebuffer(ctx, size)
     r = Renderer(ctx, scene, size, samples=0)
     try:
         show = {**GRAPH_ONLY, "show_graph": False, "show_hud": True, **opt}
@@ -173,7 +171,7 @@ def test_every_key_on_screen_is_labelled_with_its_number_and_time(ctx) -> None:
     scene = lecture()
     size = (640, 360)
     cam = OrbitCamera.from_scene(scene.camera)
-    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    fbo = framebuffer(ctx, size)
     r = Renderer(ctx, scene, size, samples=0)
     try:
         show = {**GRAPH_ONLY, "show_graph": False}
@@ -211,9 +209,7 @@ def test_every_key_on_screen_is_labelled_with_its_number_and_time(ctx) -> None:
 def test_keys_at_one_point_share_one_label(ctx) -> None:
     """A closed path's first and last key coincide: one label names both (before the
     fix the second label was drawn exactly over the first)."""
-    from anim.scene import load_scene
-
-    scene = load_scene(SCENES / "nurbs_circle.toml")
+    scene = load("nurbs_circle.toml")
     keys = np.asarray(scene.objects[0].curve.keys)
     assert np.allclose(keys[0], keys[-1])
     r = Renderer(ctx, scene, (320, 240), samples=0)

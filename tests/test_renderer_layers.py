@@ -13,7 +13,7 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from glsupport import SCENES, read_rgb
+from glsupport import load, read_rgb
 from glsupport import project as project_to
 
 from viewer.camera import OrbitCamera
@@ -26,15 +26,8 @@ SIZE = (640, 360)
 
 
 @pytest.fixture(scope="module")
-def target(ctx: moderngl.Context) -> moderngl.Framebuffer:
-    return ctx.framebuffer(ctx.renderbuffer(SIZE, 4))
-
-
-@pytest.fixture(scope="module")
 def lecture() -> Any:
-    from anim.scene import load_scene
-
-    return load_scene(SCENES / "lecture.toml")
+    return load("lecture.toml")
 
 
 @pytest.fixture(scope="module")
@@ -102,9 +95,7 @@ def test_an_object_at_the_eye_gets_the_whole_frame(msaa, target, lecture) -> Non
 
 
 def test_crowd_layer_box_holds_every_visible_dart(ctx, target) -> None:
-    from anim.scene import load_scene
-
-    crowd = load_scene(SCENES / "crowd.json")
+    crowd = load("crowd.json")
     cam = OrbitCamera.from_scene(crowd.camera)
     r = Renderer(ctx, crowd, SIZE, samples=4)
     try:

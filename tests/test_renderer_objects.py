@@ -14,7 +14,7 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from glsupport import NOTHING, SCENES, read_rgb
+from glsupport import NOTHING, load, read_rgb
 from glsupport import project as project_to
 from hypothesis import assume, given
 from hypothesis import strategies as st
@@ -30,15 +30,8 @@ SIZE = (640, 360)
 
 
 @pytest.fixture(scope="module")
-def target(ctx: moderngl.Context) -> moderngl.Framebuffer:
-    return ctx.framebuffer(ctx.renderbuffer(SIZE, 4))
-
-
-@pytest.fixture(scope="module")
 def crowd() -> Any:
-    from anim.scene import load_scene
-
-    return load_scene(SCENES / "crowd.json")
+    return load("crowd.json")
 
 
 @pytest.fixture(scope="module")
@@ -99,9 +92,7 @@ def test_only_the_first_object_of_a_crowd_has_a_triad(crowd_renderer, target, cr
 
 
 def test_every_object_of_a_small_scene_has_a_triad(ctx, target) -> None:
-    from anim.scene import load_scene
-
-    scene = load_scene(SCENES / "slerp_vs_squad.toml")
+    scene = load("slerp_vs_squad.toml")
     assert len(scene.objects) == 2
     cam = OrbitCamera.from_scene(scene.camera)
     r = Renderer(ctx, scene, SIZE, samples=0)
@@ -120,9 +111,7 @@ def test_every_object_of_a_small_scene_has_a_triad(ctx, target) -> None:
 def test_a_far_dart_keeps_a_readable_size_on_screen(ctx, target) -> None:
     """Seen from far away the lecture's dart grows to OBJECT_MIN_PX of the frame height
     (before: about a third of that)."""
-    from anim.scene import load_scene
-
-    scene = load_scene(SCENES / "lecture.toml")
+    scene = load("lecture.toml")
     r = Renderer(ctx, scene, SIZE, samples=0)
     cam = OrbitCamera.from_scene(scene.camera)
     cam.zoom(-14)  # 4.4x farther
@@ -217,9 +206,7 @@ def test_crowd_markers_and_ticks_are_smaller(crowd_renderer, target, crowd) -> N
 def test_a_lone_path_keeps_full_size_markers(ctx, target) -> None:
     from scipy import ndimage
 
-    from anim.scene import load_scene
-
-    scene = load_scene(SCENES / "lecture.toml")
+    scene = load("lecture.toml")
     r = Renderer(ctx, scene, SIZE, samples=0)
     try:
         img = grab(r, target, 3.3, OrbitCamera.from_scene(scene.camera), show_polygon=True)
