@@ -16,17 +16,11 @@ from anim.orientation import (
     matrix_to_quat,
     path_normals,
 )
-from anim.quaternion import rotate
+from anim.quaternion import angle_between, rotate
 from anim.track import ObjectTrack
 
 X = np.array([1.0, 0.0, 0.0])
 Y = np.array([0.0, 1.0, 0.0])
-
-
-def _angle(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    """Rotation angle between unit quaternions (q and −q are the same rotation)."""
-    q1 = np.where((np.sum(q0 * q1, axis=-1) < 0)[..., None], -q1, q1)
-    return 4.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))
 
 
 def test_matrix_to_quat_matches_scipy_for_random_rotations() -> None:
@@ -39,7 +33,7 @@ def test_matrix_to_quat_matches_scipy_for_random_rotations() -> None:
     axes = Rotation.random(200, random_state=2).apply(X)
     flip = Rotation.from_rotvec(axes * np.pi)
     q = matrix_to_quat(flip.as_matrix())
-    assert _angle(q, flip.as_quat()).max() < 1e-7
+    assert angle_between(q, flip.as_quat()).max() < 1e-7
 
 
 @given(st.lists(st.floats(-1, 1), min_size=6, max_size=6))
@@ -76,7 +70,7 @@ def test_path_frame_follows_tangent_and_never_flips_through_vertical() -> None:
     # Vertical is really reached (tangent parallel to up) ...
     assert np.max(tangent @ Y) > 0.999
     # ... and between consecutive samples the frame turns only a little: no flip anywhere.
-    step = _angle(poses.quaternion[1:], poses.quaternion[:-1])
+    step = angle_between(poses.quaternion[1:], poses.quaternion[:-1])
     assert step.max() < np.radians(2.0)
     # Far from vertical the up vector is respected: top of the model stays in the up plane.
     top = rotate(poses.quaternion, Y)
@@ -101,7 +95,7 @@ def test_path_normals_stay_orthonormal_on_a_helix() -> None:
 def _angular_speed(tr: ObjectTrack, t: np.ndarray, h: float = 1e-5) -> np.ndarray:
     qa = tr.evaluate_many(t - h).quaternion
     qb = tr.evaluate_many(t + h).quaternion
-    return _angle(qa, qb) / (2 * h)
+    return angle_between(qa, qb) / (2 * h)
 
 
 def test_squad_is_c1_across_keys_where_slerp_is_not() -> None:
@@ -126,10 +120,10 @@ def test_squad_is_c1_across_keys_where_slerp_is_not() -> None:
     # Both pass through every key orientation at its time.
     for tr in (slerp, squad):
         q = tr.evaluate_many(times).quaternion
-        assert _angle(q, rots).max() < 1e-9
+        assert angle_between(q, rots).max() < 1e-9
     # And they differ visibly in between.
     mid = np.array([1.0, 3.0, 5.0, 7.0])
-    assert np.degrees(_angle(slerp.evaluate_many(mid).quaternion,
+    assert np.degrees(angle_between(slerp.evaluate_many(mid).quaternion,
                              squad.evaluate_many(mid).quaternion)).max() > 5.0
 
 
@@ -191,9 +185,9 @@ def test_batched_key_orientation_is_anim_quaternion_and_scipy_slerp() -> None:
     k = np.clip(np.searchsorted(tt, t, side="right") - 1, 0, 4)
     u = k + (t - tt[k]) / np.diff(tt)[k]
     open_u = np.clip(np.where(t <= 4.5, u, 4.0), 0, 4)
-    assert _angle(q[:, 0], squad(keys, open_u)).max() < 1e-12
-    assert _angle(q[:, 1], squad(keys, u, closed=True)).max() < 1e-12
+    assert angle_between(q[:, 0], squad(keys, open_u)).max() < 1e-12
+    assert angle_between(q[:, 1], squad(keys, u, closed=True)).max() < 1e-12
     ref_open = Slerp(times, Rotation.from_quat(keys))(np.minimum(t, 4.5)).as_quat()
-    assert _angle(q[:, 2], ref_open).max() < 1e-9
+    assert angle_between(q[:, 2], ref_open).max() < 1e-9
     loop = Slerp(tt, Rotation.from_quat(np.vstack([keys, keys[:1]])))(t).as_quat()
-    assert _angle(q[:, 3], loop).max() < 1e-9
+    assert angle_between(q[:, 3], loop).max() < 1e-9
