@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anim.scene import DEFAULT_SCENE, Camera, Scene, load_scene, loads_scene, scene_path
+from anim.scene_schema import FAMILIES, TIMINGS
 from anim.track import ObjectTrack
 from anim.track_engine import Engine
 
@@ -191,10 +192,6 @@ def test_scenes_readme_documents_every_field() -> None:
         assert f"`{p.name}`" in text, p.name
 
 
-FAMILY_OPTS = ["linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs"]
-TIMING_OPTS = ["keys", "keys-cubic", "arclength", "arclength-keys", "parametric"]
-
-
 @st.composite
 def random_track(draw: st.DrawFn, i: int) -> ObjectTrack:
     n = draw(st.integers(4, 7))
@@ -209,7 +206,7 @@ def random_track(draw: st.DrawFn, i: int) -> ObjectTrack:
                                       max_size=n))) + np.array([0, 0, 0, 2.0])
     return ObjectTrack.from_keys(
         times, pts, rots, name=f"o{i}",
-        spline=draw(st.sampled_from(FAMILY_OPTS)), timing=draw(st.sampled_from(TIMING_OPTS)),
+        spline=draw(st.sampled_from(FAMILIES)), timing=draw(st.sampled_from(TIMINGS)),
         ease=draw(st.sampled_from(["linear", "sine", "quad-in-out", "back-in-out"])),
         loop=draw(st.sampled_from(["once", "loop", "ping-pong"])),
         rate=draw(st.floats(0.5, 2.0)), orientation=orientation,
