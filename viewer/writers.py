@@ -118,9 +118,7 @@ def publish(tmp: Path, final: Path, overwrite: bool) -> None:
         # File system without hard links: check, then rename (a small race remains).
         if final.exists():
             _unlink_quietly(tmp)
-            raise CaptureError(
-                f"output {str(final)!r} already exists (pass --overwrite to replace it)"
-            ) from None
+            raise _exists_error(final) from None
         os.replace(tmp, final)
         return
     _unlink_quietly(tmp)
@@ -131,8 +129,8 @@ def _unlink_quietly(path: Path) -> None:
         path.unlink()
 
 
-def _refuse_existing(final: Path) -> None:
-    raise CaptureError(f"output {str(final)!r} already exists (pass --overwrite to replace it)")
+def _exists_error(final: Path) -> CaptureError:
+    return CaptureError(f"output {str(final)!r} already exists (pass --overwrite to replace it)")
 
 
 def _ensure_parent(final: Path) -> None:
@@ -173,8 +171,7 @@ class PngSequenceSink:
                     f"output {str(folder / clash[0])!r}{more} already exist(s) "
                     "(pass --overwrite to replace them)"
                 )
-        if not folder.parent.is_dir():
-            _ensure_parent(folder)
+        _ensure_parent(folder)
         folder.mkdir(exist_ok=True)
         self.path = folder
         self.frames_written = 0
@@ -237,7 +234,7 @@ class GifSink:
                 "Use --fps 50 or less, or an *.mp4"
             )
         if path.exists() and not overwrite:
-            _refuse_existing(path)
+            raise _exists_error(path)
         _ensure_parent(path)
         self.path = path
         self.frames_written = 0
@@ -350,7 +347,7 @@ class Mp4Sink:
                 f"use e.g. --size {width - width % 2}x{height - height % 2}"
             )
         if path.exists() and not overwrite:
-            _refuse_existing(path)
+            raise _exists_error(path)
         _ensure_parent(path)
         _check_libx264()
         import av
