@@ -26,6 +26,7 @@ import numpy as np
 
 from anim.scene import DEFAULT_SCENE, Scene, load_scene
 from viewer.capture import capture_scene
+from viewer.cli_args import parse_size
 from viewer.offscreen import OffscreenRenderer
 
 NOTES: list[str] = []
@@ -105,9 +106,7 @@ def main() -> None:
     parser.add_argument("--size", default="1280x720")
     parser.add_argument("--preset", default="veryfast")
     args = parser.parse_args()
-    size = tuple(int(v) for v in args.size.lower().split("x"))
-    assert len(size) == 2
-    wh = (size[0], size[1])
+    wh = parse_size(args.size)
     scene = load_scene(DEFAULT_SCENE)
     count = 60 if args.quick else 150
     frames = range(300) if args.quick else range(scene.frame_count)
