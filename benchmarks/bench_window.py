@@ -28,9 +28,10 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from xvfb import Xvfb  # noqa: E402  (the test helper, found next to the tests)
 
-STATS = re.compile(r"stats: frames=(\d+) fps=([\d.na]+) mean_ms=([\d.na]+) p50_ms=([\d.na]+) "
-                   r"p99_ms=([\d.na]+) max_ms=([\d.na]+) first_frame_s=([\d.na]+) "
-                   r"cpu_ms=([\d.na]+)")  # fmt: skip
+STATS_FIELDS = ("frames", "fps", "mean_ms", "p50_ms", "p99_ms", "max_ms", "first_frame_s",
+                "cpu_ms")  # fmt: skip
+"""The fields of the viewer's --stats line (viewer.window.FrameStats.summary), in order."""
+STATS = re.compile("stats: " + " ".join(rf"{name}=([\d.na]+)" for name in STATS_FIELDS))
 
 
 def one_run(
@@ -60,8 +61,7 @@ def one_run(
     proc.wait(timeout=seconds + 60)
     if proc.returncode != 0 or stats is None:
         raise SystemExit(f"viewer run failed (exit {proc.returncode}): {' '.join(cmd)}")
-    names = ("frames", "fps", "mean_ms", "p50_ms", "p99_ms", "max_ms", "first_frame_s", "cpu_ms")
-    out = {n: float(v) for n, v in zip(names, stats.groups(), strict=True)}
+    out = {n: float(v) for n, v in zip(STATS_FIELDS, stats.groups(), strict=True)}
     out["outside_s"] = outside
     out["samples"] = samples_used
     return out
