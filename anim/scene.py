@@ -164,11 +164,9 @@ class Scene:
     def bounds(self) -> tuple[F64, F64]:
         """(min (3,), max (3,)) over every curve and every control point."""
         backend = self._engine.backend
-        if isinstance(backend, PolyBackend):
-            lo, hi = backend.bounds()
-            pts = [lo[None], hi[None]]
-        else:
-            pts = [o.polyline(256) for o in self.objects]
+        assert isinstance(backend, PolyBackend)  # the scene's engine is always "poly"
+        lo, hi = backend.bounds()
+        pts = [lo[None], hi[None]]
         for o in self.objects:
             pts.append(np.asarray(o.curve.control_polygon().points, dtype=np.float64)[:, :3])
         allp = np.vstack(pts)
