@@ -290,7 +290,7 @@ class ArcLength:
         self._fresh()
         if isinstance(u, float | int) and not isinstance(u, bool):
             return self._scalar(float(u), inverse=False)
-        uu, _ = _as_values(u, "curve parameter u")
+        uu = _as_values(u, "curve parameter u")
         if self._linear:
             return np.interp(uu, self._u_nodes, self._s_nodes)
         return self._lookup(uu, self._u_nodes, self._ts)
@@ -304,7 +304,7 @@ class ArcLength:
         self._fresh()
         if isinstance(s, float | int) and not isinstance(s, bool):
             return self._scalar(float(s), inverse=True)
-        ss, _ = _as_values(s, "arc length s")
+        ss = _as_values(s, "arc length s")
         if self._length == 0.0:  # a curve that does not move: every s is at its start
             return np.full(ss.shape, self._u_nodes[0])
         if self._linear:  # the seed's lookup: binary search + linear interpolation
@@ -360,7 +360,7 @@ class ArcLength:
 
     def speed(self, u: ArrayLike) -> F64:
         """|dP/du| at u (the curve's analytic derivative): ds/du for speed read-outs."""
-        uu, _ = _as_values(u, "curve parameter u")
+        uu = _as_values(u, "curve parameter u")
         return self._speed(uu)
 
     def equal_arc_parameters(self, n: int) -> F64:
@@ -405,14 +405,14 @@ class ArcLength:
 # ---------------------------------------------------------------------- helpers
 
 
-def _as_values(x: ArrayLike, what: str) -> tuple[F64, bool]:
+def _as_values(x: ArrayLike, what: str) -> F64:
     try:
         arr = np.asarray(x, dtype=np.float64)
     except (TypeError, ValueError):
         raise ArcLengthError(f"{what} must be a number or an array of numbers, got {x!r}") from None
     if arr.size and np.isnan(arr).any():
         raise ArcLengthError(f"{what} contains NaN; give finite values")
-    return arr, arr.ndim == 0
+    return arr
 
 
 def _slopes_u(du: F64, ds: F64, sp_a: F64, sp_e: F64) -> tuple[F64, F64]:
