@@ -170,13 +170,23 @@ def clamp_samples(ctx: moderngl.Context, samples: int) -> int:
 
 
 @dataclass
-class _Lines:
-    """One batch of thick lines: vertex + index buffer and its vertex array."""
+class _Batch:
+    """One static batch uploaded per scene: its vertex buffer, vertex array and size."""
 
     vbo: moderngl.Buffer
-    ibo: moderngl.Buffer
     vao: moderngl.VertexArray
     count: int
+
+    def release(self) -> None:
+        self.vao.release()
+        self.vbo.release()
+
+
+@dataclass
+class _Lines(_Batch):
+    """One batch of thick lines: vertex + index buffer and its vertex array."""
+
+    ibo: moderngl.Buffer
 
     @classmethod
     def build(
@@ -193,24 +203,19 @@ class _Lines:
         vao = ctx.vertex_array(
             prog, [(vbo, geo.LINE_FORMAT, *geo.LINE_ATTRS)], index_buffer=ibo, index_element_size=4
         )
-        return cls(vbo, ibo, vao, len(idx))
+        return cls(vbo, vao, len(idx), ibo)
 
     def draw(self) -> None:
         self.vao.render(moderngl.TRIANGLES, vertices=self.count)
 
     def release(self) -> None:
-        self.vao.release()
-        self.vbo.release()
+        super().release()
         self.ibo.release()
 
 
 @dataclass
-class _Sprites:
+class _Sprites(_Batch):
     """One batch of instanced markers or tick marks."""
-
-    vbo: moderngl.Buffer
-    vao: moderngl.VertexArray
-    count: int
 
     @classmethod
     def build(
@@ -230,10 +235,6 @@ class _Sprites:
 
     def draw(self) -> None:
         self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=self.count)
-
-    def release(self) -> None:
-        self.vao.release()
-        self.vbo.release()
 
 
 @dataclass
@@ -264,7 +265,7 @@ class _ObjectInfo:
         return float(np.clip((tw[0, 0] / self.rate - t0) / (t1 - t0), 0.0, 1.0))
 
 
-def _release_all(items: Sequence[_Lines | _Sprites | None]) -> None:
+def _release_all(items: Sequence[_Batch | None]) -> None:
     for item in items:
         if item is not None:
             item.release()
@@ -339,7 +340,7 @@ class Renderer:
         self.layer_box: tuple[int, int, int, int] | None = None  # last frame's, for tests
         self._depth_rb: moderngl.Renderbuffer | None = None
         self._fbo: moderngl.Framebuffer | None = None
-        self._static: list[_Lines | _Sprites | None] = []
+        self._static: list[_Batch | None] = []
         self._ticks: dict[str, _Sprites | None] = {}
         self._tick_ds: float | None = None
         self._tick_key: float | str | None = "unset"
