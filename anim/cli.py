@@ -28,6 +28,7 @@ import numpy as np
 
 from anim import __version__
 from anim.errors import AnimError
+from anim.scene_schema import TIMINGS
 
 PROG = "inbetween"
 COLUMNS = ("frame", "t", "object", "x", "y", "z", "qx", "qy", "qz", "qw", "u", "s", "speed")
@@ -91,9 +92,9 @@ def scene_info(scene: Any) -> dict[str, Any]:
     """Everything `info` prints, as plain data."""
     # The lecture's count: 60 s at 30 fps = 1800 frames, 6 of them keys, 1794 inbetweens
     # (keys at distinct frame numbers within 0..duration, the last key included).
-    keyframes = sorted({round(float(t) / o.rate * scene.fps) for o in scene.objects
-                        for t in o.key_times
-                        if 0 <= round(float(t) / o.rate * scene.fps) <= scene.frame_count})
+    frame_of_key = (round(float(t) / o.rate * scene.fps) for o in scene.objects
+                    for t in o.key_times)
+    keyframes = {n for n in frame_of_key if 0 <= n <= scene.frame_count}
     objects = []
     for o in scene.objects:
         objects.append({
@@ -295,8 +296,7 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     s.add_argument("--spline", default=None, metavar="FAMILY",
                    help="override every object's spline family")
     s.add_argument("--timing", default=None, metavar="MODE",
-                   help="override timing: keys, keys-cubic, arclength, arclength-keys, "
-                   "parametric")
+                   help="override timing: " + ", ".join(TIMINGS))
     s.add_argument("--ease", default=None, metavar="NAME", help="override the easing")
     s.add_argument("--object", action="append", default=None, metavar="NAME",
                    help="only this object (repeatable)")
