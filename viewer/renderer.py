@@ -276,12 +276,6 @@ def _u(prog: moderngl.Program, name: str) -> moderngl.Uniform:
     return cast(moderngl.Uniform, prog[name])
 
 
-def _translate(x: float, y: float, z: float = 0.0) -> NDArray[np.float64]:
-    m = np.eye(4)
-    m[:3, 3] = (x, y, z)
-    return m
-
-
 class Renderer:
     """Draws frames of one scene; `render` may be called with any framebuffer of `size`."""
 
@@ -830,10 +824,10 @@ class Renderer:
             x = first.graph_x(t)
             y = float(np.clip(s_now[0] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
             if self._cursor is not None:
-                _u(self._line, "u_mvp").write(gl_bytes(unit @ _translate(x, 0.0)))
+                _u(self._line, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, 0.0, 1.0, 1.0))))
                 self._cursor.draw()
             if self._cursor_dot is not None:
-                _u(self._sprite, "u_mvp").write(gl_bytes(unit @ _translate(x, y)))
+                _u(self._sprite, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, y, 1.0, 1.0))))
                 self._cursor_dot.draw()
         self._blit(self._caption, *hud.graph_title_origin(self.size))
 
