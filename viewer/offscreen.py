@@ -116,7 +116,7 @@ class OffscreenRenderer:
                 raise CaptureError(
                     f"size {self.size[0]}x{self.size[1]} exceeds this GL's limit of {limit} pixels"
                 )
-            self.samples = supported_samples(samples, self.ctx.max_samples)
+            wanted = supported_samples(samples, self.ctx.max_samples)
             # cast: the camera protocol wants settable fields, Scene.camera is frozen (reads only).
             self.camera = OrbitCamera.from_scene(cast(Any, scene.camera))
             self.options = options if options is not None else ViewOptions()
@@ -126,8 +126,8 @@ class OffscreenRenderer:
             self.fbo = self.ctx.framebuffer(color_attachments=[self._color])
             width, height = self.size
             self._readback = np.empty((height, width, 3), np.uint8)
-            self.renderer = Renderer(self.ctx, scene, self.size, samples=self.samples)
-            self.samples = int(getattr(self.renderer, "samples", self.samples))
+            self.renderer = Renderer(self.ctx, scene, self.size, samples=wanted)
+            self.samples: int = self.renderer.samples
         except BaseException:
             self.ctx.release()
             raise
