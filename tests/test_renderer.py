@@ -10,13 +10,12 @@ from __future__ import annotations
 import gc
 import itertools
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import moderngl
 import numpy as np
 import pytest
-from glsupport import NOTHING, read_rgb
+from glsupport import NOTHING, framebuffer, load, read_rgb
 from glsupport import project as project_to
 from scipy import integrate, ndimage
 from scipy.spatial import cKDTree
@@ -29,6 +28,7 @@ from viewer.renderer import Renderer
 pytestmark = pytest.mark.usefixtures("no_gl_error")
 
 W, H = 320, 240
+SIZE = (W, H)  # of glsupport's `target` framebuffer
 KEYS = [[0.0, 0.0, 0.0], [2.0, 0.0, 3.0], [4.0, 0.0, -1.0], [6.0, 0.0, 2.0], [8.0, 0.0, 0.0]]
 TIMES = [0.0, 2.0, 3.0, 4.0, 6.0]
 COLOR = (0.9, 0.3, 0.2)
@@ -71,11 +71,6 @@ def make_scene(
     from anim.scene import loads_scene
 
     return loads_scene(scene_toml(family, extra=extra, weights=weights))
-
-
-@pytest.fixture(scope="module")
-def target(ctx: moderngl.Context) -> moderngl.Framebuffer:
-    return ctx.framebuffer(ctx.renderbuffer((W, H), 4))
 
 
 @pytest.fixture(scope="module")
@@ -183,9 +178,7 @@ def test_curve_pixels_lie_along_the_projected_curve_and_cover_it(rend, target, s
 )
 def test_no_facet_shows_at_1280x720(name, family) -> None:
     """The drawn polyline stays within a quarter pixel of the true curve on screen."""
-    from anim.scene import load_scene
-
-    scene = load_scene(Path(__file__).resolve().parent.parent / "scenes" / f"{name}.toml")
+    scene = load(f"{name}.toml")
     scene = scene.with_options(spline=family)
     cam = cam_of(scene)
     size = (1280, 720)
@@ -218,7 +211,7 @@ def test_switching_family_changes_pixels_only_where_the_curves_differ(ctx) -> No
     cam = cam_of(a)
     size = (2 * W, 2 * H)
     opt = ViewOptions(**{**NOTHING, "show_curve": True, "show_grid": True})
-    fbo = ctx.framebuffer(ctx.renderbuffer(size, 4))
+    fbo = framebuffer(ctx, size)
     r = Renderer(ctx, a, size, samples=4)
     try:
         img_a = grab(r, fbo, 0.0, cam, opt)
@@ -437,7 +430,7 @@ def _gl_objects() -> int:
 
 
 def test_no_gpu_object_is_created_per_frame(ctx, scene) -> None:
-    fbo = ctx.framebuffer(ctx.renderbuffer((160, 120), 4))
+    fbo = framebuffer(ctx, (160, 120))
     r = Renderer(ctx, scene, (160, 120), samples=4)
     cam = cam_of(scene)
     opt = ViewOptions(help_lines=[("H", "help")], fps=60.0)
@@ -530,12 +523,12 @@ def test_samples_are_clamped_and_resize_rebuilds(ctx, scene) -> None:
     r = Renderer(ctx, scene, (64, 48), samples=1)
     assert r.samples == 0
     r.resize((100, 60))
-    fbo = ctx.framebuffer(ctx.renderbuffer((100, 60), 4))
+    fbo = framebuffer(ctx, (100, 60))
     img = grab(r, fbo, 1.0, cam_of(scene), ViewOptions())
     assert img.shape == (60, 100, 3)
     with pytest.raises(ValueError, match="at least 1x1"):
         r.resize((0, 10))
-    small = ctx.framebuffer(ctx.renderbuffer((50, 60), 4))
+    small = framebuffer(ctx, (50, 60))
     assert grab(r, small, 0.0, cam_of(scene), ViewOptions()).shape == (60, 50, 3)
     assert r.size == (50, 60)  # follows the target
     fbo.use()  # never release the bound framebuffer (moderngl re-binds it later)
