@@ -27,10 +27,6 @@ class Xvfb:
         self.proc: subprocess.Popen[bytes] | None = None
         self.display: str | None = None
 
-    @staticmethod
-    def available() -> bool:
-        return shutil.which("Xvfb") is not None
-
     def start(self) -> str:
         """Start the server; returns its DISPLAY string (":N")."""
         exe = shutil.which("Xvfb")
