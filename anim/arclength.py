@@ -173,7 +173,7 @@ class ArcLength:
         a, e = nodes[:-1], nodes[1:]
         min_width = 1e-13 * width
         fr = np.array([0.25, 0.5, 0.75])
-        done: list[tuple[F64, F64, F64]] = []
+        done: list[tuple[F64, F64, F64, F64, F64]] = []  # a, e, ds, |P'| at a and at e
         tol_s: float | None = None
         length_est = 0.0
         still_speed = 0.0
@@ -206,26 +206,24 @@ class ArcLength:
             still = ds <= still_speed * du
             # and a curve at subnormal scale (keys 1e-300 apart) has no digits left to check
             ok |= still | (du <= min_width) | (length_est < _TINY_LENGTH)
-            done.append((a[ok], e[ok], ds[ok]))
+            done.append((a[ok], e[ok], ds[ok], sp_a[ok], sp_e[ok]))
             if ok.all():
                 break
             if np.count_nonzero(~ok) > _MAX_PENDING:  # pragma: no cover - safety net
-                done.append((a[~ok], e[~ok], ds[~ok]))
+                done.append((a[~ok], e[~ok], ds[~ok], sp_a[~ok], sp_e[~ok]))
                 break
             bad_a, bad_e = a[~ok], e[~ok]
             mid = 0.5 * (bad_a + bad_e)
             a = np.concatenate([bad_a, mid])
             e = np.concatenate([mid, bad_e])
         else:  # pragma: no cover - needs a pathological curve
-            done.append((a, e, self._quarters(a, e)[0].sum(axis=1)))
-        aa = np.concatenate([d[0] for d in done])
+            ends = (self._speed(a), self._speed(np.nextafter(e, a)))
+            done.append((a, e, self._quarters(a, e)[0].sum(axis=1), *ends))
+        aa, ee, lens, sp_aa, sp_ee = (np.concatenate(col) for col in zip(*done, strict=True))
         order = np.argsort(aa, kind="stable")
-        aa = aa[order]
-        ee = np.concatenate([d[1] for d in done])[order]
-        lens = np.concatenate([d[2] for d in done])[order]
-        u = np.concatenate([aa, ee[-1:]])
-        s = np.concatenate([[0.0], np.cumsum(lens)])
-        self._set_table(u, s, self._speed(aa), self._speed(np.nextafter(ee, aa)))
+        u = np.concatenate([aa[order], ee[order][-1:]])
+        s = np.concatenate([[0.0], np.cumsum(lens[order])])
+        self._set_table(u, s, sp_aa[order], sp_ee[order])
 
     def _set_table(self, u: F64, s: F64, sp_a: F64 | None, sp_e: F64 | None) -> None:
         """Store nodes and per-interval cubics in the local fraction t ∈ [0, 1].
