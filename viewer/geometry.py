@@ -58,6 +58,17 @@ def _rgba(color: ArrayLike, n: int) -> NDArray[np.float64]:
     return c
 
 
+def _no_lines() -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
+    return np.zeros((0, LINE_STRIDE), "f4"), np.zeros(0, "u4")
+
+
+def _quad_indices(count: int, step: int) -> NDArray[np.uint32]:
+    """Two triangles (0 1 2, 1 3 2) per quad for `count` quads whose first vertices are
+    `step` apart (2 for a polyline's shared joins, 4 for separate segments)."""
+    base = step * np.arange(count, dtype=np.uint32)[:, None]
+    return (base + np.array([0, 1, 2, 1, 3, 2], dtype=np.uint32)).reshape(-1)
+
+
 def polyline_vertices(
     points: ArrayLike, width: float, color: ArrayLike
 ) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
@@ -69,7 +80,7 @@ def polyline_vertices(
     p = _points(points, "polyline")
     m = len(p)
     if m < 2:
-        return np.zeros((0, LINE_STRIDE), "f4"), np.zeros(0, "u4")
+        return _no_lines()
     prev = np.vstack([p[:1], p[:-1]])
     nxt = np.vstack([p[1:], p[-1:]])
     col = _rgba(color, m)
@@ -77,9 +88,7 @@ def polyline_vertices(
     verts = np.repeat(per_point, 2, axis=0)
     verts[0::2, 9] = -1.0
     verts[1::2, 9] = 1.0
-    base = 2 * np.arange(m - 1, dtype=np.uint32)[:, None]
-    idx = (base + np.array([0, 1, 2, 1, 3, 2], dtype=np.uint32)).reshape(-1)
-    return verts.astype("f4"), idx
+    return verts.astype("f4"), _quad_indices(m - 1, 2)
 
 
 def thin_polyline(points: ArrayLike, tol: float, max_chord: float) -> NDArray[np.float64]:
@@ -125,16 +134,14 @@ def segment_vertices(
         raise ValueError(f"segment starts and ends differ in shape: {pa.shape} vs {pb.shape}")
     e = len(pa)
     if e == 0:
-        return np.zeros((0, LINE_STRIDE), "f4"), np.zeros(0, "u4")
+        return _no_lines()
     w = np.broadcast_to(np.asarray(width, dtype=np.float64), (e,))
     col = _rgba(color, e)
     start = np.column_stack([pa, pa, pb, np.zeros(e), w, col])
     end = np.column_stack([pb, pa, pb, np.zeros(e), w, col])
     verts = np.stack([start, start, end, end], axis=1)  # (E, 4, 15)
     verts[:, :, 9] = np.array([-1.0, 1.0, -1.0, 1.0])
-    base = 4 * np.arange(e, dtype=np.uint32)[:, None]
-    idx = (base + np.array([0, 1, 2, 1, 3, 2], dtype=np.uint32)).reshape(-1)
-    return verts.reshape(-1, LINE_STRIDE).astype("f4"), idx
+    return verts.reshape(-1, LINE_STRIDE).astype("f4"), _quad_indices(e, 4)
 
 
 def merge_lines(
@@ -149,7 +156,7 @@ def merge_lines(
         idx.append(i + np.uint32(offset))
         offset += len(v)
     if not verts:
-        return np.zeros((0, LINE_STRIDE), "f4"), np.zeros(0, "u4")
+        return _no_lines()
     return np.vstack(verts).astype("f4"), np.concatenate(idx).astype("u4")
 
 
