@@ -77,7 +77,7 @@ def output_kind(path: Path) -> str:
     suffix = path.suffix.lower()
     if path.is_dir():
         return "png"
-    if suffix in (".gif", ".mp4"):
+    if suffix[1:] in VIDEO_KINDS:
         return suffix[1:]
     if suffix == "":
         return "png"
