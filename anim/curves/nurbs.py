@@ -69,17 +69,25 @@ def validate_knots(value: Any, n: int, p: int) -> NDArray[np.float64]:
             f"nurbs knot domain [t_p, t_N] = [{lo:g}, {hi:g}] is empty; knots p={p} and N={n} "
             "must differ"
         )
-    inner = t[p + 1 : n]
-    inner = inner[(inner > lo) & (inner < hi)]
-    if inner.size:
-        vals, counts = np.unique(inner, return_counts=True)
-        j = int(np.argmax(counts))
-        if counts[j] > p:
-            raise CurveError(
-                f"nurbs interior knot {vals[j]:g} is repeated {counts[j]} times; at most the "
-                f"degree ({p}) keeps the curve connected"
-            )
+    knot, count = _max_interior_multiplicity(t, n, p)
+    if count > p:
+        raise CurveError(
+            f"nurbs interior knot {knot:g} is repeated {count} times; at most the "
+            f"degree ({p}) keeps the curve connected"
+        )
     return t
+
+
+def _max_interior_multiplicity(t: NDArray[np.float64], n: int, p: int) -> tuple[float, int]:
+    """The most repeated knot strictly inside the domain (t_p, t_N) and its count ((nan, 1)
+    when there is none: the curve is then C^(p-1) everywhere)."""
+    inner = t[p + 1 : n]
+    inner = inner[(inner > t[p]) & (inner < t[n])]
+    if not inner.size:
+        return float("nan"), 1
+    vals, counts = np.unique(inner, return_counts=True)
+    j = int(np.argmax(counts))
+    return float(vals[j]), int(counts[j])
 
 
 def _basis_polynomials(
@@ -171,9 +179,7 @@ class NurbsCurve(Curve):
             t = validate_knots(options["knots"], n, p)
         rational = bool(np.any(wts != 1.0))
         pp = bspline_table(t, p, keys, wts if rational else None)
-        inner = t[p + 1 : n]
-        inner = inner[(inner > t[p]) & (inner < t[n])]
-        mult = int(np.unique(inner, return_counts=True)[1].max()) if inner.size else 1
+        mult = _max_interior_multiplicity(t, n, p)[1]
         label = f"NURBS (degree {p}{', rational' if rational else ''})"
         t.flags.writeable = False
         wts.flags.writeable = False
