@@ -32,16 +32,12 @@ __all__ = [
     "normalize_family",
 ]
 
-FAMILIES: tuple[str, ...] = ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs")
-
 _CLASSES: dict[str, type[Curve]] = {
-    "linear": LinearCurve,
-    "hermite": HermiteCurve,
-    "catmull-rom": CatmullRomCurve,
-    "bezier": BezierCurve,
-    "bspline": BSplineCurve,
-    "nurbs": NurbsCurve,
+    cls.family: cls
+    for cls in (LinearCurve, HermiteCurve, CatmullRomCurve, BezierCurve, BSplineCurve, NurbsCurve)
 }
+
+FAMILIES: tuple[str, ...] = tuple(_CLASSES)
 
 _ALIASES = {
     "catmullrom": "catmull-rom",
