@@ -237,11 +237,10 @@ class PolyBackend:
         sub_len = (sp @ self._glw) * (self.seg_h[:, None] / n)  # (ΣS, n)
         self._sub_len = sub_len
         # ds/dw at both ends of every sub-interval, for a cubic first guess of u(s).
-        edge_sp = self._speed_grid(edges) * self.seg_h[:, None]
-        delta = 1.0 / n
+        edge_ds = self._speed_grid(edges) * self.seg_h[:, None] / n  # ds/dw times the width 1/n
         with np.errstate(divide="ignore", invalid="ignore"):
-            m0 = sub_len / (delta * self.seg_h[:, None] * edge_sp[:, :-1] / self.seg_h[:, None])
-            m1 = sub_len / (delta * self.seg_h[:, None] * edge_sp[:, 1:] / self.seg_h[:, None])
+            m0 = sub_len / edge_ds[:, :-1]
+            m1 = sub_len / edge_ds[:, 1:]
         self._m0 = np.nan_to_num(clip(m0, 0.0, 3.0), nan=1.0).ravel()
         self._m1 = np.nan_to_num(clip(m1, 0.0, 3.0), nan=1.0).ravel()
         cums, lengths = [], []
