@@ -443,26 +443,25 @@ def _d_elastic_out(t: FloatArray, amplitude: float = 1.0, period: float = 0.3) -
 
 _B_N = 7.5625
 _B_D = 2.75
+_B_EDGES = np.array([1.0, 2.0, 2.5]) / _B_D  # where the ball's 4 arcs meet
+_B_CENTRES = np.array([0.0, 1.5, 2.25, 2.625]) / _B_D  # each arc's centre in t
+_B_FLOORS = np.array([0.0, 0.75, 0.9375, 0.984375])  # each arc's value at its centre
 
 
-def _bounce_arc(t: FloatArray) -> FloatArray:
-    """Centre of the parabolic arc each t falls in (the ball's 4 arcs)."""
-    return np.select(
-        [t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D],
-        [0.0, 1.5 / _B_D, 2.25 / _B_D],
-        2.625 / _B_D,
-    )
+def _bounce_arc(t: FloatArray) -> NDArray[np.intp]:
+    """Which of the ball's 4 parabolic arcs each t falls in (0 … 3)."""
+    return np.searchsorted(_B_EDGES, t, side="right")
 
 
 def bounce_out(t: FloatArray) -> FloatArray:
     """Penner bounce-out: four parabolic arcs touching 1 (ball dropped on the floor)."""
-    k = np.select([t < 1.0 / _B_D, t < 2.0 / _B_D, t < 2.5 / _B_D], [0.0, 0.75, 0.9375], 0.984375)
-    d = t - _bounce_arc(t)
-    return _B_N * d * d + k
+    arc = _bounce_arc(t)
+    d = t - _B_CENTRES[arc]
+    return _B_N * d * d + _B_FLOORS[arc]
 
 
 def _d_bounce_out(t: FloatArray) -> FloatArray:
-    return 2.0 * _B_N * (t - _bounce_arc(t))
+    return 2.0 * _B_N * (t - _B_CENTRES[_bounce_arc(t)])
 
 
 def _penner_set() -> dict[str, tuple[EaseFunc, EaseFunc, bool]]:
