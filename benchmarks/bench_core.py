@@ -9,7 +9,6 @@ Prints one table: best-of-`repeat` wall time of ours and of the peer, the speed-
 from __future__ import annotations
 
 import argparse
-import importlib
 import platform
 from functools import partial
 from typing import Any
@@ -19,9 +18,15 @@ from benchtools import best, fmt_time
 from numpy.typing import NDArray
 from scipy.interpolate import BSpline
 
+from anim.arclength import ArcLength
 from anim.curves import FAMILIES, make_curve
 
 F64 = NDArray[np.float64]
+
+# A small 3-D path for the arc-length and single-u latency cases.
+_PATH_KEYS = np.array(
+    [[0, 0, 0], [2, 1, 0.5], [4, 3, -0.5], [7, 2, 0], [8, -1, 1], [10, 0, 0]], dtype=float
+)
 
 
 class Table:
@@ -127,33 +132,22 @@ def bench_geomdl(table: Table, n: int, m: int, rng: np.random.Generator) -> None
 
 
 def bench_arclength(table: Table, m: int, repeat: int, rng: np.random.Generator) -> None:
-    case = f"ArcLength.u on {m:.0e} values, gauss default vs forward table"
-    try:
-        arclength = importlib.import_module("anim.arclength")
-    except ImportError:
-        table.note(case, "skipped: anim.arclength not available yet")
-        return
-    keys = np.array(
-        [[0, 0, 0], [2, 1, 0.5], [4, 3, -0.5], [7, 2, 0], [8, -1, 1], [10, 0, 0]], dtype=float
-    )
-    curve = make_curve("catmull-rom", keys)
-    gauss = arclength.ArcLength(curve)
-    forward = arclength.ArcLength(curve, method="forward")
+    curve = make_curve("catmull-rom", _PATH_KEYS)
+    gauss = ArcLength(curve)
+    forward = ArcLength(curve, method="forward")
     s = rng.uniform(0.0, gauss.length, m)
     t_gauss = best(lambda: gauss.u(s), repeat)
     t_fwd = best(lambda: forward.u(s), repeat)
+    case = f"ArcLength.u on {m:.0e} values, gauss default vs forward table"
     # Issue 2: the accurate default may cost at most about twice the plain table lookup.
     table.add(case, t_gauss, t_fwd, "forward table", 0.5)
 
 
 def bench_scalar(table: Table, repeat: int) -> None:
-    keys = np.array(
-        [[0, 0, 0], [2, 1, 0.5], [4, 3, -0.5], [7, 2, 0], [8, -1, 1], [10, 0, 0]], dtype=float
-    )
     calls = 20_000
     for fam in FAMILIES:
         opts: dict[str, Any] = {"weights": [1, 2, 1, 0.5, 1, 1]} if fam == "nurbs" else {}
-        c = make_curve(fam, keys, **opts)
+        c = make_curve(fam, _PATH_KEYS, **opts)
         mid = 0.37 * (c.domain[0] + c.domain[1])
 
         def loop(c: Any = c, mid: float = mid) -> None:
