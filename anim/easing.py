@@ -628,10 +628,7 @@ def ease(name: str, t: NDArray[Any] | list[float], **params: float) -> FloatArra
 def ease(name: str, t: ArrayLike, **params: float) -> float | FloatArray: ...
 def ease(name: str, t: ArrayLike, **params: float) -> float | FloatArray:
     """Fraction of distance at normalised time t (clamped to [0, 1]); float in → float out."""
-    e = _lookup(name)
-    p = _resolve(e, params)
-    tt, scalar = _as_time(t, name)
-    return _apply(e.func, tt, scalar, p, pin=True)
+    return get_easing(name, **params)(t)
 
 
 @overload
@@ -646,11 +643,7 @@ def ease_derivative(name: str, t: ArrayLike, **params: float) -> float | FloatAr
     One-sided at the ends; where an easing has a kink (bounce, the in-out joins of circ)
     the value of the right-hand piece; +inf where the speed is infinite (circ).
     """
-    e = _lookup(name)
-    p = _resolve(e, params)
-    tt, scalar = _as_time(t, name)
-    assert e.derivative is not None
-    return _apply(e.derivative, tt, scalar, p, pin=False)
+    return get_easing_derivative(name, **params)(t)
 
 
 def get_easing(name: str, **params: float) -> Callable[[ArrayLike], float | FloatArray]:
