@@ -1,0 +1,188 @@
+"""Copy-on-write access to scene data (the plain dict a scene file parses to) for the editor.
+
+Edits never mutate their input: a change copies only the path from the root to the changed
+key (top dict, objects list, that object, its keys list, that key) and shares everything else,
+so an undo history can hold many versions of a large scene cheaply. Treat every scene data
+dict handed out here as read-only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from anim.curves import Curve
+from anim.errors import AnimError
+from anim.scene import Scene, build_scene
+from anim.scene_schema import SceneSpec, parse_scene
+
+SceneData = Mapping[str, Any]
+
+# Fields the editor writes that the scene schema does not know yet (stripped before parsing).
+EDITOR_KEY_FIELDS = ("handle_type",)
+HANDLE_TYPES = ("auto", "aligned", "free")
+
+__all__ = [
+    "EDITOR_KEY_FIELDS",
+    "HANDLE_TYPES",
+    "EditError",
+    "SceneData",
+    "build",
+    "key_count",
+    "key_data",
+    "object_curve",
+    "object_data",
+    "object_label",
+    "plain",
+    "validate",
+    "with_key",
+    "with_keys",
+    "with_object",
+]
+
+
+class EditError(AnimError):
+    """An edit that cannot be made; the message says which object/key and why."""
+
+
+def plain(value: Any) -> Any:
+    """Numpy arrays and scalars as plain lists and floats (what a scene file can hold)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, tuple):
+        return [plain(v) for v in value]
+    return value
+
+
+def object_data(data: SceneData, obj: int) -> Mapping[str, Any]:
+    """The object table at index `obj`, or EditError naming the valid range."""
+    objs = data.get("objects")
+    if not isinstance(objs, Sequence) or not 0 <= obj < len(objs):
+        count = len(objs) if isinstance(objs, Sequence) else 0
+        raise EditError(f"no object #{obj}; the scene has {count} objects")
+    o = objs[obj]
+    if not isinstance(o, Mapping):
+        raise EditError(f"object #{obj} is not a table")
+    return o
+
+
+def object_label(data: SceneData, obj: int) -> str:
+    """How messages name an object: its name in quotes, else '#index'."""
+    name = object_data(data, obj).get("name")
+    return f'"{name}"' if isinstance(name, str) else f"#{obj}"
+
+
+def _keys(data: SceneData, obj: int) -> Sequence[Mapping[str, Any]]:
+    o = object_data(data, obj)
+    keys = o.get("keys")
+    if not isinstance(keys, Sequence) or isinstance(keys, str):
+        raise EditError(f"object {object_label(data, obj)} has no keys list (the editor edits "
+                        "the keys form of an object)")
+    return keys
+
+
+def key_count(data: SceneData, obj: int) -> int:
+    return len(_keys(data, obj))
+
+
+def key_data(data: SceneData, obj: int, key: int) -> Mapping[str, Any]:
+    """Key `key` of object `obj`, or EditError naming the valid range."""
+    keys = _keys(data, obj)
+    if not 0 <= key < len(keys):
+        raise EditError(f"object {object_label(data, obj)} has no key {key} "
+                        f"(keys 0..{len(keys) - 1})")
+    return keys[key]
+
+
+def with_object(data: SceneData, obj: int, fields: Mapping[str, Any],
+                remove: Sequence[str] = ()) -> dict[str, Any]:
+    """New scene data with object `obj`'s fields updated (and `remove`d); input untouched."""
+    old = object_data(data, obj)
+    new_obj = {k: v for k, v in old.items() if k not in remove}
+    new_obj.update({k: plain(v) for k, v in fields.items()})
+    objs = list(data["objects"])
+    objs[obj] = new_obj
+    out = dict(data)
+    out["objects"] = objs
+    return out
+
+
+def with_keys(data: SceneData, obj: int, keys: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """New scene data with object `obj`'s whole keys list replaced."""
+    return with_object(data, obj, {"keys": list(keys)})
+
+
+def with_key(data: SceneData, obj: int, key: int, fields: Mapping[str, Any],
+             remove: Sequence[str] = ()) -> dict[str, Any]:
+    """New scene data with one key's fields updated (and `remove`d); input untouched."""
+    old = key_data(data, obj, key)
+    new_key = {k: v for k, v in old.items() if k not in remove}
+    new_key.update({k: plain(v) for k, v in fields.items()})
+    keys = list(_keys(data, obj))
+    keys[key] = new_key
+    return with_keys(data, obj, keys)
+
+
+def schema_view(data: SceneData) -> SceneData:
+    """`data` without the editor-only key fields (until the schema accepts them)."""
+    objs = data.get("objects")
+    if not isinstance(objs, Sequence) or not any(
+        isinstance(o, Mapping) and isinstance(o.get("keys"), Sequence)
+        and any(isinstance(k, Mapping) and f in k for k in o["keys"] for f in EDITOR_KEY_FIELDS)
+        for o in objs
+    ):
+        return data
+    out = dict(data)
+    out["objects"] = [_strip_object(o) for o in objs]
+    return out
+
+
+def _strip_object(o: Any) -> Any:
+    if not isinstance(o, Mapping) or not isinstance(o.get("keys"), Sequence):
+        return o
+    keys = [{f: v for f, v in k.items() if f not in EDITOR_KEY_FIELDS}
+            if isinstance(k, Mapping) else k for k in o["keys"]]
+    return {**o, "keys": keys}
+
+
+def _check_handle_types(data: SceneData) -> None:
+    for i, o in enumerate(data.get("objects") or ()):
+        for j, k in enumerate(o.get("keys") or () if isinstance(o, Mapping) else ()):
+            ht = k.get("handle_type") if isinstance(k, Mapping) else None
+            if ht is not None and ht not in HANDLE_TYPES:
+                raise EditError(f"object {object_label(data, i)}, key {j}: handle_type {ht!r} "
+                                f"is not one of {', '.join(HANDLE_TYPES)}")
+
+
+def validate(data: SceneData, where: str = "<edit>") -> SceneSpec:
+    """Check edited data exactly as a file is checked; AnimError -> EditError."""
+    _check_handle_types(data)
+    try:
+        return parse_scene(schema_view(data), where)
+    except AnimError as exc:
+        raise EditError(str(exc)) from None
+
+
+def build(data: SceneData, where: str = "<edit>") -> Scene:
+    """The Scene the data describes (parse + build, the same path as loading a file)."""
+    try:
+        return build_scene(validate(data, where), where)
+    except EditError:
+        raise
+    except AnimError as exc:
+        raise EditError(str(exc)) from None
+
+
+def object_curve(data: SceneData, obj: int) -> Curve:
+    """The curve object `obj` draws now (built from that object alone)."""
+    spec = validate(data)
+    one = dataclasses.replace(spec, objects=(spec.objects[obj],))
+    try:
+        return build_scene(one, "<edit>").objects[0].curve
+    except AnimError as exc:
+        raise EditError(str(exc)) from None
