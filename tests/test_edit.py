@@ -61,8 +61,9 @@ def test_move_key_changes_only_that_keys_position(data: dict[str, Any]) -> None:
 def test_move_key_carries_explicit_bezier_handles() -> None:
     d = set_handle(lecture("bezier"), 0, 2, 1, [3.0, 6.0, -2.0])
     h0 = np.array(keys_of(d)[2]["handles"])
-    new = move_key(d, 0, 2, np.array(keys_of(d)[2]["p"]) + [1.0, 0.0, -2.0])
-    np.testing.assert_allclose(np.array(keys_of(new)[2]["handles"]), h0 + [1.0, 0.0, -2.0])
+    delta = np.array([1.0, 0.0, -2.0])
+    new = move_key(d, 0, 2, np.array(keys_of(d)[2]["p"]) + delta)
+    np.testing.assert_allclose(np.array(keys_of(new)[2]["handles"]), h0 + delta)
 
 
 def test_move_key_rejects_nan(data: dict[str, Any]) -> None:
@@ -240,7 +241,7 @@ def test_set_key_ease(data: dict[str, Any]) -> None:
     table = {"name": "cubic-bezier", "x1": 0.3, "y1": 0.0, "x2": 0.2, "y2": 1.0}
     assert keys_of(set_key_ease(data, 0, 1, table))[1]["ease"] == table
     assert "ease" not in keys_of(set_key_ease(new, 0, 1, None))[1]
-    with pytest.raises(EditError, match="key 1: .*quad-inn"):
+    with pytest.raises(EditError, match=r"key 1: .*quad-inn"):
         set_key_ease(data, 0, 1, "quad-inn")
 
 
@@ -252,9 +253,9 @@ def test_first_drag_of_an_auto_handle_makes_it_aligned() -> None:
     assert handle_type(d, 0, 2) == "auto"
     auto = bezier_handles(d, 0, 2)
     p = np.array(keys_of(d)[2]["p"])
-    new = set_handle(d, 0, 2, 1, p + [1.0, 1.0, 0.0])
+    new = set_handle(d, 0, 2, 1, p + np.array([1.0, 1.0, 0.0]))
     h = np.array(keys_of(new)[2]["handles"])
-    np.testing.assert_allclose(h[1], p + [1.0, 1.0, 0.0])
+    np.testing.assert_allclose(h[1], p + np.array([1.0, 1.0, 0.0]))
     # the in-handle turned opposite, keeping its automatic length
     np.testing.assert_allclose(h[0], p - np.array([1.0, 1.0, 0.0]) / np.sqrt(2)
                                * np.linalg.norm(auto[0] - p))
@@ -268,9 +269,9 @@ def test_aligned_handle_keeps_the_opposite_length() -> None:
     d = set_handle(lecture("bezier"), 0, 2, 1, [3.0, 6.0, -3.0])
     p = np.array(keys_of(d)[2]["p"])
     length_out = np.linalg.norm(np.array(keys_of(d)[2]["handles"][1]) - p)
-    new = set_handle(d, 0, 2, 0, p + [0.0, 0.0, 5.0])
+    new = set_handle(d, 0, 2, 0, p + np.array([0.0, 0.0, 5.0]))
     h = np.array(keys_of(new)[2]["handles"])
-    np.testing.assert_allclose(h[0], p + [0.0, 0.0, 5.0])
+    np.testing.assert_allclose(h[0], p + np.array([0.0, 0.0, 5.0]))
     np.testing.assert_allclose(h[1], p - [0.0, 0.0, length_out], atol=1e-12)
 
 
