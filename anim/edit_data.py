@@ -159,13 +159,26 @@ def _check_handle_types(data: SceneData) -> None:
                                 f"is not one of {', '.join(HANDLE_TYPES)}")
 
 
+class _LastSpec:
+    """The spec of the data validated last: an edit validates its result and the rebuild that
+    follows reuses the spec instead of parsing the same (immutable) data twice."""
+
+    data: SceneData | None = None
+    where: str = ""
+    spec: SceneSpec | None = None
+
+
 def validate(data: SceneData, where: str = "<edit>") -> SceneSpec:
     """Check edited data exactly as a file is checked; AnimError -> EditError."""
+    if _LastSpec.data is data and _LastSpec.where == where and _LastSpec.spec is not None:
+        return _LastSpec.spec
     _check_handle_types(data)
     try:
-        return parse_scene(schema_view(data), where)
+        spec = parse_scene(schema_view(data), where)
     except AnimError as exc:
         raise EditError(str(exc)) from None
+    _LastSpec.data, _LastSpec.where, _LastSpec.spec = data, where, spec
+    return spec
 
 
 def build(data: SceneData, where: str = "<edit>") -> Scene:
