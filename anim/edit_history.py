@@ -42,6 +42,16 @@ class History:
         return self._gesture_base is not None
 
     @property
+    def gesture_base(self) -> SceneData | None:
+        """The data when the gesture began (previews are edits of it), or None."""
+        return self._gesture_base
+
+    @property
+    def depth(self) -> int:
+        """How many undo steps are kept."""
+        return self._undo.maxlen or 1
+
+    @property
     def dirty(self) -> bool:
         """True when the current data is not the version last marked saved (or loaded)."""
         return self.current is not self._saved

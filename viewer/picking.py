@@ -27,6 +27,7 @@ F64 = NDArray[np.float64]
 
 __all__ = [
     "KIND_PRIORITY",
+    "NO_MODIFIERS",
     "CurveSamples",
     "Drag",
     "Hit",
@@ -201,6 +202,9 @@ class Modifiers:
     snap: bool = False
 
 
+NO_MODIFIERS = Modifiers()
+
+
 def _plane_hit(ray: Ray, point: F64, normal: F64) -> F64 | None:
     denom = float(np.dot(ray.direction, normal))
     if abs(denom) < PARALLEL_EPS:
@@ -260,7 +264,7 @@ class Drag:
         h1 = _plane_hit(self._ray(cursor), self.start, self.forward)
         return zero if h0 is None or h1 is None else h1 - h0
 
-    def position(self, cursor: ArrayLike, modifiers: Modifiers = Modifiers()) -> F64:
+    def position(self, cursor: ArrayLike, modifiers: Modifiers = NO_MODIFIERS) -> F64:
         """The dragged point's world position for the cursor now."""
         delta = self._delta(cursor, modifiers.axis)
         if modifiers.fine:
