@@ -164,20 +164,19 @@ class _LastSpec:
     follows reuses the spec instead of parsing the same (immutable) data twice."""
 
     data: SceneData | None = None
-    where: str = ""
     spec: SceneSpec | None = None
 
 
 def validate(data: SceneData, where: str = "<edit>") -> SceneSpec:
     """Check edited data exactly as a file is checked; AnimError -> EditError."""
-    if _LastSpec.data is data and _LastSpec.where == where and _LastSpec.spec is not None:
-        return _LastSpec.spec
+    if _LastSpec.data is data and _LastSpec.spec is not None:
+        return _LastSpec.spec  # valid under any name: `where` only shapes error messages
     _check_handle_types(data)
     try:
         spec = parse_scene(schema_view(data), where)
     except AnimError as exc:
         raise EditError(str(exc)) from None
-    _LastSpec.data, _LastSpec.where, _LastSpec.spec = data, where, spec
+    _LastSpec.data, _LastSpec.spec = data, spec
     return spec
 
 

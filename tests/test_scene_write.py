@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from anim.edit import (
     delete_key,
@@ -431,3 +433,45 @@ def test_diff_of_an_insert_touches_only_neighbours(tmp_path: Path) -> None:
             if line[:1] in "+-" and line[:3] not in ("+++", "---")]
     assert all(line.startswith("+") for line in diff)  # nothing removed, comments in place
     assert sum("tangent" in line for line in diff) == 2  # K1 frozen + the new key's own
+
+
+edit_ops = st.lists(st.tuples(st.sampled_from(["move", "retime", "insert", "delete", "ease"]),
+                              st.integers(0, 6), st.integers(0, 40),
+                              st.floats(-4, 4, allow_nan=False)), min_size=1, max_size=5)
+
+
+def random_edit(data: Any, op: tuple[str, int, int, float]) -> Any:
+    kind, obj, k, x = op
+    keys = data["objects"][obj]["keys"]
+    k %= len(keys)
+    if kind == "move":
+        return move_key(data, obj, k, np.asarray(keys[k]["p"]) + x)
+    if kind == "retime":
+        return retime_key(data, obj, k, keys[k]["t"] + x / 8)
+    if kind == "insert":
+        return insert_key(data, obj, 0.05 + k / 20).data
+    if kind == "delete":
+        return delete_key(data, obj, k)
+    return set_key_ease(data, obj, k, "sine" if x > 0 else None)
+
+
+@settings(max_examples=25)
+@given(fmt=st.sampled_from(["toml", "json"]), ops=edit_ops)
+def test_any_edit_sequence_round_trips_through_the_file(tmp_path_factory: Any, fmt: str,
+                                                        ops: list[Any]) -> None:
+    path = write_fixture(tmp_path_factory.mktemp("rt"), fmt)
+    f = SceneFile.load(path)
+    data: Any = f.data
+    for op in ops:
+        try:
+            data = random_edit(data, op)
+        except EditError:
+            continue
+    saved = f.save(data)
+    loaded = SceneFile.load(path)
+    assert loaded.data == data == saved.file.data
+    assert spec_of(loaded.data) == spec_of(data)
+    if fmt == "toml":
+        kept = comments(f.text)
+        gone = [c for c in kept if c not in loaded.text]
+        assert len(gone) <= sum(op[0] == "delete" for op in ops)  # only deleted keys' comments
