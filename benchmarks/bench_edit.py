@@ -6,7 +6,7 @@ For each spline family a one-object scene with `--keys` keys is written to a tem
 file. "edit" is `anim.edit.move_key` (which checks the result as a file is checked), "rebuild"
 the Scene built from the edited data (`anim.edit_data.build`: parse + build), "first eval" the
 first `Scene.evaluate` (which builds the batched tables). The peer is a full `load_scene` of
-the same file plus its first evaluate. Median of `repeat` runs per cell; the goal (issue 12):
+the same file plus its first evaluate. Median of `repeat` runs per stage; the goal (issue 12):
 edit + rebuild + first evaluate <= 8 ms. Timings are printed, never asserted.
 
 The rows use `orientation = "fixed"`; the last row repeats Catmull-Rom with the default
@@ -50,15 +50,20 @@ def scene_text(family: str, n: int, orientation: str = "fixed") -> str:
     return "\n".join(lines) + "\n"
 
 
-def median_time(fn: Callable[[], Any], repeat: int) -> float:
-    """Median wall time of `repeat` calls (after one warm-up call)."""
-    fn()
-    out = []
-    for _ in range(repeat):
-        a = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - a)
-    return statistics.median(out)
+def _stages(fns: list[Callable[[Any], Any]], repeat: int) -> list[float]:
+    """Median wall time of each stage of a pipeline (each stage takes the previous result),
+    over `repeat` runs after one warm-up run."""
+    runs: list[list[float]] = []
+    for r in range(repeat + 1):
+        value: Any = None
+        times = []
+        for fn in fns:
+            a = time.perf_counter()
+            value = fn(value)
+            times.append(time.perf_counter() - a)
+        if r:
+            runs.append(times)
+    return [statistics.median(col) for col in zip(*runs, strict=True)]
 
 
 def family_row(path: Path, repeat: int) -> tuple[float, float, float, float]:
@@ -66,24 +71,14 @@ def family_row(path: Path, repeat: int) -> tuple[float, float, float, float]:
     data = SceneFile.load(path).data
     mid = len(data["objects"][0]["keys"]) // 2
     p0 = np.array(data["objects"][0]["keys"][mid]["p"])
-    step = iter(range(10**9))
+    step = iter(range(1, 10**9))
 
-    def edit() -> Any:
+    def edit(_: Any) -> Any:
         return move_key(data, 0, mid, p0 + np.array([0.01 * next(step), 0.0, 0.0]))
 
-    t_edit = median_time(edit, repeat)
-
-    def edit_build() -> Any:
-        return build(edit())
-
-    t_build = median_time(edit_build, repeat) - t_edit
-
-    def full() -> Any:
-        return build(edit()).evaluate(1.5)
-
-    t_eval = median_time(full, repeat) - t_edit - t_build
-    t_peer = median_time(lambda: load_scene(path).evaluate(1.5), repeat)
-    return t_edit, max(t_build, 0.0), max(t_eval, 0.0), t_peer
+    e, b, v = _stages([edit, build, lambda scene: scene.evaluate(1.5)], repeat)
+    peer = sum(_stages([lambda _: load_scene(path), lambda scene: scene.evaluate(1.5)], repeat))
+    return e, b, v, peer
 
 
 def main() -> None:
