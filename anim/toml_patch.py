@@ -35,17 +35,24 @@ def _identity(items: Sequence[Any]) -> Any:
     return lambda x: json.dumps(x, sort_keys=True, default=str)
 
 
+def _value(v: Any) -> Any:
+    """A new value for a document: tables inside a key are written inline ({ … })."""
+    if isinstance(v, Mapping):
+        t = tomlkit.inline_table()
+        t.update({k: _value(x) for k, x in v.items()})
+        return t
+    return v
+
+
 def _new_table(node: Any, value: Mapping[str, Any]) -> Any:
     """A table for `value` of the kind the list `node` holds (array-of-tables or inline)."""
     if isinstance(node, AoT):
         t = tomlkit.table()
         for k, v in value.items():
-            t[k] = v
+            t[k] = _value(v)
         t.add(tomlkit.nl())
         return t
-    t2 = tomlkit.inline_table()
-    t2.update(value)
-    return t2
+    return _value(value)
 
 
 def _similar(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
@@ -107,7 +114,7 @@ def _merge_table(node: Any, old: Mapping[str, Any], new: Mapping[str, Any]) -> N
               and isinstance(node[k], AoT | Array)):
             _merge_list(node[k], was, v)
         else:
-            node[k] = v
+            node[k] = _value(v)
 
 
 def patch_toml(text: str, old: Mapping[str, Any], new: Mapping[str, Any]) -> str:

@@ -475,3 +475,15 @@ def test_any_edit_sequence_round_trips_through_the_file(tmp_path_factory: Any, f
         kept = comments(f.text)
         gone = [c for c in kept if c not in loaded.text]
         assert len(gone) <= sum(op[0] == "delete" for op in ops)  # only deleted keys' comments
+
+
+def test_a_new_table_value_is_written_inline_where_it_belongs(tmp_path: Path) -> None:
+    path = write_fixture(tmp_path, "toml")
+    f = SceneFile.load(path)
+    table = {"name": "cubic-bezier", "x1": 0.3, "y1": 0.0, "x2": 0.2, "y2": 1.0}
+    saved = f.save(set_key_ease(set_key_ease(f.data, 1, 1, table), 4, 2, table))
+    text = saved.file.text
+    assert text.count('ease = {name = "cubic-bezier", x1 = 0.3, y1 = 0.0, x2 = 0.2, y2 = 1.0}') == 2
+    k1 = text.index("p = [3.0, 1.0, 1.0]    # the middle")
+    assert text.index("ease = {", k1) < text.index("[[objects.keys]]   # K2")
+    assert "[objects.keys.ease]" not in text
