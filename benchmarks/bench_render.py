@@ -1,13 +1,16 @@
-"""Offscreen render and capture speed of the lecture scene; prints a table.
+"""Offscreen render and capture speed of the lecture and the 100-object crowd; prints tables.
 
     python benchmarks/bench_render.py            # full: 1800-frame MP4 captures
     python benchmarks/bench_render.py --quick    # 300-frame captures, extrapolated
 
 Rows: offscreen fps at 1280×720 with 4× MSAA (and without MSAA for comparison), drawing
 only (``ctx.finish()`` after each frame, so the GPU work is really done) and with
-readback into a numpy array; then the wall time to capture the scene's frames to MP4
-(H.264 veryfast, crf 20) through the real pipeline, and its real-time ratio (60 s of
-animation / capture time; the goal is ≥ 2×, i.e. ≤ 30 s for 1800 frames).
+readback into a numpy array, for the lecture and the crowd (scenes/crowd.json); then
+the wall time to capture the lecture's frames to MP4 (H.264 veryfast, crf 20) through
+the real pipeline, and its real-time ratio (60 s of animation / capture time; the goal
+is ≥ 3×, i.e. ≤ 20 s for 1800 frames). A second table gives each layer's cost: the
+draw time with only that layer on minus the draw time with every layer off (which is
+the frame's fixed cost: clear, evaluation, state), per scene.
 
 CPU time (all threads) per frame is printed too: it does not depend on other load on the
 machine, while wall time does (the 1-minute load average is shown for that reason).
@@ -71,6 +74,35 @@ def bench_offscreen(
     return rows
 
 
+LAYERS = ("grid", "axes", "polygon", "keys", "spacing", "curve", "ticks", "object",
+          "graph", "hud")  # fmt: skip
+"""ViewOptions.show_<name> of each layer the per-layer table times."""
+
+
+def layer_costs(scene: Scene, size: tuple[int, int], samples: int, count: int) -> list[str]:
+    """Per-layer cost cells (ms) for one scene: only-this-layer minus nothing."""
+    from viewer.options import ViewOptions
+
+    off = {f"show_{name}": False for name in LAYERS} | {"show_triad": False}
+    with OffscreenRenderer(scene, size, samples=samples) as r:
+        step = max(1, scene.frame_count // count)
+        frames = range(0, step * count, step)
+
+        def cost(**on: bool) -> float:
+            r.options = ViewOptions(**{**off, **on})
+            for n in range(3):
+                r.draw_time(n / r.fps)
+            r.ctx.finish()
+            wall, _ = timed(lambda n: (r.draw_time(n / r.fps), r.ctx.finish()), frames)
+            return 1000 * wall / count
+
+        base = cost()
+        cells = [f"{base:6.2f}"]
+        for name in LAYERS:
+            cells.append(f"{cost(**{f'show_{name}': True}) - base:6.2f}")
+        return cells
+
+
 def bench_capture(
     scene: Scene, size: tuple[int, int], samples: int, frames: range, preset: str
 ) -> tuple[str, str, str, str]:
@@ -108,14 +140,20 @@ def main() -> None:
     args = parser.parse_args()
     wh = parse_size(args.size)
     scene = load_scene(DEFAULT_SCENE)
+    crowd = load_scene(Path(DEFAULT_SCENE).with_name("crowd.json"))
     count = 60 if args.quick else 150
     frames = range(300) if args.quick else range(scene.frame_count)
 
     rows: list[tuple[str, str, str, str]] = []
-    for samples in (4, 0):
-        rows += bench_offscreen(scene, wh, samples, count)
+    for name, sc in (("lecture", scene), ("crowd", crowd)):
+        for samples in (4, 0):
+            rows += [(f"{name}: {r[0]}", *r[1:]) for r in bench_offscreen(sc, wh, samples, count)]
     for samples in (4, 0):
         rows.append(bench_capture(scene, wh, samples, frames, args.preset))
+    layer_rows = [
+        (name, *layer_costs(sc, wh, 4, count // 2))
+        for name, sc in (("lecture", scene), ("crowd", crowd))
+    ]
 
     load = os.getloadavg()[0]
     print(f"\ninbetween render benchmark: {scene.title!r}, {scene.frame_count} frames")
@@ -129,6 +167,11 @@ def main() -> None:
         print(" | ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)))
     for note in NOTES:
         print(note)
+    print(f"\nper-layer draw cost, ms ({wh[0]}x{wh[1]}, 4x MSAA): only that layer on, minus none")
+    head = ("scene", "none", *LAYERS)
+    print(" | ".join(h.rjust(7) for h in head))
+    for lr in layer_rows:
+        print(" | ".join(c.rjust(7) for c in lr))
 
 
 if __name__ == "__main__":

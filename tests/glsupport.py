@@ -21,6 +21,7 @@ NOTHING = dict(
     show_grid=False,
     show_axes=False,
     show_polygon=False,
+    show_keys=False,
     show_curve=False,
     show_ticks=False,
     show_spacing=False,

@@ -314,10 +314,12 @@ def test_keys_and_pure_control_points_have_distinct_markers(ctx, target) -> None
     scene = make_scene("bezier")
     cam = cam_of(scene)
     poly = scene.objects[0].curve.control_polygon()
-    opt = ViewOptions(**{**NOTHING, "show_polygon": True})
+    opt = ViewOptions(**{**NOTHING, "show_polygon": True, "show_keys": True})
     r = Renderer(ctx, scene, (W, H))
     try:
         img = grab(r, target, 0.0, cam, opt)
+        only_p = grab(r, target, 0.0, cam, ViewOptions(**{**NOTHING, "show_polygon": True}))
+        only_n = grab(r, target, 0.0, cam, ViewOptions(**{**NOTHING, "show_keys": True}))
     finally:
         r.release()
     px = project(cam, np.asarray(poly.points))
@@ -332,12 +334,17 @@ def test_keys_and_pure_control_points_have_distinct_markers(ctx, target) -> None
         want, other = (key_rgb, ctl_rgb) if k else (ctl_rgb, key_rgb)
         assert np.abs(rgb - want).max() < 30, (rgb, want)
         assert np.abs(rgb - other).max() > 60
+        # P shows the handles (not the keys), N the keys (not the handles)
+        alone = (only_n if k else only_p)[int(y), int(x)].astype(int)
+        without = (only_p if k else only_n)[int(y), int(x)].astype(int)
+        assert np.abs(alone - want).max() < 30
+        assert np.abs(without - want).max() > 60
 
 
 def test_nurbs_weight_shows_as_marker_size(ctx, target) -> None:
     scene = make_scene("nurbs", weights=[1.0, 1.0, 4.0, 1.0, 1.0])
     cam = cam_of(scene)
-    opt = ViewOptions(**{**NOTHING, "show_polygon": True})
+    opt = ViewOptions(**{**NOTHING, "show_polygon": True, "show_keys": True})
     r = Renderer(ctx, scene, (W, H))
     try:
         img = grab(r, target, 0.0, cam, opt)
@@ -357,18 +364,43 @@ def test_nurbs_weight_shows_as_marker_size(ctx, target) -> None:
     assert areas[2] / np.mean([areas[1], areas[3]]) == pytest.approx(4.0, rel=0.35)
 
 
-def test_spacing_dots_mark_the_position_at_every_frame(rend, target, scene) -> None:
+def test_spacing_dots_keep_apart_on_screen_and_the_ones_near_now_stand_out(
+    rend, target, scene
+) -> None:
+    """Before: a dot at every frame, merged into one band at the default zoom. Now every
+    stride-th frame's dot (drawn dots MIN_DOT_GAP apart on average), and every frame's
+    dot near the current time, larger and brighter."""
     cam = cam_of(scene)
     opt = ViewOptions(**{**NOTHING, "show_spacing": True})
-    img = grab(rend, target, 0.0, cam, opt)
-    dots = project(cam, scene.objects[0].spacing(scene.fps))
+    t = 3.0
+    img = grab(rend, target, t, cam, opt)
+    stride = rend.dot_stride_shown
+    track = scene.objects[0]
+    frames = track.spacing(scene.fps)
+    dots = project(cam, frames)
+    gaps = np.linalg.norm(np.diff(dots, axis=0), axis=1)
+    assert stride * gaps.mean() >= rmod.MIN_DOT_GAP
+    if stride > 1:  # the stride is the smallest that keeps them apart
+        assert (stride - 1) * gaps.mean() < rmod.MIN_DOT_GAP * 1.5
+    pose = scene.evaluate(t)
+    reach = pose.speed[0] * rmod.NEAR_FRAMES / scene.fps
+    ds = np.abs(np.asarray(rend.geometry.dots.s) - pose.s[0])
+    n = np.arange(len(frames))
     want = np.rint(np.array(rmod.SPACING_DOT[:3]) * 255)
-    for x, y in dots:
-        if 2 < x < W - 2 and 2 < y < H - 2:
-            assert np.abs(img[int(y), int(x)].astype(int) - want).max() < 40
+    inside = (dots[:, 0] > 3) & (dots[:, 0] < W - 3) & (dots[:, 1] > 3) & (dots[:, 1] < H - 3)
+    shown = inside & (n % stride == 0) & (ds > 1.2 * reach + 0.05)
+    assert shown.sum() >= 5
+    for x, y in dots[shown]:
+        assert np.abs(img[int(y), int(x)].astype(int) - want).max() < 40
     mask = lit(img, opt.background)
     d, _ = cKDTree(dots).query(pixel_centres(mask))
-    assert d.max() <= rmod.SPACING_RADIUS + 1.5
+    assert d.max() <= rmod.NEAR_RADIUS + 1.5
+    # the frames within NEAR_FRAMES of now: every one drawn, brighter than the rest
+    window = inside & (n % stride != 0) & (ds < 0.8 * reach)
+    assert window.sum() >= 3
+    for x, y in dots[window]:
+        px = img[int(y), int(x)].astype(int)
+        assert px.sum() > want.sum() + 30, "a near dot is brighter than the plain ones"
 
 
 # ----------------------------------------------------------------------------- frames
@@ -433,12 +465,13 @@ def test_no_gpu_object_is_created_per_frame(ctx, scene) -> None:
     fbo = framebuffer(ctx, (160, 120))
     r = Renderer(ctx, scene, (160, 120), samples=4)
     cam = cam_of(scene)
-    opt = ViewOptions(help_lines=[("H", "help")], fps=60.0)
-    r.render(fbo, 0.0, cam, opt)  # the first frame builds the tick marks
+    opt = ViewOptions(help_lines=[("H", "help")], fps=60.0, show_help=True, status="frame 0")
+    for warm in (0.0, 1.2345678, 9.87):  # the first frames build tick marks and glyphs
+        r.render(fbo, warm, cam, opt)
     counts, names = _count_creations(ctx)
     try:
         before = _gl_objects()
-        writes = r._hud_text.writes
+        writes = r.text.atlas_writes
         for i in range(200):
             opt.tick_mode = "parameter" if i % 50 == 25 else opt.tick_mode
             opt.show_help = i % 40 == 0
@@ -447,7 +480,8 @@ def test_no_gpu_object_is_created_per_frame(ctx, scene) -> None:
             r.render(fbo, i * 0.03, cam, opt)
         assert counts == {}, f"GPU objects created while rendering: {counts}"
         assert _gl_objects() == before
-        assert r._hud_text.writes - writes == 200  # the HUD text changes every frame here
+        # the HUD text changes every frame here, but every glyph is in the atlas already
+        assert r.text.atlas_writes == writes
     finally:
         for name in names:
             delattr(ctx, name)
@@ -455,15 +489,23 @@ def test_no_gpu_object_is_created_per_frame(ctx, scene) -> None:
         fbo.release()
 
 
-def test_hud_texture_is_written_only_when_its_text_changes(rend, target, scene) -> None:
+def test_hud_text_is_not_rasterised_again_per_frame(rend, target, scene, monkeypatch) -> None:
+    """Before: the HUD was drawn with Pillow and pasted every frame (~3 ms). Now glyphs
+    are drawn once into the atlas; new frames only move quads."""
+    from viewer import hud
+
     cam = cam_of(scene)
-    opt = ViewOptions()
-    grab(rend, target, 1.0, cam, opt)
-    n = rend._hud_text.writes
-    grab(rend, target, 1.0, cam, opt)
-    assert rend._hud_text.writes == n
-    grab(rend, target, 1.1, cam, opt)
-    assert rend._hud_text.writes == n + 1
+    for mode in ("full", "compact"):
+        grab(rend, target, 1.0, cam, ViewOptions(hud_mode=mode))
+    n = rend.text.atlas_writes
+
+    def no_pillow(*args: Any, **kwargs: Any) -> None:
+        raise AssertionError("text rasterised during a frame")
+
+    monkeypatch.setattr(hud.GlyphCache, "_render", no_pillow)
+    for t in np.linspace(0.0, 5.9, 30):
+        grab(rend, target, float(t), cam, ViewOptions())
+    assert rend.text.atlas_writes == n
 
 
 def test_hud_help_status_and_error_show_up(rend, target, scene) -> None:
@@ -552,7 +594,7 @@ def test_frame_dots_stop_at_the_budget_and_the_hud_says_so(ctx, target, monkeypa
     try:
         assert r.spacing_objects == 1
         assert r._spacing is not None and r._spacing.count == frames
-        text = [line.text for line in r._hud_lines(0.0, scene.evaluate(0.0), ViewOptions())]
+        text = [line.text for line in r.hud_lines(0.0, scene.evaluate(0.0), ViewOptions(hud_mode="full"))]
         assert "frame dots: first 1 of 2 objects" in text
         monkeypatch.setattr(rmod, "SPACING_BUDGET", 10 * frames)
         r.set_scene(scene)
@@ -571,7 +613,7 @@ def test_a_line_passing_behind_the_eye_is_drawn_only_where_it_is_in_front(ctx, t
     cam.near, cam.far = 0.05, 100.0
     a, b = np.array([1.0, -0.5, 6.0]), np.array([1.0, -0.5, -30.0])  # a is behind the eye
     prog = get_program(ctx, "line.vert", "line.frag")
-    batch = rmod._Lines.build(ctx, prog, geo.segment_vertices([a], [b], 3.0, (1, 1, 1)))
+    batch = rmod.Lines.build(ctx, prog, geo.segment_vertices([a], [b], 3.0, (1, 1, 1)))
     assert batch is not None
     try:
         target.use()

@@ -156,7 +156,18 @@ def cycle_loop(c: Controls) -> None:
 
 
 def toggle_polygon(c: Controls) -> None:
+    """P: the control polygon and the handles (keys stay: see N)."""
     c.options.show_polygon = not c.options.show_polygon
+
+
+def toggle_keys(c: Controls) -> None:
+    """N: the key discs and their labels."""
+    c.options.show_keys = not c.options.show_keys
+
+
+def toggle_dot_colors(c: Controls) -> None:
+    """C: frame dots in one colour / coloured by speed (slow blue, fast red)."""
+    c.options.dot_colors = "plain" if c.options.dot_colors == "speed" else "speed"
 
 
 def toggle_tick_mode(c: Controls) -> None:
@@ -172,8 +183,15 @@ def toggle_graph(c: Controls) -> None:
     c.options.show_graph = not c.options.show_graph
 
 
-def toggle_hud(c: Controls) -> None:
-    c.options.show_hud = not c.options.show_hud
+def cycle_hud(c: Controls) -> None:
+    """I: HUD full -> compact -> off -> full."""
+    o = c.options
+    if not o.show_hud:
+        o.show_hud, o.hud_mode = True, "full"
+    elif o.hud_mode == "full":
+        o.hud_mode = "compact"
+    else:
+        o.show_hud = False
 
 
 def toggle_help(c: Controls) -> None:
@@ -220,11 +238,13 @@ HOTKEYS: tuple[Hotkey, ...] = (
     Hotkey("RIGHT_BRACKET", faster, "faster playback (double speed)", repeat=True,
            row="playback speed: halve / double"),
     Hotkey("L", cycle_loop, "loop mode: once / loop / ping-pong"),
-    Hotkey("P", toggle_polygon, "control polygon on / off"),
+    Hotkey("P", toggle_polygon, "control polygon and handles on / off"),
+    Hotkey("N", toggle_keys, "key discs and labels on / off"),
     Hotkey("K", toggle_tick_mode, "ticks at equal arc length / at equal u"),
     Hotkey("D", toggle_spacing, "spacing dots (the inbetweens) on / off"),
+    Hotkey("C", toggle_dot_colors, "spacing dots: one colour / by speed"),
     Hotkey("G", toggle_graph, "distance-time graph s(t) on / off"),
-    Hotkey("I", toggle_hud, "HUD text on / off"),
+    Hotkey("I", cycle_hud, "HUD: full / compact / off"),
     Hotkey("HOME", frame_all, "frame everything"),
     Hotkey("R", reload, "reload the scene file"),
     Hotkey("S", screenshot, "screenshot to PNG (path printed)"),

@@ -304,36 +304,20 @@ def graph_points(t: ArrayLike, s: ArrayLike) -> NDArray[np.float64]:
     return np.column_stack([x, y, np.zeros_like(x)])
 
 
-GRAPH_PAD = 10  # panel margin around the graph's axes, pixels
-GRAPH_TITLE = 22  # height of the title band at the top of the panel, pixels
+def graph_rect(viewport: tuple[int, int]) -> tuple[float, float, float, float]:
+    """(x, y, w, h) of the inset graph in pixels, origin bottom left: the bottom-right
+    corner, sized with the frame (`viewer.layout`)."""
+    from viewer.layout import Layout
 
-
-def graph_rect(
-    viewport: tuple[int, int], size: tuple[int, int] = (260, 150), margin: int = 16
-) -> tuple[float, float, float, float]:
-    """(x, y, w, h) of the inset graph in pixels, origin bottom left: the bottom-right corner."""
-    vw, vh = viewport
-    w = float(min(size[0], max(vw // 3, 40)))
-    h = float(min(size[1], max(vh // 3, 30)))
-    return vw - margin - w, float(margin) + 18.0, w, h
+    return Layout((int(viewport[0]), int(viewport[1]))).graph_rect()
 
 
 def graph_panel_rect(viewport: tuple[int, int]) -> tuple[float, float, float, float]:
-    """(x, y, w, h), origin bottom left, of the panel behind the inset graph: the graph's
-    axes plus GRAPH_PAD on every side and the title band (GRAPH_TITLE) on top, so the
-    title is part of the panel, the same width and aligned with it."""
-    x, y, w, h = graph_rect(viewport)
-    p = float(GRAPH_PAD)
-    return x - p, y - p, w + 2 * p, h + 2 * p + GRAPH_TITLE
+    """(x, y, w, h), origin bottom left, of the panel behind the inset graph (axes,
+    padding and the title band)."""
+    from viewer.layout import Layout
 
-
-def graph_title_origin(viewport: tuple[int, int], pad: int = 8) -> tuple[int, int]:
-    """Top-left pixel (origin top left) at which to draw a text layer with `pad` pixels of
-    padding so its text starts at the graph's left axis, inside the title band."""
-    x, _, _, _ = graph_rect(viewport)
-    _, py, _, ph = graph_panel_rect(viewport)
-    top = viewport[1] - (py + ph)  # panel top, measured from the top of the frame
-    return round(x) - pad, round(top) + 3 - pad
+    return Layout((int(viewport[0]), int(viewport[1]))).graph_panel_rect()
 
 
 def fit_title(choices: Sequence[str], width: float, font_size: int, pad: int = 8) -> str:

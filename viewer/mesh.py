@@ -33,9 +33,11 @@ _FIN_TOP = (-0.45, 0.34, 0.0)
 _TRIANGLES: tuple[
     tuple[tuple[tuple[float, float, float], ...], float, tuple[float, float, float]], ...
 ] = (
+    # keel first, fin last: drawn in this order without a depth test (crowds), the dart
+    # is right seen from above
+    ((_NOSE, _KEEL, _TAIL), 0.0, (1.0, 0.0, 1.0)),  # keel (under)
     ((_NOSE, _LEFT, _TAIL), 0.0, (1.0, 0.0, 1.0)),  # left wing, counter-clockwise from above
     ((_NOSE, _TAIL, _RIGHT), 0.0, (1.0, 1.0, 0.0)),  # right wing
-    ((_NOSE, _KEEL, _TAIL), 0.0, (1.0, 0.0, 1.0)),  # keel (under)
     ((_FIN_ROOT_FRONT, _FIN_ROOT_BACK, _FIN_TOP), 0.55, (1.0, 1.0, 0.0)),  # fin (top), paler
 )
 

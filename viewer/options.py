@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 TICK_MODES: tuple[str, ...] = ("arclength", "parameter")
+HUD_MODES: tuple[str, ...] = ("full", "compact")  # the HUD's two forms; show_hud turns it off
+DOT_COLORS: tuple[str, ...] = ("plain", "speed")
 
 
 @dataclass
@@ -14,7 +16,10 @@ class ViewOptions:
     `help_lines` is the hotkey table shown when `show_help` is on, as (key, description)
     pairs (the window supplies its own table). `fps` is the measured frame rate shown in
     the HUD (None: not shown). `tick_ds` is the arc-length spacing of tick marks
-    (None: a round number giving about 30 ticks on the longest curve).
+    (None: a round number giving about 30 ticks on the longest curve). `show_polygon`
+    is the control polygon and the handles (control points that are not keys);
+    `show_keys` the key discs and their labels. `hud_mode` is "compact" (three lines)
+    or "full"; `dot_colors` "plain" or "speed" (frame dots coloured slow to fast).
     """
 
     show_polygon: bool = True
@@ -34,15 +39,21 @@ class ViewOptions:
     show_curve: bool = True
     show_object: bool = True
     show_triad: bool = True
+    show_keys: bool = True
+    hud_mode: str = "compact"
+    dot_colors: str = "plain"
     fps: float | None = None
     tick_ds: float | None = None
     help_lines: list[tuple[str, str]] = field(default_factory=list)
     background: tuple[float, float, float] = (0.11, 0.12, 0.14)
 
     def __post_init__(self) -> None:
-        if self.tick_mode not in TICK_MODES:
-            raise ValueError(
-                f"tick_mode must be one of {', '.join(TICK_MODES)}, got {self.tick_mode!r}"
-            )
+        for name, value, allowed in (
+            ("tick_mode", self.tick_mode, TICK_MODES),
+            ("hud_mode", self.hud_mode, HUD_MODES),
+            ("dot_colors", self.dot_colors, DOT_COLORS),
+        ):
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {value!r}")
         if self.tick_ds is not None and not self.tick_ds > 0.0:
             raise ValueError(f"tick_ds must be a positive distance or None, got {self.tick_ds!r}")

@@ -1,274 +1,114 @@
 """Draw one frame of a scene into any moderngl framebuffer (window screen or offscreen fbo).
 
-The renderer does no spline math: curve samples, control polygons, tick positions, frame
-spacing and the s(t) graph come from `anim` (ObjectTrack methods). Everything that
-depends only on the scene is uploaded once per `set_scene` (tick marks for both tick
-modes are precomputed); per frame it evaluates the poses, writes uniforms and, when the
-text changed, the HUD texture.
+The renderer runs the passes; the other rooms do the rest: `scene_geometry` builds every
+static array once per scene (pure numpy), `batches` holds them on the GPU, `projection`
+turns world points into pixels, `layout` sizes and places the overlays from the frame's
+size, `overlays` writes the HUD's text, `labels` places the key labels, `text` draws all
+text from one glyph atlas, and `framebuffers` owns the objects' (MSAA) layer.
 
 A frame is three passes into the caller's target, the same for the window and offscreen
-capture: lines and marks (grid, axes, polygon, spacing dots, curve, ticks, markers)
+capture: lines and marks (grid, axes, polygon, frame dots, curve, ticks, markers)
 single-sampled back to front, each with its own anti-aliasing; the objects (lit meshes,
-which need a depth buffer and gain from MSAA) in a layer of their own, cleared, drawn and
-resolved only inside the box they cover, then laid over the lines; the 2-D overlays (HUD,
-help, s(t) inset) on top.
+instanced, which need a depth buffer and gain from MSAA) in a layer of their own, cleared,
+drawn and resolved only inside the box they cover, then laid over the lines; the 2-D
+overlays (s(t) inset, leader lines, then all text in one draw) on top. Per frame nothing
+depends on the number of frames in the scene: the dots are static, the shader picks which
+to draw (a stride) and which to highlight (the frames near the current time).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any, cast
 
 import moderngl
 import numpy as np
 from numpy.typing import NDArray
 
-from anim.timing import loop_code, wrap_time
 from viewer import geometry as geo
-from viewer import hud
+from viewer import hud, overlays
 from viewer import mesh as dart
+from viewer import scene_geometry as sg
+from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Scratch, Sprites, release_all
 from viewer.camera import OrbitCamera, gl_bytes
+from viewer.framebuffers import Box, ObjectLayer, clamp_samples
+from viewer.labels import place_labels
+from viewer.layout import Layout
 from viewer.options import TICK_MODES, ViewOptions
+from viewer.projection import ndc_window, pixels_per_unit, project
+from viewer.scene_geometry import (  # re-exported: the names tests and tools know
+    CONTROL_MARKER,
+    CROWD_MARKER_SCALE,
+    CURVE_WIDTH,
+    HUD_OBJECTS,
+    KEY_MARKER,
+    KEY_RADIUS,
+    OBJECT_FRAME_FRACTION,
+    SPACING_BUDGET,
+    SPACING_DOT,
+    TICK_COLORS,
+    TICK_HALF,
+    curve_color,
+    curve_samples,
+    key_bounds,
+    object_sizes,
+    triad_count,
+)
 from viewer.shaderlib import get_program
+from viewer.text import TextBatch, text_block
 
-# Colours (RGB or RGBA, 0..1)
-GRID_MINOR = (0.24, 0.26, 0.30, 1.0)
-GRID_MAJOR = (0.34, 0.37, 0.42, 1.0)
-POLYGON_EDGE = (0.62, 0.64, 0.70, 0.85)
-KEY_MARKER = (1.0, 0.84, 0.25, 1.0)
-CONTROL_MARKER = (0.45, 0.80, 1.0, 1.0)
-TICK_COLORS = {"arclength": (0.96, 0.96, 0.96, 1.0), "parameter": (1.0, 0.35, 0.85, 1.0)}
-SPACING_DOT = (0.55, 0.95, 0.85, 1.0)
+__all__ = [
+    "CONTROL_MARKER", "CROWD_MARKER_SCALE", "CURVE_WIDTH", "HUD_OBJECTS", "KEY_MARKER",
+    "KEY_RADIUS", "MITER_LIMIT", "OBJECT_FRAME_FRACTION", "SPACING_BUDGET", "SPACING_DOT",
+    "TICK_COLORS", "TICK_HALF", "Lines", "Renderer", "clamp_samples", "curve_color", "curve_samples", "dot_stride", "key_bounds",
+    "object_sizes", "screen_sizes", "triad_count",
+]  # fmt: skip
+
 GRAPH_AXES = (0.6, 0.62, 0.68, 1.0)
 GRAPH_PANEL = (0.04, 0.05, 0.07, 0.72)
 CURSOR = (1.0, 0.9, 0.3, 1.0)
-
-# Sizes in pixels
-CURVE_WIDTH = 3.0
-CURVE_TOLERANCE = 5e-5  # chord error / scene diagonal: < 1/4 px at 1280x720, zoomed in 2x
-MITER_LIMIT = 1.5  # as in shaders/line.vert
-POLYGON_WIDTH = 1.5
-GRID_WIDTH = 1.0
-AXIS_WIDTH = 2.5
+LEADER = (1.0, 0.84, 0.25, 0.7)
+NEAR_DOT = (1.0, 1.0, 1.0, 1.0)
 TRIAD_WIDTH = 2.0
-KEY_RADIUS = 5.5
-CROWD_MARKER_SCALE = 0.55  # marker radii in scenes of more than HUD_OBJECTS objects
-CONTROL_RADIUS = 4.5
-TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
+MITER_LIMIT = 1.5  # as in shaders/line.vert
 SPACING_RADIUS = 2.6  # drawn under the 3 px curve: 1 px shows each side
-SPACING_BUDGET = 6_000  # frame dots are drawn for objects until this many are placed
-HUD_OBJECTS = 4  # objects with a line of their own in the HUD
-GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
-TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
+NEAR_RADIUS = 4.0  # the dots of the frames near the current time
+NEAR_FRAMES = 15  # frames each side of the current time whose dots stand out
+MIN_DOT_GAP = 7.0  # pixels: drawn dots are on average at least this far apart
+DOT_STRIDES = (1, 2, 3, 5, 10, 15, 30, 60, 120, 300, 600)
+MAX_WINDOWS = 64  # as in shaders/dots.vert: objects whose near dots can stand out
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
-# Dart length (world units) from the scene, the smallest of: a fraction of the scene's
-# key-box diagonal, of the object's own key-box diagonal, and of the distance to the
-# nearest other object (crowds), so darts never hide the paths they fly along.
-OBJECT_SCALE = 0.09
-OBJECT_PATH_SCALE = 0.3
-OBJECT_SPACING_SCALE = 0.4
-OBJECT_MIN_SIZE = 1e-3  # but never below this fraction of the scene diagonal
-# With few objects (<= HUD_OBJECTS) a dart far from the eye grows, up to OBJECT_MAX_GROW
-# times (and never past its spacing limit), to stay OBJECT_MIN_PX x frame height long.
-OBJECT_MIN_PX = 0.06
-OBJECT_MAX_GROW = 2.5
 LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA samples
-HUD_SIZE = (760, 400)
-LABEL_SIZE = (240, 28)  # one key label's texture ("P3  35 s", or "P1  0 s, P9  8 s")
-LABEL_OFFSET = 6  # pixels right of the key's marker centre
-LABEL_KEYS = 64  # keys labelled at most (the first object's, in scenes of few objects)
-HELP_SIZE = (820, 640)
-CAPTION_SIZE = (300, 32)
-
-
-def curve_color(color: Sequence[float]) -> tuple[float, float, float, float]:
-    """The spline's colour: the object's colour lightened, so the two stay distinguishable."""
-    c = np.asarray(color, dtype=np.float64)[:3]
-    r, g, b = 0.55 * c + 0.45
-    return float(r), float(g), float(b), 1.0
-
-
-def key_bounds(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Box around every object's keys: grid, axes and object size depend on it, and not on
-    the spline family, so switching families changes only the curve-dependent pixels."""
-    pts = [np.asarray(o.curve.keys, dtype=np.float64)[:, :3] for o in scene.objects]
-    if not pts:
-        lo, hi = scene.bounds()
-        return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
-    allp = np.vstack(pts)
-    return allp.min(axis=0), allp.max(axis=0)
-
-
-def object_sizes(scene: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(size, largest size) per object: the dart's length in world units and how far the
-    on-screen floor (`OBJECT_MIN_PX`) may grow it. Depends only on the keys (not the
-    family), like the grid; see OBJECT_SCALE and friends for the rule."""
-    objs = list(scene.objects)
-    if not objs:
-        return np.zeros(0), np.zeros(0)
-    lo, hi = key_bounds(scene)
-    diag = float(np.linalg.norm(hi - lo)) or 1.0
-    keys = [np.asarray(o.curve.keys, dtype=np.float64)[:, :3] for o in objs]
-    own_lo = np.array([k.min(axis=0) for k in keys])
-    own_hi = np.array([k.max(axis=0) for k in keys])
-    own = np.linalg.norm(own_hi - own_lo, axis=1)
-    size = np.full(len(objs), OBJECT_SCALE * diag)
-    size = np.where(own > 0.0, np.minimum(size, OBJECT_PATH_SCALE * own), size)
-    spacing = np.full(len(objs), np.inf)
-    if len(objs) > 1:
-        centre = (own_lo + own_hi) / 2.0
-        d = np.linalg.norm(centre[:, None, :] - centre[None, :, :], axis=2)
-        np.fill_diagonal(d, np.inf)
-        nearest = d.min(axis=1)
-        spacing = np.where(nearest > 0.0, OBJECT_SPACING_SCALE * nearest, np.inf)
-        size = np.minimum(size, spacing)
-    size = np.maximum(size, OBJECT_MIN_SIZE * diag)
-    grow = OBJECT_MAX_GROW if len(objs) <= HUD_OBJECTS else 1.0
-    return size, np.maximum(np.minimum(grow * size, spacing), size)
+LABEL_LEADERS = 64  # leader lines at most (one per label)
+LABEL_PANEL: hud.RGBA = (10, 12, 16, 150)  # behind a key label: readable over grid lines
+LABEL_PAD = 2
+_HULL = dart.hull_points()  # model-space points bounding the dart and its triad
+_INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
 
 
 def screen_sizes(
-    sizes: NDArray[np.float64],
+    smallest: NDArray[np.float64],
     largest: NDArray[np.float64],
     positions: NDArray[np.float64],
     vp: NDArray[np.float64],
+    size: tuple[int, int],
     focal: float,
 ) -> NDArray[np.float64]:
-    """Dart lengths this frame: `sizes`, grown towards `largest` where the dart would be
-    shorter on screen than OBJECT_MIN_PX of the frame height. `focal` is the projection's
-    [1, 1] entry (pixels per unit at depth 1 = focal * height / 2)."""
-    w = np.column_stack([positions, np.ones(len(positions))]) @ vp[3]
-    need = 2.0 * OBJECT_MIN_PX * np.where(w > 0.0, w, 0.0) / max(focal, 1e-12)
-    return np.clip(need, sizes, largest)
+    """Dart lengths in world units this frame: OBJECT_FRAME_FRACTION of the frame
+    diagonal on screen at each dart's depth, clamped to [smallest, largest]."""
+    want_px = OBJECT_FRAME_FRACTION * math.hypot(*size)
+    ppu = pixels_per_unit(vp, positions, size[1], focal)
+    world = np.where(ppu > 0, want_px / np.where(ppu > 0, ppu, 1.0), largest)
+    return np.clip(world, smallest, largest)
 
 
-def triad_count(object_count: int) -> int:
-    """Objects that get an axis triad: all of a few, only the first (the one the HUD
-    describes) in a crowd, where a hundred triads are clutter."""
-    return object_count if object_count <= HUD_OBJECTS else min(object_count, 1)
-
-
-def curve_samples(
-    track: Any,
-    scale: float,
-    tol: float = CURVE_TOLERANCE,
-    per_segment: int = 256,
-) -> NDArray[np.float64]:
-    """The polyline drawn for a track's spline: `per_segment` samples per segment from
-    `track.polyline`, thinned so chords stay within `tol * scale` of the curve (scale =
-    the scene's size) and no chord is longer than scale / 16."""
-    dense = np.asarray(track.polyline(per_segment), dtype=np.float64)
-    return geo.thin_polyline(dense, tol * scale, scale / 16.0)
-
-
-def clamp_samples(ctx: moderngl.Context, samples: int) -> int:
-    """MSAA samples the context can do: 0 (off) or 2..max_samples."""
-    s = min(int(samples), int(ctx.max_samples))
-    return s if s >= 2 else 0
-
-
-@dataclass
-class _Batch:
-    """One static batch uploaded per scene: its vertex buffer, vertex array and size."""
-
-    vbo: moderngl.Buffer
-    vao: moderngl.VertexArray
-    count: int
-
-    def release(self) -> None:
-        self.vao.release()
-        self.vbo.release()
-
-
-@dataclass
-class _Lines(_Batch):
-    """One batch of thick lines: vertex + index buffer and its vertex array."""
-
-    ibo: moderngl.Buffer
-
-    @classmethod
-    def build(
-        cls,
-        ctx: moderngl.Context,
-        prog: moderngl.Program,
-        data: tuple[NDArray[np.float32], NDArray[np.uint32]],
-    ) -> _Lines | None:
-        verts, idx = data
-        if len(idx) == 0:
-            return None
-        vbo = ctx.buffer(np.ascontiguousarray(verts, "f4").tobytes())
-        ibo = ctx.buffer(np.ascontiguousarray(idx, "u4").tobytes())
-        vao = ctx.vertex_array(
-            prog, [(vbo, geo.LINE_FORMAT, *geo.LINE_ATTRS)], index_buffer=ibo, index_element_size=4
-        )
-        return cls(vbo, vao, len(idx), ibo)
-
-    def draw(self) -> None:
-        self.vao.render(moderngl.TRIANGLES, vertices=self.count)
-
-    def release(self) -> None:
-        super().release()
-        self.ibo.release()
-
-
-@dataclass
-class _Sprites(_Batch):
-    """One batch of instanced markers or tick marks."""
-
-    @classmethod
-    def build(
-        cls,
-        ctx: moderngl.Context,
-        prog: moderngl.Program,
-        quad: moderngl.Buffer,
-        inst: NDArray[np.float32],
-    ) -> _Sprites | None:
-        if len(inst) == 0:
-            return None
-        vbo = ctx.buffer(np.ascontiguousarray(inst, "f4").tobytes())
-        vao = ctx.vertex_array(
-            prog, [(quad, "2f", "in_corner"), (vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)]
-        )
-        return cls(vbo, vao, len(inst))
-
-    def draw(self) -> None:
-        self.vao.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=self.count)
-
-
-@dataclass
-class _ObjectInfo:
-    """What the HUD and graph need per object, computed once per scene."""
-
-    length: float
-    t_range: tuple[float, float]  # clock times of one pass (the s(t) graph's x range)
-    color: tuple[float, float, float]
-    rate: float = 1.0
-    loop: str = "once"
-
-    def graph_x(self, t: float) -> float:
-        """Where clock time t falls on the s(t) graph's x axis (0..1), loops wrapped by
-        anim's own time map."""
-        t0, t1 = self.t_range
-        if not t1 > t0:
-            return 0.0
-        code = loop_code(self.loop)
-        rate = np.array([self.rate])
-        tw, _ = wrap_time(
-            np.array([t]),
-            np.array([t0 * self.rate]),
-            np.array([t1 * self.rate]),
-            rate,
-            np.array([code]),
-        )
-        return float(np.clip((tw[0, 0] / self.rate - t0) / (t1 - t0), 0.0, 1.0))
-
-
-def _release_all(items: Sequence[_Batch | None]) -> None:
-    for item in items:
-        if item is not None:
-            item.release()
+def dot_stride(mean_gap_px: float) -> int:
+    """The smallest stride of DOT_STRIDES whose drawn dots are MIN_DOT_GAP apart."""
+    for stride in DOT_STRIDES:
+        if stride * mean_gap_px >= MIN_DOT_GAP:
+            return stride
+    return DOT_STRIDES[-1]
 
 
 def _u(prog: moderngl.Program, name: str) -> moderngl.Uniform:
@@ -283,161 +123,88 @@ class Renderer:
         self, ctx: moderngl.Context, scene: Any, size: tuple[int, int], samples: int = 4
     ) -> None:
         self.ctx = ctx
-        self.samples = clamp_samples(ctx, samples)
         self.size = (0, 0)
         self._line = get_program(ctx, "line.vert", "line.frag")
         self._sprite = get_program(ctx, "sprite.vert", "sprite.frag")
+        self._dots_prog = get_program(ctx, "dots.vert", "sprite.frag")
         self._mesh = get_program(ctx, "mesh.vert", "mesh.frag")
-        self._hud = get_program(ctx, "hud.vert", "hud.frag")
+        self._text_prog = get_program(ctx, "text.vert", "text.frag")
+        self._layer = ObjectLayer(ctx, samples, get_program(ctx, "resolve.vert", "resolve.frag"))
+        self.samples = self._layer.samples
         self._quad = ctx.buffer(geo.QUAD_CORNERS.tobytes())
-        self._hud_quad = ctx.buffer(geo.HUD_CORNERS.tobytes())
-        self._hud_vao = ctx.vertex_array(self._hud, [(self._hud_quad, "2f", "in_corner")])
+        self._corners = ctx.buffer(geo.HUD_CORNERS.tobytes())
+        self.text = TextBatch(ctx, self._text_prog, self._corners)
         self._mesh_vbo = ctx.buffer(dart.dart_vertices().tobytes())
         self._mesh_vao: moderngl.VertexArray | None = None
         self._mesh_inst: moderngl.Buffer | None = None
         starts, ends, colors = dart.triad_segments()  # default length, as in _HULL
-        self._triad = _Lines.build(
+        self._triad = Lines.build(
             ctx, self._line, geo.segment_vertices(starts, ends, TRIAD_WIDTH, colors)
         )
-        # Inset graph pieces in unit-square coordinates (placed by a matrix per frame).
-        frame_a = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-        frame_b = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-        self._graph_axes = _Lines.build(
-            ctx, self._line, geo.segment_vertices(frame_a, frame_b, 1.0, GRAPH_AXES)
-        )
-        self._cursor = _Lines.build(
-            ctx, self._line, geo.segment_vertices([[0, 0, 0]], [[0, 1, 0]], 1.5, CURSOR)
-        )
-        self._cursor_dot = _Sprites.build(
-            ctx, self._sprite, self._quad, geo.sprite_instances([[0, 0, 0]], 4.0, CURSOR)
-        )
+        self._fixed: list[Batch | None] = [self._triad, *self._graph_pieces()]
+        self._leaders = Scratch(ctx, self._line, LABEL_LEADERS)
         self._graph_panel_vbo = ctx.buffer(reserve=geo.SPRITE_STRIDE * 4)
         self._graph_panel = ctx.vertex_array(
             self._sprite,
-            [
-                (self._quad, "2f", "in_corner"),
-                (self._graph_panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS),
-            ],
-        )
-        self._hud_text = hud.TextLayer(ctx, HUD_SIZE)
-        self._help_text = hud.TextLayer(
-            ctx, HELP_SIZE, font_size=16, panel_color=hud.HELP_PANEL_COLOR
-        )
-        # transparent: the title's text sits on the graph panel, which includes a band for it
-        self._caption = hud.TextLayer(ctx, CAPTION_SIZE, font_size=13, panel_color=(0, 0, 0, 0))
-        self._color_rb: moderngl.Renderbuffer | None = None
-        self._resolved_fbo: moderngl.Framebuffer | None = None
-        self._resolved_tex: moderngl.Texture | None = None
-        self._layer_tex: moderngl.Texture | None = None
-        self._resolve = get_program(ctx, "resolve.vert", "resolve.frag")
-        self._resolve_vao = ctx.vertex_array(self._resolve, [])
-        self.layer_box: tuple[int, int, int, int] | None = None  # last frame's, for tests
-        self._depth_rb: moderngl.Renderbuffer | None = None
-        self._fbo: moderngl.Framebuffer | None = None
-        self._static: list[_Batch | None] = []
-        self._ticks: dict[str, _Sprites | None] = {}
+            [(self._quad, "2f", "in_corner"),
+             (self._graph_panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)],
+        )  # fmt: skip
+        self.layer_box: Box | None = None  # last frame's, for tests
+        self.dot_stride_shown = 1  # last frame's stride, for tests and the HUD
+        self.label_boxes: NDArray[np.float64] = np.zeros((0, 4))  # last frame's, for tests
+        self.object_boxes: NDArray[np.float64] = np.zeros((0, 4))
+        self._static: list[Batch | None] = []
+        self._ticks: dict[str, Sprites | None] = {}
         self._tick_ds: float | None = None
         self._tick_key: float | str | None = "unset"
         self._released = False
         self.resize(size)
         self.set_scene(scene)
 
+    def _graph_pieces(self) -> list[Batch | None]:
+        """The inset's axes, cursor line and cursor dot, in unit-square coordinates (placed
+        by a matrix per frame)."""
+        frame_a = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        frame_b = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+        line, ctx = self._line, self.ctx
+        self._graph_axes = Lines.build(
+            ctx, line, geo.segment_vertices(frame_a, frame_b, 1.0, GRAPH_AXES)
+        )
+        self._cursor = Lines.build(
+            ctx, line, geo.segment_vertices([[0, 0, 0]], [[0, 1, 0]], 1.5, CURSOR)
+        )
+        self._cursor_dot = Sprites.build(
+            ctx, self._sprite, self._quad, geo.sprite_instances([[0, 0, 0]], 4.0, CURSOR)
+        )
+        return [self._graph_axes, self._cursor, self._cursor_dot]
+
     # ----------------------------------------------------------------- scene (static)
     def set_scene(self, scene: Any) -> None:
         """Rebuild and upload everything that depends only on the scene."""
         ctx, line, sprite = self.ctx, self._line, self._sprite
-        _release_all(self._static)
-        _release_all(list(self._ticks.values()))
+        release_all(self._static)
+        release_all(list(self._ticks.values()))
         self._ticks, self._tick_key = {}, "unset"
         self.scene = scene
-        lo, hi = key_bounds(scene)
-        self._bounds = (lo, hi)
-        diag = float(np.linalg.norm(hi - lo)) or 1.0
-        self._object_sizes, self._object_largest = object_sizes(scene)
-        up = np.asarray(scene.camera.up, dtype=np.float64)
-        light = np.full(3, 0.4)
-        light[geo.up_axis(up)] = 0.85 * float(np.sign(up[geo.up_axis(up)]) or 1.0)
-        light /= np.linalg.norm(light)
-        self._light = (float(light[0]), float(light[1]), float(light[2]))  # from above
-
-        gs, ge, major, step, height = geo.grid_segments(lo, hi, up)
-        gcol = np.where(major[:, None], GRID_MAJOR, GRID_MINOR)
-        self._grid = _Lines.build(ctx, line, geo.segment_vertices(gs, ge, GRID_WIDTH, gcol))
-        a_s, a_e, a_c = geo.axes_segments(step, height, up)
-        self._axes = _Lines.build(ctx, line, geo.segment_vertices(a_s, a_e, AXIS_WIDTH, a_c))
-
-        LineData = tuple[NDArray[np.float32], NDArray[np.uint32]]
-        curves: list[LineData] = []
-        edges: list[LineData] = []
-        graphs: list[LineData] = []
-        markers: list[NDArray[np.float32]] = []
-        spacing: list[NDArray[np.float32]] = []
-        self._info: list[_ObjectInfo] = []
-        dots, self.spacing_objects = 0, 0
-        self._has_controls = False  # any marker that is not a key (handles, B-spline points)
-        # a crowd's markers are smaller, or a hundred paths' keys hide the paths
-        crowd = 1.0 if len(scene.objects) <= HUD_OBJECTS else CROWD_MARKER_SCALE
-        self._mark_scale = crowd
-        for track in scene.objects:
-            color = tuple(float(c) for c in track.color)[:3]
-            drawn = curve_samples(track, diag)
-            curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
-            poly = track.curve.control_polygon()
-            pts = np.asarray(poly.points, dtype=np.float64)
-            e = np.asarray(poly.edges, dtype=np.intp).reshape(-1, 2)
-            if len(e):
-                edges.append(
-                    geo.segment_vertices(pts[e[:, 0]], pts[e[:, 1]], POLYGON_WIDTH, POLYGON_EDGE)
-                )
-            is_key = np.asarray(poly.is_key, dtype=bool)
-            self._has_controls = self._has_controls or not bool(is_key.all())
-            w = np.asarray(poly.weights, dtype=np.float64)
-            scale = np.clip(np.sqrt(np.where(w > 0, w, 1.0)), 0.5, 3.0)
-            radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale * crowd
-            shape = np.where(is_key, geo.SHAPE_DISC, geo.SHAPE_DIAMOND)
-            mcol = np.where(is_key[:, None], KEY_MARKER, CONTROL_MARKER)
-            markers.append(
-                geo.sprite_instances(pts, radius + geo.OUTLINE, mcol, shape + geo.OUTLINED)
-            )
-            if dots < SPACING_BUDGET:
-                frames = track.spacing(scene.fps)
-                dots += len(frames)
-                spacing.append(geo.sprite_instances(frames, SPACING_RADIUS, SPACING_DOT))
-                self.spacing_objects += 1
-            t_range = (0.0, 0.0)
-            if len(graphs) < GRAPH_OBJECTS:
-                gt, gsv = track.distance_graph()
-                t_range = (float(np.min(gt)), float(np.max(gt)))
-                g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)  # unit square
-                graphs.append(geo.polyline_vertices(g, 2.0, color))
-            self._info.append(
-                _ObjectInfo(
-                    float(track.length),
-                    t_range,
-                    (color[0], color[1], color[2]),
-                    float(getattr(track, "rate", 1.0)),
-                    str(getattr(track, "loop", "once")),
-                )
-            )
-        self._curve = _Lines.build(ctx, line, geo.merge_lines(curves))
-        self._edges = _Lines.build(ctx, line, geo.merge_lines(edges))
-        self._markers = _Sprites.build(ctx, sprite, self._quad, _stack(markers))
-        self._spacing = _Sprites.build(ctx, sprite, self._quad, _stack(spacing))
-        self._graph = _Lines.build(ctx, line, geo.merge_lines(graphs))
-        self._static = [
-            self._grid,
-            self._axes,
-            self._curve,
-            self._edges,
-            self._markers,
-            self._spacing,
-            self._graph,
-        ]
-        self._graph_count = len(graphs)
-        self._build_labels(scene)
-        self._build_instances(len(self._info))
-
-        self._set_caption()
+        g = sg.build_geometry(scene, SPACING_BUDGET)
+        self.geometry = g
+        self._info = g.infos
+        self.spacing_objects = g.dots.objects
+        self._grid = Lines.build(ctx, line, g.grid)
+        self._axes = Lines.build(ctx, line, g.axes)
+        self._curve = Lines.build(ctx, line, g.curves)
+        self._edges = Lines.build(ctx, line, g.edges)
+        self._keys = Sprites.build(ctx, sprite, self._quad, g.keys)
+        self._controls = Sprites.build(ctx, sprite, self._quad, g.controls)
+        self._spacing = Sprites.build(
+            ctx, self._dots_prog, self._quad, g.dots.rows(), (DOT_FORMAT, DOT_ATTRS)
+        )
+        self._graph = Lines.build(ctx, line, g.graphs)
+        self._static = [self._grid, self._axes, self._curve, self._edges, self._keys,
+                        self._controls, self._spacing, self._graph]  # fmt: skip
+        self._label_quads = [self.text.atlas.line(text, Layout(self.size).small_font)
+                             for text in g.labels.texts]  # fmt: skip
+        self._build_instances(len(g.infos))
 
     def _build_instances(self, count: int) -> None:
         """The objects' per-instance buffer (model matrix, colour) and its vertex array,
@@ -451,66 +218,361 @@ class Renderer:
         self._mesh_inst = self.ctx.buffer(reserve=count * _INSTANCE_FLOATS * 4)
         self._mesh_vao = self.ctx.vertex_array(
             self._mesh,
-            [
-                (self._mesh_vbo, dart.MESH_FORMAT, *dart.MESH_ATTRS),
-                (self._mesh_inst, "16f 3f/i", "in_model", "in_color"),
-            ],
-        )
+            [(self._mesh_vbo, dart.MESH_FORMAT, *dart.MESH_ATTRS),
+             (self._mesh_inst, "16f 3f/i", "in_model", "in_color")],
+        )  # fmt: skip
         self._inst_colors = np.array([i.color for i in self._info], dtype=np.float64)
 
-    def _build_labels(self, scene: Any) -> None:
-        """One small text layer per key of the first object ("P3  35 s": which key, and
-        the time it is reached), in scenes of a few objects; rebuilt once per scene."""
-        for layer in getattr(self, "_labels", []):
-            layer.release()
-        self._labels: list[hud.TextLayer] = []
-        self._label_points = np.zeros((0, 3))
-        objs = list(scene.objects)
-        if not objs or len(objs) > HUD_OBJECTS:
+    def _ensure_ticks(self, tick_ds: float | None) -> None:
+        """Tick marks for both modes for this Δs (rebuilt only when Δs changes)."""
+        if tick_ds == self._tick_key and self._ticks:
             return
-        track = objs[0]
-        keys = np.asarray(track.curve.keys, dtype=np.float64)[:LABEL_KEYS, :3]
-        times = np.asarray(track.key_times, dtype=np.float64)[: len(keys)]
-        color = _rgba8(KEY_MARKER)
-        # keys at one point (a closed path's first and last) share one label
-        diag = float(np.linalg.norm(np.ptp(keys, axis=0))) if len(keys) else 0.0
-        groups: list[list[int]] = []
-        for k in range(len(times)):
-            same = [g for g in groups if np.linalg.norm(keys[g[0]] - keys[k]) <= 1e-9 * diag]
-            if same:
-                same[0].append(k)
-            else:
-                groups.append([k])
-        for g in groups:
-            text = ", ".join(f"P{k + 1}  {times[k]:g} s" for k in g)
-            layer = hud.TextLayer(self.ctx, LABEL_SIZE, font_size=12)
-            layer.set_lines([hud.TextLine(text, color)])
-            self._labels.append(layer)
-        self._label_points = np.array([keys[g[0]] for g in groups]).reshape(-1, 3)
+        release_all(list(self._ticks.values()))
+        ds = float(tick_ds) if tick_ds is not None else sg.default_tick_ds(self._info)
+        rows = sg.tick_rows(self.scene, self._info, ds, self.geometry.mark_scale)
+        self._ticks = {
+            m: Sprites.build(self.ctx, self._sprite, self._quad, rows[m]) for m in TICK_MODES
+        }
+        self._tick_key = tick_ds
+        self._tick_ds = ds
 
-    def _draw_labels(self, vp: NDArray[np.float64]) -> None:
-        """Each key's label just above and right of its marker (skipped behind the eye)."""
-        if not self._labels:
+    @property
+    def tick_ds(self) -> float | None:
+        """The Δs between arc-length tick marks last drawn (None before the first frame)."""
+        return self._tick_ds
+
+    # ----------------------------------------------------------------- framebuffer
+    def resize(self, size: tuple[int, int]) -> None:
+        """Re-create the objects' framebuffers for a new size (only when it changes)."""
+        w, h = int(size[0]), int(size[1])
+        if w < 1 or h < 1:
+            raise ValueError(f"renderer size must be at least 1x1 pixels, got {size!r}")
+        if (w, h) == self.size:
             return
+        self.size = (w, h)
+        self._layer.resize((w, h))
+        px, py, pw, ph = Layout(self.size).graph_panel_rect()
+        # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
+        panel = geo.sprite_instances(
+            [[px + pw / 2, py + ph / 2, 0.0]], [[pw / 2, ph / 2]], GRAPH_PANEL, geo.SHAPE_RECT
+        )
+        self._graph_panel_vbo.write(panel.tobytes())
+        if hasattr(self, "geometry"):
+            font = Layout(self.size).small_font
+            self._label_quads = [self.text.atlas.line(t, font) for t in self.geometry.labels.texts]
+
+    # ----------------------------------------------------------------- per frame
+    def view_projection(self, camera: OrbitCamera, options: ViewOptions) -> NDArray[np.float64]:
+        """World → clip space for this frame: the camera's, framed in the part of the frame
+        the HUD leaves free."""
         w, h = self.size
-        p = self._label_points
-        clip = np.column_stack([p, np.ones(len(p))]) @ vp.T
-        for layer, c in zip(self._labels, clip, strict=True):
-            if not c[3] > 1e-6:
-                continue
-            x = (c[0] / c[3] + 1.0) * 0.5 * w
-            y = (1.0 - c[1] / c[3]) * 0.5 * h  # from the top
-            lw, lh = layer.content_size
-            if -lw < x < w and 0 < y < h + lh:
-                xi, yi = math.floor(float(x) + 0.5), math.floor(float(y) + 0.5)
-                self._blit(layer, xi + LABEL_OFFSET, yi - lh - 2)
+        vp = camera.view_projection(w / h)
+        if not options.show_hud:
+            return vp
+        return ndc_window(Layout(self.size).free_rect(True), self.size) @ vp
+
+    def _focal(self, camera: OrbitCamera, options: ViewOptions) -> float:
+        """The vertical focal factor of `view_projection`: the camera's, times the scale
+        that fits the frame into the free part."""
+        w, h = self.size
+        f = float(camera.projection_matrix(w / h)[1, 1])
+        if options.show_hud:
+            _, _, rw, rh = Layout(self.size).free_rect(True)
+            f *= min(rw / w, rh / h)
+        return f
+
+    def render(
+        self, target: moderngl.Framebuffer, t: float, camera: OrbitCamera, options: ViewOptions
+    ) -> None:
+        """Draw the scene at time t with `camera` and `options`, resolved into `target`.
+
+        The frame has the target's size (the renderer resizes itself if they differ)."""
+        if self._released:
+            raise RuntimeError("Renderer.render called after release()")
+        if options.tick_mode not in TICK_MODES:
+            raise ValueError(
+                f"tick_mode must be one of {', '.join(TICK_MODES)}, got {options.tick_mode!r}"
+            )
+        if tuple(target.size) != self.size:
+            # a window's framebuffer can change size between its resize event and this
+            # frame: follow the target (new GPU objects only when the size changes)
+            self.resize(target.size)
+        ctx = self.ctx
+        w, h = self.size
+        poses = self.scene.evaluate(float(t))
+        self._ensure_ticks(options.tick_ds)
+        vp = self.view_projection(camera, options)
+        focal = self._focal(camera, options)
+        positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
+        sizes = screen_sizes(*self.geometry.sizes, positions, vp, self.size, focal)
+        self.text.upload_atlas()  # texture writes first (llvmpipe flushes on a used texture)
+        self._set_common_uniforms(vp)
+        target.scissor = None  # type: ignore[assignment]  # moderngl accepts None
+        target.use()
+        ctx.viewport = (0, 0, w, h)
+        target.clear(*options.background, 1.0)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable(moderngl.BLEND)
+        self._draw_lines_and_marks(options, poses, vp, focal)
+        rot = self._draw_objects_pass(target, options, poses, positions, sizes, vp)
+        self._straight_alpha()
+        ctx.viewport = (0, 0, w, h)
+        self._draw_overlays(float(t), poses, options, vp, positions, rot)
+
+    def _straight_alpha(self) -> None:
+        # separate alpha factors keep the target's alpha opaque; moderngl's stub types only
+        # the 2-tuple form
+        self.ctx.blend_func = (  # type: ignore[assignment]
+            moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+            moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA,
+        )  # fmt: skip
+
+    def _set_common_uniforms(self, vp: NDArray[np.float64]) -> None:
+        viewport = (float(self.size[0]), float(self.size[1]))
+        vp_bytes = gl_bytes(vp)
+        for prog in (self._line, self._sprite, self._dots_prog):
+            _u(prog, "u_viewport").value = viewport
+            _u(prog, "u_mvp").write(vp_bytes)
+        _u(self._text_prog, "u_viewport").value = viewport
+        _u(self._line, "u_depth_bias").value = 0.0
+        _u(self._sprite, "u_depth_bias").value = 0.0
+        self._straight_alpha()
+
+    def _draw_lines_and_marks(
+        self, options: ViewOptions, poses: Any, vp: NDArray[np.float64], focal: float
+    ) -> None:
+        """Pass 1: everything made of lines and marks straight into the target,
+        single-sampled, back to front (painter's order, no depth buffer): each carries its
+        own anti-aliasing, so multisampling would add nothing but cost. Frame dots peek out
+        from under the curve, tick marks and markers sit on top of it."""
+        for show, batch in (
+            (options.show_grid, self._grid),
+            (options.show_axes, self._axes),
+            (options.show_polygon, self._edges),
+        ):
+            if show and batch is not None:
+                batch.draw()
+        if options.show_spacing and self._spacing is not None:
+            self._draw_dots(options, poses, vp, focal)
+        for show, batch in (
+            (options.show_curve, self._curve),
+            (options.show_ticks, self._ticks.get(options.tick_mode)),
+            (options.show_polygon, self._controls),
+            (options.show_keys, self._keys),
+        ):
+            if show and batch is not None:
+                batch.draw()
+
+    def _draw_dots(
+        self, options: ViewOptions, poses: Any, vp: NDArray[np.float64], focal: float
+    ) -> None:
+        """The frame dots: every `stride`-th (so drawn dots stay apart on screen), plus
+        every dot of the NEAR_FRAMES frames either side of now, larger and brighter."""
+        dots = self.geometry.dots
+        lo, hi = self.geometry.bounds
+        ppu = float(pixels_per_unit(vp, (lo + hi) / 2.0, self.size[1], focal)[0])
+        self.dot_stride_shown = dot_stride(dots.mean_gap * ppu)
+        prog = self._dots_prog
+        _u(prog, "u_stride").value = self.dot_stride_shown
+        _u(prog, "u_radius").value = SPACING_RADIUS
+        _u(prog, "u_near_radius").value = NEAR_RADIUS
+        _u(prog, "u_color").value = SPACING_DOT
+        _u(prog, "u_near_color").value = NEAR_DOT
+        _u(prog, "u_by_speed").value = options.dot_colors == "speed"
+        _u(prog, "u_window").write(self._near_windows(poses).tobytes())
+        assert self._spacing is not None
+        self._spacing.draw()
+
+    def _near_windows(self, poses: Any) -> NDArray[np.float32]:
+        """(MAX_WINDOWS, 4) arc-length windows a0..a1, b0..b1 per object: where the object
+        is within NEAR_FRAMES frames of now (s ± speed · frames / fps; a loop's window
+        wraps round the end of the path)."""
+        out = np.tile(np.array([1.0, 0.0, 1.0, 0.0], np.float32), (MAX_WINDOWS, 1))
+        n = min(self.spacing_objects, MAX_WINDOWS)
+        if n == 0:
+            return out
+        s = np.asarray(poses.s, dtype=np.float64).reshape(-1)[:n]
+        v = np.abs(np.asarray(poses.speed, dtype=np.float64).reshape(-1)[:n])
+        reach = v * NEAR_FRAMES / float(self.scene.fps) + 1e-9
+        length = np.array([i.length for i in self._info[:n]])
+        loops = np.array([i.loop == "loop" for i in self._info[:n]])
+        a0, a1 = np.maximum(s - reach, 0.0), np.minimum(s + reach, length)
+        b0 = np.where(loops & (s - reach < 0), length + (s - reach), 1.0)
+        b1 = np.where(loops & (s - reach < 0), length, 0.0)
+        over = loops & (s + reach > length)
+        b0 = np.where(over, 0.0, b0)
+        b1 = np.where(over, s + reach - length, b1)
+        out[:n] = np.column_stack([a0, a1, b0, b1])
+        return out
+
+    def _draw_objects_pass(
+        self,
+        target: moderngl.Framebuffer,
+        options: ViewOptions,
+        poses: Any,
+        positions: NDArray[np.float64],
+        sizes: NDArray[np.float64],
+        vp: NDArray[np.float64],
+    ) -> NDArray[np.float64] | None:
+        """Pass 2: the objects into their own layer, only inside the box they cover, laid
+        over the lines. Returns each dart's rotation times size (for the label boxes)."""
+        self.layer_box = None
+        if not options.show_object or not len(positions):
+            self.object_boxes = np.zeros((0, 4))
+            return None
+        quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
+        rot = dart.rotation_matrices(quats) * sizes[:, None, None]
+        box = self._layer_box(vp, positions, rot)
+        ctx = self.ctx
+        if sg.is_crowd(len(positions)):
+            # A crowd's darts spread over the whole frame, where a layer's clear, resolve
+            # and composite cost more than everything else: draw them straight into the
+            # target, far to near (painter's order; the mesh shader anti-aliases edges).
+            self._draw_objects(vp, positions, rot, options.show_triad, sort=True)
+            return rot
+        self.layer_box = box
+        if box is None:
+            return rot
+        self._layer.begin(box)
+        ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
+        ctx.depth_func = "<="
+        self._draw_objects(vp, positions, rot, options.show_triad)
+        ctx.disable(moderngl.DEPTH_TEST)
+        self._layer.composite(target, box)
+        return rot
+
+    def _layer_box(
+        self, vp: NDArray[np.float64], positions: NDArray[np.float64], rot: NDArray[np.float64]
+    ) -> Box | None:
+        """Scissor box (x, y, w, h; pixels, origin bottom left) around every dart and triad
+        this frame (their posed hull points, projected), or None if none is on screen; a
+        dart near or behind the eye gives the whole frame. Also keeps each object's own
+        box (top-left origin) in `object_boxes`."""
+        n = len(positions)
+        pts = (positions[:, None, :] + np.einsum("oij,kj->oki", rot, _HULL)).reshape(-1, 3)
+        w, h = self.size
+        p = project(vp, pts, self.size)
+        xy = p.xy.reshape(n, -1, 2)
+        front = p.in_front.reshape(n, -1).all(axis=1)
+        self.object_boxes = np.column_stack([xy.min(axis=1), xy.max(axis=1)])[front]
+        if not front.all():
+            return 0, 0, w, h
+        pad = LAYER_PAD
+        x0 = max(math.floor(float(p.xy[:, 0].min()) - pad), 0)
+        x1 = min(math.ceil(float(p.xy[:, 0].max()) + pad), w)
+        top = max(math.floor(float(p.xy[:, 1].min()) - pad), 0)
+        bottom = min(math.ceil(float(p.xy[:, 1].max()) + pad), h)
+        if x1 <= x0 or bottom <= top:
+            return None
+        return x0, h - bottom, x1 - x0, bottom - top
+
+    def _draw_objects(
+        self,
+        vp: NDArray[np.float64],
+        positions: NDArray[np.float64],
+        rot: NDArray[np.float64],
+        show_triad: bool,
+        sort: bool = False,
+    ) -> None:
+        """All darts in one instanced draw (sorted far to near if `sort`), then triads."""
+        _u(self._mesh, "u_light").value = self.geometry.light
+        _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
+        n = len(self._info)
+        if self._mesh_vao is None or self._mesh_inst is None or n == 0:
+            return
+        # model = T(position) R(quaternion) S(size), for column vectors; GLSL reads each
+        # mat4 attribute column by column, i.e. the transposed rows here
+        model = np.zeros((n, 4, 4))
+        model[:, :3, :3] = rot
+        model[:, :3, 3] = positions
+        model[:, 3, 3] = 1.0
+        inst = np.concatenate([model.transpose(0, 2, 1).reshape(n, 16), self._inst_colors], 1)
+        if sort:
+            depth = np.column_stack([positions, np.ones(n)]) @ vp[3]
+            inst = inst[np.argsort(-depth, kind="stable")]
+        self._mesh_inst.write(inst.astype("f4").tobytes())
+        _u(self._mesh, "u_vp").write(gl_bytes(vp))
+        self._mesh_vao.render(moderngl.TRIANGLES, instances=n)
+        triads = triad_count(n) if show_triad else 0
+        if self._triad is not None and triads:
+            _u(self._line, "u_depth_bias").value = OBJECT_DEPTH_BIAS
+            for i in range(triads):
+                _u(self._line, "u_mvp").write(gl_bytes(vp @ model[i]))
+                self._triad.draw()
+            _u(self._line, "u_depth_bias").value = 0.0
+
+    # ----------------------------------------------------------------- overlays
+    def _draw_overlays(
+        self,
+        t: float,
+        poses: Any,
+        options: ViewOptions,
+        vp: NDArray[np.float64],
+        positions: NDArray[np.float64],
+        rot: NDArray[np.float64] | None,
+    ) -> None:
+        """Pass 3: the 2-D overlays straight into the target (anti-aliased on their own):
+        the s(t) inset, the labels' leader lines, then every text quad in one draw."""
+        layout = Layout(self.size)
+        ortho = hud.ortho_pixels(self.size)
+        quads: list[NDArray[np.float32]] = []
+        if options.show_graph and self._graph is not None:
+            self._draw_graph(t, poses, layout, ortho)
+            quads.append(self._caption(layout))
+        self.label_boxes = np.zeros((0, 4))
+        if options.show_keys and self.geometry.labels.texts:
+            quads.append(self._labels(layout, vp, ortho))
+        if options.show_hud:
+            lines = overlays.hud_lines(t, self.scene, poses, options, self._facts())
+            block = text_block(self.text.atlas, lines, layout.hud_origin, layout.font,
+                               layout.line_step, layout.pad)  # fmt: skip
+            self.hud_box = block.box
+            quads.append(block.quads)
+        if options.show_help:
+            quads.append(self._help(layout, options.help_lines))
+        self.text.draw(quads)
+
+    def _facts(self) -> overlays.HudFacts:
+        return overlays.HudFacts(self._info, self._tick_ds, self.dot_stride_shown,
+                                 self.spacing_objects, self.geometry.has_controls)  # fmt: skip
+
+    def hud_lines(self, t: float, poses: Any, options: ViewOptions) -> list[hud.TextLine]:
+        """The HUD text this frame would show (for tests and tools)."""
+        return overlays.hud_lines(t, self.scene, poses, options, self._facts())
+
+    def _help(self, layout: Layout, rows: Sequence[tuple[str, str]]) -> NDArray[np.float32]:
+        font = layout.help_font
+        step = font + max(2, font // 4)
+        block = text_block(self.text.atlas, hud.help_text(rows), (0, 0), font, step, layout.pad,
+                           hud.HELP_PANEL_COLOR)  # fmt: skip
+        _, _, bw, bh = block.box
+        q = block.quads.copy()
+        q[:, 0] += max((self.size[0] - bw) // 2, 0)
+        q[:, 1] += max((self.size[1] - bh) // 2, 0)
+        return q
+
+    def _caption(self, layout: Layout) -> NDArray[np.float32]:
+        """The inset's title, inside the panel's title band, aligned with the left axis."""
+        x, _, gw, _ = layout.graph_rect()
+        _, py, _, ph = layout.graph_panel_rect()
+        font = layout.small_font
+        choices = self._title_choices()
+        fits = (c for c in choices if self.text.atlas.line(c, font)[1] <= gw)
+        text = next(fits, choices[-1])
+        top = self.size[1] - (py + ph)
+        origin = (round(x), round(top + (layout.graph_title - font) / 2 - 1))
+        step = font + 2
+        block = text_block(self.text.atlas, [hud.TextLine(text, hud.DIM_COLOR)], origin, font,
+                           step, 0, None)  # fmt: skip
+        return block.quads
 
     def _title_choices(self) -> list[str]:
         """The s(t) panel's title, most informative first (the widest that fits is shown)."""
+        g = self.geometry
         if not self._info:
             return ["s(t)"]
-        if self._graph_count > 1:
-            n, total = self._graph_count, len(self._info)
+        if g.graph_count > 1:
+            n, total = g.graph_count, len(self._info)
             count = f"{n} of {total} objects" if n < total else f"{n} objects"
             return [f"s(t) / L   {count}", "s(t) / L", "s(t)"]
         first = self._info[0]
@@ -523,445 +585,86 @@ class Renderer:
             "s(t)",
         ]
 
-    def _set_caption(self) -> None:
-        """Title of the s(t) panel for this scene and frame width (once per change)."""
-        if not hasattr(self, "_info"):
-            return  # resize before the first set_scene
-        width = hud.graph_rect(self.size)[2]
-        text = hud.fit_title(self._title_choices(), width, self._caption.font_size)
-        self._caption.set_lines([hud.TextLine(text, hud.DIM_COLOR)])
+    def _labels(
+        self, layout: Layout, vp: NDArray[np.float64], ortho: NDArray[np.float64]
+    ) -> NDArray[np.float32]:
+        """Key labels placed off the curve and the objects (leader lines where they had to
+        move away from their key), as text quads."""
+        labels = self.geometry.labels
+        anchors = project(vp, labels.anchors, self.size)
+        path = project(vp, labels.path, self.size)
+        pad = LABEL_PAD
+        sizes = np.array([[w + 2 * pad, layout.small_font + 2 * pad]
+                          for _, w in self._label_quads], dtype=np.float64)  # fmt: skip
+        shown = anchors.in_front
+        radius = KEY_RADIUS * self.geometry.mark_scale + 2.0
+        objects = self.object_boxes + np.array([-3.0, -3.0, 3.0, 3.0])
+        place = place_labels(anchors.xy[shown], sizes[shown], radius,
+                             path.xy[path.in_front], objects, self.size)  # fmt: skip
+        self.label_boxes = np.column_stack([place.corners, place.corners + sizes[shown]])
+        color = overlays.rgba8(KEY_MARKER)
+        out: list[NDArray[np.float32]] = []
+        texts = [t for t, s in zip(labels.texts, shown, strict=True) if s]
+        for text, corner in zip(texts, place.corners, strict=True):
+            b = text_block(self.text.atlas, [hud.TextLine(text, color)], tuple(corner),
+                           layout.small_font, layout.small_font + 2 * pad, pad, LABEL_PANEL)  # fmt: skip
+            out.append(b.quads)
+        self._draw_leaders(place, ortho)
+        return np.vstack(out) if out else np.zeros((0, 12), np.float32)
 
-    def _ensure_ticks(self, tick_ds: float | None) -> None:
-        """Tick marks for both modes for this Δs (rebuilt only when Δs changes)."""
-        if tick_ds == self._tick_key and self._ticks:
+    def _draw_leaders(self, place: Any, ortho: NDArray[np.float64]) -> None:
+        if not place.leader.any():
             return
-        _release_all(list(self._ticks.values()))
-        longest = max((i.length for i in self._info), default=0.0)
-        ds = float(tick_ds) if tick_ds is not None else geo.nice_step(longest, TARGET_TICKS)
-        per_mode: dict[str, list[NDArray[np.float32]]] = {m: [] for m in TICK_MODES}
-        half = (TICK_HALF[0] * self._mark_scale, TICK_HALF[1])  # shorter marks in a crowd
-        for track, info in zip(self.scene.objects, self._info, strict=True):
-            if not info.length > 0.0:
-                continue
-            pos, tan = track.ticks("arclength", ds=ds)
-            per_mode["arclength"].append(
-                geo.sprite_instances(pos, half, TICK_COLORS["arclength"], geo.SHAPE_RECT, dirs=tan)
-            )
-            ppos, ptan = track.ticks("parameter", count=len(pos))
-            per_mode["parameter"].append(
-                geo.sprite_instances(
-                    ppos, half, TICK_COLORS["parameter"], geo.SHAPE_RECT, dirs=ptan
-                )
-            )
-        self._ticks = {
-            m: _Sprites.build(self.ctx, self._sprite, self._quad, _stack(v))
-            for m, v in per_mode.items()
-        }
-        self._tick_key = tick_ds
-        self._tick_ds = ds
+        h = self.size[1]
+        a = place.leader_from[place.leader]
+        b = place.leader_to[place.leader]
+        flip = np.array([1.0, -1.0])
+        a3 = np.column_stack([a * flip + [0, h], np.zeros(len(a))])
+        b3 = np.column_stack([b * flip + [0, h], np.zeros(len(b))])
+        verts, _ = geo.segment_vertices(a3, b3, 1.2, LEADER)
+        self._leaders.write(verts)
+        _u(self._line, "u_mvp").write(gl_bytes(ortho))
+        self._leaders.draw()
 
-    @property
-    def tick_ds(self) -> float | None:
-        """The Δs between arc-length tick marks last drawn (None before the first frame)."""
-        return self._tick_ds
-
-    # ----------------------------------------------------------------- framebuffer
-    def resize(self, size: tuple[int, int]) -> None:
-        """Re-create the MSAA framebuffer for a new size (only when the size changes)."""
-        w, h = int(size[0]), int(size[1])
-        if w < 1 or h < 1:
-            raise ValueError(f"renderer size must be at least 1x1 pixels, got {size!r}")
-        if (w, h) == self.size and self._fbo is not None:
-            return
-        self._release_fbo()
-        self.size = (w, h)
-        ctx = self.ctx
-        self._depth_rb = ctx.depth_renderbuffer((w, h), samples=self.samples)
-        if self.samples:
-            # multisampled colour, resolved by a blit into a texture the composite reads
-            self._color_rb = ctx.renderbuffer((w, h), 4, samples=self.samples)
-            self._fbo = ctx.framebuffer(self._color_rb, self._depth_rb)
-            self._resolved_tex = ctx.texture((w, h), 4)
-            self._resolved_fbo = ctx.framebuffer([self._resolved_tex])
-        else:
-            self._layer_tex = ctx.texture((w, h), 4)
-            self._fbo = ctx.framebuffer([self._layer_tex], self._depth_rb)
-        px, py, pw, ph = hud.graph_panel_rect(self.size)
-        # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
-        panel = geo.sprite_instances(
-            [[px + pw / 2, py + ph / 2, 0.0]], [[pw / 2, ph / 2]], GRAPH_PANEL, geo.SHAPE_RECT
-        )
-        self._graph_panel_vbo.write(panel.tobytes())
-        self._set_caption()
-
-    def _release_fbo(self) -> None:
-        for obj in (
-            self._fbo,
-            self._color_rb,
-            self._depth_rb,
-            self._resolved_fbo,
-            self._resolved_tex,
-            self._layer_tex,
-        ):
-            if obj is not None:
-                obj.release()
-        self._fbo = self._resolved_fbo = None
-        self._color_rb = self._depth_rb = None
-        self._resolved_tex = self._layer_tex = None
-
-    # ----------------------------------------------------------------- per frame
-    def render(
-        self, target: moderngl.Framebuffer, t: float, camera: OrbitCamera, options: ViewOptions
+    def _draw_graph(
+        self, t: float, poses: Any, layout: Layout, ortho: NDArray[np.float64]
     ) -> None:
-        """Draw the scene at time t with `camera` and `options`, resolved into `target`.
-
-        The frame has the target's size (the renderer resizes itself if they differ)."""
-        if self._released or self._fbo is None:
-            raise RuntimeError("Renderer.render called after release()")
-        if options.tick_mode not in TICK_MODES:
-            raise ValueError(
-                f"tick_mode must be one of {', '.join(TICK_MODES)}, got {options.tick_mode!r}"
-            )
-        if tuple(target.size) != self.size:
-            # a window's framebuffer can change size between its resize event and this
-            # frame: follow the target (new GPU objects only when the size changes)
-            self.resize(target.size)
-        ctx, fbo = self.ctx, self._fbo
-        assert fbo is not None
-        w, h = self.size
-        poses = self.scene.evaluate(float(t))
-        self._ensure_ticks(options.tick_ds)
-        # Texture uploads first: on a tiled software rasteriser (llvmpipe) a write to a
-        # texture that the frame already uses forces a flush of the multisampled tiles.
-        if options.show_hud:
-            self._hud_text.set_font_size(hud.font_size_for(h))
-            self._hud_text.set_lines(self._hud_lines(float(t), poses, options))
-        if options.show_help:
-            self._help_text.set_lines(hud.help_text(options.help_lines))
-
-        viewport = (float(w), float(h))
-        _u(self._line, "u_viewport").value = viewport
-        _u(self._sprite, "u_viewport").value = viewport
-        _u(self._hud, "u_viewport").value = viewport
-        vp = camera.view_projection(w / h)
-        vp_bytes = gl_bytes(vp)
-        _u(self._line, "u_mvp").write(vp_bytes)
-        _u(self._sprite, "u_mvp").write(vp_bytes)
-        ctx.disable(moderngl.CULL_FACE)
-        # separate alpha factors keep the target's alpha opaque; moderngl's stub types only
-        # the 2-tuple form
-        ctx.blend_func = (  # type: ignore[assignment]
-            moderngl.SRC_ALPHA,
-            moderngl.ONE_MINUS_SRC_ALPHA,
-            moderngl.ONE,
-            moderngl.ONE_MINUS_SRC_ALPHA,
-        )
-
-        focal = float(camera.projection_matrix(w / h)[1, 1])
-        positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
-        sizes = screen_sizes(self._object_sizes, self._object_largest, positions, vp, focal)
-        # 1. Everything made of lines and marks straight into the target, single-sampled,
-        # back to front (painter's order, no depth buffer): each carries its own
-        # anti-aliasing (coverage ramps in line.frag and sprite.frag), so multisampling
-        # adds nothing to them but cost (on llvmpipe a 4x MSAA clear + resolve of a
-        # 1280x720 frame alone is ~16 ms of CPU). Spacing dots peek out from under the
-        # curve, tick marks and markers sit on top of it.
-        target.scissor = None  # type: ignore[assignment]  # moderngl accepts None
-        target.use()
-        ctx.viewport = (0, 0, w, h)
-        target.clear(*options.background, 1.0)
-        ctx.disable(moderngl.DEPTH_TEST)
-        ctx.enable(moderngl.BLEND)
-        self._draw_layers(
-            [
-                (options.show_grid, self._grid, 0.0),
-                (options.show_axes, self._axes, 0.0),
-                (options.show_polygon, self._edges, 0.0),
-                (options.show_spacing, self._spacing, 0.0),
-                (options.show_curve, self._curve, 0.0),
-                (options.show_ticks, self._ticks.get(options.tick_mode), 0.0),
-            ]
-        )
-        if options.show_polygon:  # key labels under the markers, so none hides a marker
-            self._draw_labels(vp)
-            self._draw_layers([(True, self._markers, 0.0)])
-        # 2. The objects (meshes, which need depth and gain from MSAA) into their own
-        # layer, transparent around them, and only inside the box they cover on screen.
-        box = None
-        if options.show_object:
-            # each dart's rotation and size, R(quaternion) S(size), once for box and draw
-            quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
-            rot = dart.rotation_matrices(quats) * sizes[:, None, None]
-            box = self._layer_box(vp, positions, rot)
-        self.layer_box = box
-        if box is not None:
-            fbo.scissor = box
-            fbo.use()
-            ctx.viewport = (0, 0, w, h)
-            fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
-            ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
-            ctx.depth_func = "<="
-            self._draw_objects(vp, positions, rot, options.show_triad)
-            ctx.disable(moderngl.DEPTH_TEST)
-            # 3. Resolve the box (a blit obeys the scissor), then lay it over the lines:
-            # premultiplied "over", so they are the same pixels inside and outside it.
-            layer = self._layer_tex
-            if self._resolved_fbo is not None:
-                self._resolved_fbo.scissor = box
-                self._resolved_fbo.use()
-                ctx.copy_framebuffer(self._resolved_fbo, fbo)
-                layer = self._resolved_tex
-            target.scissor = box
-            target.use()
-            ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-            assert layer is not None
-            layer.use(0)
-            _u(self._resolve, "u_layer").value = 0
-            self._resolve_vao.render(moderngl.TRIANGLES, vertices=3)
-            target.scissor = None  # type: ignore[assignment]
-            target.use()
-        # The 2-D overlays go straight into the target: they are anti-aliased on their
-        # own (text coverage, line ramps), and drawing them multisampled would multiply
-        # their fill cost by the sample count. This also leaves the caller's framebuffer
-        # bound (moderngl re-binds the "current" framebuffer after creating objects,
-        # which must not be our fbo once it is released).
-        ctx.blend_func = (  # type: ignore[assignment]
-            moderngl.SRC_ALPHA,
-            moderngl.ONE_MINUS_SRC_ALPHA,
-            moderngl.ONE,
-            moderngl.ONE_MINUS_SRC_ALPHA,
-        )
-        ctx.viewport = (0, 0, w, h)
-        if options.show_graph and self._graph is not None:
-            self._draw_graph(float(t), poses)
-        if options.show_hud:
-            self._blit(self._hud_text, 12, 12)
-        if options.show_help:
-            hw, hh = self._help_text.content_size
-            self._blit(self._help_text, max((w - hw) // 2, 0), max((h - hh) // 2, 0))
-
-    def _layer_box(
-        self,
-        vp: NDArray[np.float64],
-        positions: NDArray[np.float64],
-        rot: NDArray[np.float64],
-    ) -> tuple[int, int, int, int] | None:
-        """Scissor box (x, y, w, h; pixels, origin bottom left) around every dart and triad
-        this frame (their posed hull points, projected), or None if none is on screen; a
-        dart near or behind the eye gives the whole frame. `rot` is (N, 3, 3): each dart's
-        rotation times its size."""
-        if not len(positions):
-            return None
-        pts = (positions[:, None, :] + np.einsum("oij,kj->oki", rot, _HULL)).reshape(-1, 3)
-        w, h = self.size
-        clip = np.column_stack([pts, np.ones(len(pts))]) @ vp.T
-        if not np.all(clip[:, 3] > 1e-6) or not np.all(np.isfinite(clip)):
-            return 0, 0, w, h
-        ndc = clip[:, :2] / clip[:, 3:]
-        x = (ndc[:, 0] + 1.0) * 0.5 * w
-        y = (ndc[:, 1] + 1.0) * 0.5 * h
-        pad = LAYER_PAD
-        x0 = max(math.floor(float(x.min()) - pad), 0)
-        y0 = max(math.floor(float(y.min()) - pad), 0)
-        x1 = min(math.ceil(float(x.max()) + pad), w)
-        y1 = min(math.ceil(float(y.max()) + pad), h)
-        if x1 <= x0 or y1 <= y0:
-            return None
-        return x0, y0, x1 - x0, y1 - y0
-
-    def _draw_layers(self, layers: Sequence[tuple[bool, _Lines | _Sprites | None, float]]) -> None:
-        for show, batch, bias in layers:
-            if show and batch is not None:
-                prog = self._line if isinstance(batch, _Lines) else self._sprite
-                _u(prog, "u_depth_bias").value = bias
-                batch.draw()
-
-    def _draw_objects(
-        self,
-        vp: NDArray[np.float64],
-        positions: NDArray[np.float64],
-        rot: NDArray[np.float64],
-        show_triad: bool,
-    ) -> None:
-        _u(self._mesh, "u_light").value = self._light
-        _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
-        _u(self._line, "u_depth_bias").value = 0.0
-        n = len(self._info)
-        if self._mesh_vao is None or self._mesh_inst is None or n == 0:
-            return
-        # model = T(position) R(quaternion) S(size), for column vectors; GLSL reads each
-        # mat4 attribute column by column, i.e. the transposed rows here
-        model = np.zeros((n, 4, 4))
-        model[:, :3, :3] = rot
-        model[:, :3, 3] = positions
-        model[:, 3, 3] = 1.0
-        inst = np.concatenate([model.transpose(0, 2, 1).reshape(n, 16), self._inst_colors], 1)
-        self._mesh_inst.write(inst.astype("f4").tobytes())
-        _u(self._mesh, "u_vp").write(gl_bytes(vp))
-        self._mesh_vao.render(moderngl.TRIANGLES, instances=n)
-        triads = triad_count(n) if show_triad else 0
-        if self._triad is not None:
-            _u(self._line, "u_depth_bias").value = OBJECT_DEPTH_BIAS
-            for i in range(triads):
-                _u(self._line, "u_mvp").write(gl_bytes(vp @ model[i]))
-                self._triad.draw()
-
-    def _draw_graph(self, t: float, poses: Any) -> None:
-        rect = hud.graph_rect(self.size)
-        ortho = hud.ortho_pixels(self.size)
+        rect = layout.graph_rect()
         unit = ortho @ hud.rect_matrix(rect)
         _u(self._sprite, "u_mvp").write(gl_bytes(ortho))
-        _u(self._sprite, "u_depth_bias").value = 0.0
         self._graph_panel.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
-        _u(self._line, "u_depth_bias").value = 0.0
         _u(self._line, "u_mvp").write(gl_bytes(unit))
         for batch in (self._graph_axes, self._graph):
             if batch is not None:
                 batch.draw()
-        s_now = np.asarray(poses.s, dtype=np.float64).reshape(-1)
-        if self._info:
-            first = self._info[0]
-            x = first.graph_x(t)
-            y = float(np.clip(s_now[0] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
-            if self._cursor is not None:
-                _u(self._line, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, 0.0, 1.0, 1.0))))
-                self._cursor.draw()
-            if self._cursor_dot is not None:
-                _u(self._sprite, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, y, 1.0, 1.0))))
-                self._cursor_dot.draw()
-        self._blit(self._caption, *hud.graph_title_origin(self.size))
-
-    def _blit(self, layer: hud.TextLayer, x: int, y: int) -> None:
-        """Draw a text layer at (x, y) pixels from the top left, pixel for pixel."""
-        if layer.empty:
+        if not self._info:
             return
-        lw, lh = layer.content_size
-        _u(self._hud, "u_rect").value = (float(x), float(y), float(lw), float(lh))
-        _u(self._hud, "u_uv_scale").value = layer.uv_scale
-        layer.texture.use(0)
-        _u(self._hud, "u_texture").value = 0
-        self._hud_vao.render(moderngl.TRIANGLE_STRIP)
-
-    def _hud_lines(self, t: float, poses: Any, options: ViewOptions) -> list[hud.TextLine]:
-        scene = self.scene
-        lines = [hud.TextLine(str(getattr(scene, "title", "") or "inbetween"))]
-        frame = math.floor(t * float(scene.fps) + 1e-9)
-        total = int(getattr(scene, "frame_count", round(scene.duration * scene.fps)))
-        if scene.objects:
-            track = scene.objects[0]
-            info = self._info[0]
-            us = np.asarray(poses.u).reshape(-1)
-            ss = np.asarray(poses.s).reshape(-1)
-            vs = np.asarray(poses.speed).reshape(-1)
-            u, s, speed = float(us[0]), float(ss[0]), float(vs[0])
-            frac = s / info.length * 100.0 if info.length > 0 else 0.0
-            hidden = len(scene.objects) - HUD_OBJECTS
-            more = f"  (+{hidden} more objects)" if hidden > 0 else ""
-            lines.append(hud.TextLine(f"{track.name}: {track.curve.describe()}{more}"))
-            lines.append(
-                hud.TextLine(f"timing {track.timing}   easing {track.ease}   loop {track.loop}")
-            )
-            lines.append(hud.TextLine(f"t = {t:8.3f} s   frame {frame} / {total}"))
-            lines.append(
-                hud.TextLine(f"u = {u:7.4f}   s = {s:.4g} / L = {info.length:.4g}  ({frac:5.1f} %)")
-            )
-            lines.append(hud.TextLine(f"speed = {speed:.4g} units/s"))
-            # a compact line for each further object, up to HUD_OBJECTS in all
-            for i in range(1, min(len(scene.objects), HUD_OBJECTS)):
-                o, inf = scene.objects[i], self._info[i]
-                pct = ss[i] / inf.length * 100.0 if inf.length > 0 else 0.0
-                lines.append(
-                    hud.TextLine(
-                        f"{o.name}: {o.family}  u = {us[i]:.3f}  s/L = {pct:5.1f} %  "
-                        f"speed = {vs[i]:.3g}",
-                        hud.DIM_COLOR,
-                    )
-                )
-        extra = []
-        if options.fps is not None:
-            extra.append(f"{options.fps:5.1f} fps")
-        if not options.playing:
-            extra.append("paused")
-        if options.speed != 1.0:
-            extra.append(f"x{options.speed:g}")
-        if extra:
-            lines.append(hud.TextLine("   ".join(extra), hud.DIM_COLOR))
-        lines.extend(self._legend(options))
-        if options.show_spacing and self.spacing_objects < len(scene.objects):
-            lines.append(
-                hud.TextLine(
-                    f"frame dots: first {self.spacing_objects} of {len(scene.objects)} objects",
-                    hud.DIM_COLOR,
-                )
-            )
-        if options.status:
-            lines.append(hud.TextLine(options.status, hud.STATUS_COLOR))
-        if options.error:
-            lines.extend(hud.TextLine(e, hud.ERROR_COLOR) for e in options.error.splitlines()[:3])
-        return lines
-
-    def _legend(self, options: ViewOptions) -> list[hud.TextLine]:
-        """What the marks mean, each line in the colour of what it explains."""
-        out = []
-        if options.show_ticks:
-            if options.tick_mode == "arclength":
-                ds = f" = {self._tick_ds:.4g}" if self._tick_ds else ""
-                text = f"ticks: every ds{ds} of distance along the curve (equal arc length)"
-            else:
-                text = "ticks: equal steps of u - bunched where u runs slow, not equal distance"
-            out.append(hud.TextLine(text, _rgba8(TICK_COLORS[options.tick_mode])))
-        if options.show_spacing and self.spacing_objects:
-            fps = float(self.scene.fps)
-            out.append(
-                hud.TextLine(
-                    f"dots: the object at every frame ({fps:g} fps) - close = slow, apart = fast",
-                    _rgba8(SPACING_DOT),
-                )
-            )
-        if options.show_polygon:
-            text = "keys: yellow discs"
-            if self._has_controls:
-                text += "   control points and handles: blue diamonds"
-            out.append(hud.TextLine(text, _rgba8(KEY_MARKER)))
-        return out
+        s_now = np.asarray(poses.s, dtype=np.float64).reshape(-1)
+        first = self._info[0]
+        x = first.graph_x(t)
+        y = float(np.clip(s_now[0] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
+        if self._cursor is not None:
+            _u(self._line, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, 0.0, 1.0, 1.0))))
+            self._cursor.draw()
+        if self._cursor_dot is not None:
+            _u(self._sprite, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, y, 1.0, 1.0))))
+            self._cursor_dot.draw()
 
     def release(self) -> None:
         """Free every GPU object this renderer made (cached shader programs stay)."""
         if self._released:
             return
         self._released = True
-        _release_all(self._static)
-        _release_all(list(self._ticks.values()))
-        _release_all([self._triad, self._graph_axes, self._cursor, self._cursor_dot])
+        release_all(self._static)
+        release_all(list(self._ticks.values()))
+        release_all(self._fixed)
         for obj in (self._mesh_vao, self._mesh_inst):
             if obj is not None:
                 obj.release()
-        for obj in (
-            self._mesh_vbo,
-            self._hud_vao,
-            self._resolve_vao,
-            self._hud_quad,
-            self._graph_panel,
-            self._graph_panel_vbo,
-            self._quad,
-        ):
+        for obj in (self._mesh_vbo, self._graph_panel, self._graph_panel_vbo, self._quad,
+                    self._corners):  # fmt: skip
             obj.release()
-        for layer in (self._hud_text, self._help_text, self._caption, *self._labels):
-            layer.release()
-        self._release_fbo()
+        self._leaders.release()
+        self.text.release()
+        self._layer.release()
 
-
-_INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
-_HULL = dart.hull_points()  # model-space points bounding the dart and its triad
-
-
-def _rgba8(color: Sequence[float]) -> hud.RGBA:
-    """A 0..1 colour as the HUD's 0..255 RGBA."""
-    r, g, b = (round(255 * float(c)) for c in color[:3])
-    return r, g, b, 255
-
-
-def _stack(parts: list[NDArray[np.float32]]) -> NDArray[np.float32]:
-    if not parts:
-        return np.zeros((0, geo.SPRITE_STRIDE), "f4")
-    return np.vstack(parts).astype("f4")

@@ -22,6 +22,7 @@ from viewer import hotkeys
 from viewer.camera import OrbitCamera
 from viewer.clock import LOOP_MODES, Clock
 from viewer.options import ViewOptions
+from viewer.timeline import scene_loop
 
 if TYPE_CHECKING:
     from anim.scene import Scene
@@ -60,15 +61,6 @@ def _key_times(scene: Scene) -> np.ndarray:
     if not times:
         return np.zeros(0)
     return np.unique(np.concatenate(times))
-
-
-def _scene_loop(scene: Scene) -> str:
-    """The timeline mode the clock needs for a scene's objects' loop modes."""
-    loops = {getattr(obj, "loop", "once") for obj in scene.objects}
-    for mode in ("ping-pong", "loop"):
-        if mode in loops:
-            return mode
-    return "once"
 
 
 def _orbit_camera(scene: Scene) -> OrbitCamera:
@@ -116,7 +108,7 @@ class Session:
 
     def __post_init__(self) -> None:
         self.scene = self.base
-        self.clock = Clock(self.base.duration, self.base.fps, loop=_scene_loop(self.base),
+        self.clock = Clock(self.base.duration, self.base.fps, loop=scene_loop(self.base),
                            now=self.now)  # fmt: skip
         self.camera = _orbit_camera(self.base)
         self.options = ViewOptions(help_lines=hotkeys.help_rows())
@@ -143,7 +135,7 @@ class Session:
         self.overrides, self.scene = wanted, scene
         self.version += 1
         if "loop" in changes:
-            self.clock.set_loop(_scene_loop(scene))
+            self.clock.set_loop(scene_loop(scene))
         return True
 
     def say(self, text: str, *, error: bool = False) -> None:
@@ -226,7 +218,7 @@ class Session:
             self.version += 1
         self.options.error = None
         self.clock.set_timeline(base.duration, base.fps)
-        self.clock.set_loop(_scene_loop(self.scene))
+        self.clock.set_loop(scene_loop(self.scene))
         if camera_moved:
             self.camera = _orbit_camera(base)
         self.say(f"reloaded {self.path.name}" + (" (changed on disk)" if automatic else ""))
