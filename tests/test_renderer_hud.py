@@ -119,10 +119,10 @@ def _hud_only(ctx: moderngl.Context, scene: Any, **opt: Any) -> Any:
     fbo = framebuffer(ctx, size)
     r = Renderer(ctx, scene, size, samples=0)
     try:
-        show = {**GRAPH_ONLY, "show_graph": False, "show_hud": True, **opt}
+        show = {**GRAPH_ONLY, "show_graph": False, "show_hud": True, "hud_mode": "full", **opt}
         r.render(fbo, 13.3, OrbitCamera.from_scene(scene.camera), ViewOptions(**show))
         img = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)
-        lines = [x.text for x in r._hud_lines(13.3, scene.evaluate(13.3), ViewOptions(**show))]
+        lines = [x.text for x in r.hud_lines(13.3, scene.evaluate(13.3), ViewOptions(**show))]
     finally:
         r.release()
         _spare(ctx).use()
@@ -153,15 +153,38 @@ def test_hud_legend_for_dots_and_markers_follows_what_is_shown(ctx) -> None:
     from viewer import renderer as rmod
 
     scene = lecture()
-    img, lines = _hud_only(ctx, scene, show_spacing=True, show_polygon=True)
+    img, lines = _hud_only(ctx, scene, show_spacing=True, show_polygon=True, show_keys=True)
     dots = np.rint(np.array(rmod.SPACING_DOT[:3]) * 255)
     assert (np.abs(img[:260, :800] - dots).max(axis=2) < 30).sum() > 80
-    assert any(x.startswith("dots: the object at every frame (30 fps)") for x in lines)
+    assert any(x.startswith("dots: every ") and "(30 fps)" in x for x in lines)
     assert "keys: yellow discs" in lines  # Catmull-Rom: every marker is a key
     _, bez = _hud_only(ctx, scene.with_options(spline="bezier"), show_polygon=True)
+    _, no_keys = _hud_only(ctx, scene, show_keys=False)
+    assert "keys: yellow discs" not in no_keys
     assert any("handles: blue diamonds" in x for x in bez)
-    _, none = _hud_only(ctx, scene, show_polygon=False, show_spacing=False, show_ticks=False)
+    _, none = _hud_only(ctx, scene, show_polygon=False, show_spacing=False, show_ticks=False,
+                        show_keys=False)
     assert not any(x.startswith(("dots:", "keys:", "ticks:")) for x in none)
+
+
+def _frames(ctx, scene, size, t, cam, *layers):
+    """Frames of `scene` at t, one per set of layers shown, and the renderer's label and
+    object boxes of the last (pixels, top-left origin)."""
+    fbo = framebuffer(ctx, size)
+    r = Renderer(ctx, scene, size, samples=0)
+    try:
+        imgs = []
+        for show in layers:
+            r.render(fbo, t, cam, ViewOptions(**{**NOTHING, **show}))
+            raw = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)
+            imgs.append(raw[::-1].astype(int))
+        texts = list(r.geometry.labels.texts)
+        boxes = r.label_boxes.copy()
+    finally:
+        r.release()
+        _spare(ctx).use()
+        fbo.release()
+    return imgs, texts, boxes
 
 
 def test_every_key_on_screen_is_labelled_with_its_number_and_time(ctx) -> None:
@@ -171,39 +194,59 @@ def test_every_key_on_screen_is_labelled_with_its_number_and_time(ctx) -> None:
     scene = lecture()
     size = (640, 360)
     cam = OrbitCamera.from_scene(scene.camera)
-    fbo = framebuffer(ctx, size)
-    r = Renderer(ctx, scene, size, samples=0)
-    try:
-        show = {**GRAPH_ONLY, "show_graph": False}
-        imgs = {}
-        for polygon in (True, False):
-            r.render(fbo, 13.3, cam, ViewOptions(**{**show, "show_polygon": polygon}))
-            raw = np.frombuffer(fbo.read(components=3), np.uint8).reshape(size[1], size[0], 3)
-            imgs[polygon] = raw[::-1].astype(int)
-        texts = [layer._lines[0].text for layer in r._labels]  # type: ignore[index]
-    finally:
-        r.release()
-        _spare(ctx).use()
-        fbo.release()
+    (off, on), texts, boxes = _frames(ctx, scene, size, 13.3, cam, {}, {"show_keys": True})
     times = scene.objects[0].key_times
     assert texts == [f"P{k + 1}  {t:g} s" for k, t in enumerate(times)]
-    keys = np.asarray(scene.objects[0].curve.keys)
-    w, h = size
-    clip = np.column_stack([keys, np.ones(len(keys))]) @ cam.view_projection(w / h).T
-    px = (clip[:, 0] / clip[:, 3] + 1) / 2 * w
-    py = (1 - clip[:, 1] / clip[:, 3]) / 2 * h
+    keys = project_to_px(cam, np.asarray(scene.objects[0].curve.keys), size)
+    assert len(boxes) == len(keys)  # every key is in front of the camera here
     want = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)
-    text_px = np.abs(imgs[True] - want).max(axis=2) < 60
-    ys, xs = np.nonzero(text_px)
-    for x, y in zip(px, py, strict=True):
-        if not (10 < x < w - 60 and 30 < y < h):
-            continue
-        # yellow text up and to the right of the marker, clear of the marker disc itself
-        near = (xs > x + 9) & (xs < x + 90) & (ys > y - 30) & (ys < y)
-        assert near.sum() > 15, f"no label by the key at ({x:.0f}, {y:.0f})"
-    # labels go with the markers
-    no_poly = np.abs(imgs[False] - want).max(axis=2) < 60
-    assert no_poly.sum() < 0.05 * text_px.sum()
+    ink = np.abs(on - want).max(axis=2) < 60
+    for (x, y), (x0, y0, x1, y1) in zip(keys, boxes, strict=True):
+        # the label is near its key (the farthest ring of spots, plus the box) ...
+        nearest = np.clip([x, y], [x0, y0], [x1, y1])
+        assert np.hypot(*(nearest - [x, y])) < 60, f"label far from its key at ({x:.0f}, {y:.0f})"
+        # ... and holds yellow text
+        inside = ink[int(y0) + 1 : int(y1) - 1, int(x0) + 1 : int(x1) - 1]
+        assert inside.sum() > 15, f"no text in the label of the key at ({x:.0f}, {y:.0f})"
+    # labels go with the key discs (N)
+    assert (np.abs(off - want).max(axis=2) < 60).sum() == 0
+
+
+def project_to_px(cam: OrbitCamera, pts: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    w, h = size
+    clip = np.column_stack([pts, np.ones(len(pts))]) @ cam.view_projection(w / h).T
+    return np.column_stack([(clip[:, 0] / clip[:, 3] + 1) / 2 * w,
+                            (1 - clip[:, 1] / clip[:, 3]) / 2 * h])  # fmt: skip
+
+
+def _box_of(mask: np.ndarray) -> tuple[float, float, float, float]:
+    ys, xs = np.nonzero(mask)
+    return float(xs.min()), float(ys.min()), float(xs.max() + 1), float(ys.max() + 1)
+
+
+@pytest.mark.parametrize("size", [(640, 360), (1280, 720)])
+@pytest.mark.parametrize("t", [0.4, 10.0, 35.0, 50.0, 59.5])
+def test_labels_keep_off_the_curve_and_never_under_the_object(ctx, size, t) -> None:
+    """Before: label boxes sat over the curve and its ticks, and the dart covered labels
+    ("P2 10 s" read "2 10 s"). At each key's time the dart sits on the key."""
+    scene = lecture()
+    cam = OrbitCamera.from_scene(scene.camera)
+    bg = np.rint(np.array(ViewOptions().background) * 255)
+    everything = {"show_object": True, "show_curve": True, "show_ticks": True, "show_keys": True}
+    (obj, curve), _, boxes = _frames(ctx, scene, size, t, cam, {"show_object": True}, everything)
+    ox0, oy0, ox1, oy1 = _box_of(np.abs(obj - bg).max(axis=2) > 10)
+    curve_ink = np.abs(curve - bg).max(axis=2) > 40
+    for x0, y0, x1, y1 in boxes:
+        overlap = min(x1, ox1) > max(x0, ox0) and min(y1, oy1) > max(y0, oy0)
+        assert not overlap, f"a label {x0, y0, x1, y1} over the object {ox0, oy0, ox1, oy1}"
+    # the curve and its ticks (the label's own text aside) stay out of the label boxes:
+    # a curve-only frame has (almost) no ink inside them
+    (plain,), _, _ = _frames(ctx, scene, size, t, cam, {"show_curve": True, "show_ticks": True})
+    ink = np.abs(plain - bg).max(axis=2) > 40
+    covered = sum(ink[int(y0) : int(y1), int(x0) : int(x1)].sum() for x0, y0, x1, y1 in boxes)
+    area = sum((x1 - x0) * (y1 - y0) for x0, y0, x1, y1 in boxes)
+    assert covered < 0.03 * area
+    assert curve_ink.any()
 
 
 def test_keys_at_one_point_share_one_label(ctx) -> None:
@@ -214,7 +257,7 @@ def test_keys_at_one_point_share_one_label(ctx) -> None:
     assert np.allclose(keys[0], keys[-1])
     r = Renderer(ctx, scene, (320, 240), samples=0)
     try:
-        texts = [layer._lines[0].text for layer in r._labels]  # type: ignore[index]
+        texts = list(r.geometry.labels.texts)
     finally:
         r.release()
         _spare(ctx).use()

@@ -14,12 +14,13 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from glsupport import NOTHING, load, read_rgb
+from glsupport import NOTHING, framebuffer, load, read_rgb
 from glsupport import project as project_to
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from viewer import renderer as rmod
+from viewer import scene_geometry as sg
 from viewer.camera import OrbitCamera
 from viewer.options import ViewOptions
 from viewer.renderer import Renderer
@@ -108,36 +109,85 @@ def test_every_object_of_a_small_scene_has_a_triad(ctx, target) -> None:
         assert near.sum() > 5, f"no triad near the object at {p}"
 
 
-def test_a_far_dart_keeps_a_readable_size_on_screen(ctx, target) -> None:
-    """Seen from far away the lecture's dart grows to OBJECT_MIN_PX of the frame height
-    (before: about a third of that)."""
+_TARGETS: dict[tuple[int, tuple[int, int]], moderngl.Framebuffer] = {}
+
+
+def sized_target(ctx: moderngl.Context, size: tuple[int, int]) -> moderngl.Framebuffer:
+    """One framebuffer per size for the module (never released while bound)."""
+    key = (id(ctx), size)
+    if key not in _TARGETS:
+        _TARGETS[key] = framebuffer(ctx, size)
+    return _TARGETS[key]
+
+
+def _extent(img: np.ndarray) -> tuple[float, int]:
+    """(longest extent in pixels, pixel count) of what differs from the background."""
+    bg = np.rint(np.array(ViewOptions().background) * 255)
+    ys, xs = np.nonzero(np.abs(img - bg).max(axis=2) > 24)
+    if len(xs) < 2:
+        return 0.0, len(xs)
+    pts = np.column_stack([xs, ys]).astype(float)
+    span = max(np.ptp(pts @ np.array([np.cos(a), np.sin(a)])) for a in np.linspace(0, np.pi, 36))
+    return float(span), len(xs)
+
+
+@pytest.mark.parametrize("size", [(640, 360), (1280, 720)])
+@pytest.mark.parametrize("zoom", [0.0, -14.0, 6.0])
+def test_dart_length_on_screen_is_a_share_of_the_frame_diagonal(ctx, size, zoom) -> None:
+    """Before: 0.4 x the distance between key-box centres, whatever the view (0.07 % of
+    the lecture's frame). Now OBJECT_FRAME_FRACTION of the diagonal, at any zoom and size,
+    unless the path's own size clamps it."""
     scene = load("lecture.toml")
-    r = Renderer(ctx, scene, SIZE, samples=0)
+    fbo = sized_target(ctx, size)
+    r = Renderer(ctx, scene, size, samples=0)
     cam = OrbitCamera.from_scene(scene.camera)
-    cam.zoom(-14)  # 4.4x farther
+    cam.zoom(zoom)
+    want = rmod.OBJECT_FRAME_FRACTION * np.hypot(*size)
     try:
-        lengths = []
-        for t in (20.0, 42.0, 57.0):
-            img = grab(r, target, t, cam, show_object=True)
-            bg = np.rint(np.array(ViewOptions().background) * 255)
-            ys, xs = np.nonzero(np.abs(img - bg).max(axis=2) > 24)
-            assert len(xs) > 10
-            pts = np.column_stack([xs, ys]).astype(float)
-            # longest extent of the patch (the dart may be foreshortened, not lengthened)
-            span = max(
-                np.ptp(pts @ np.array([np.cos(a), np.sin(a)])) for a in np.linspace(0, np.pi, 36)
-            )
-            lengths.append(span)
+        spans = [_extent(grab(r, fbo, t, cam, show_object=True))[0] for t in (20.0, 42.0, 57.0)]
     finally:
         r.release()
-    assert max(lengths) >= 0.8 * rmod.OBJECT_MIN_PX * SIZE[1]
-    # but never bigger than OBJECT_MAX_GROW times its own size allows
-    largest = rmod.object_sizes(scene)[1][0]
-    focal = float(cam.projection_matrix(SIZE[0] / SIZE[1])[1, 1])
-    for t in (20.0, 42.0, 57.0):
-        p = np.append(scene.evaluate(t).positions[0], 1.0)
-        w = float(cam.view_projection(SIZE[0] / SIZE[1])[3] @ p)
-        assert max(lengths) <= largest * focal * SIZE[1] / 2 / w * 1.1 + 3
+    # the longest view of the dart: its length (nose to wing tip is 1.08 lengths)
+    assert 0.75 * want <= max(spans) <= 1.15 * want + 2
+
+
+@pytest.mark.parametrize("size", [(640, 360), (1280, 720)])
+@pytest.mark.parametrize("which", ["lecture", "nested loops"])
+def test_moving_objects_cover_enough_of_the_frame_to_be_seen(ctx, size, which) -> None:
+    """Goal of issue 10: every moving object >= 0.12 % of the frame (before: 0.07 % in the
+    lecture, 0.01 % for the inner of two nested loops), with the default view."""
+    from nested_loops import nested_loops
+
+    scene = load("lecture.toml") if which == "lecture" else nested_loops()
+    fbo = sized_target(ctx, size)
+    r = Renderer(ctx, scene, size, samples=0)
+    cam = OrbitCamera.from_scene(scene.camera)
+    try:
+        for t in np.linspace(0.0, scene.duration, 7)[:-1] + 0.3:
+            poses = scene.evaluate(float(t))
+            for i in range(len(scene.objects)):
+                # one object at a time: the others hidden by putting it alone in a scene
+                alone = scene.replace(objects=[scene.objects[i]]) if len(scene.objects) > 1 else scene
+                r.set_scene(alone)
+                r.render(fbo, float(t), cam, ViewOptions(**{**NOTHING, "show_object": True}))
+                _, count = _extent(read_rgb(fbo).astype(int))
+                share = count / (size[0] * size[1])
+                assert share >= 0.0012, f"{scene.objects[i].name} at t={t:.1f}: {share:.3%}"
+                assert poses.positions.shape[0] == len(scene.objects)
+    finally:
+        r.release()
+
+
+def test_darts_of_different_paths_differ_in_colour_and_size(ctx) -> None:
+    """Objects are told apart: their own colour each, and each dart sized by its own path
+    (the inner loop's dart is smaller than the outer's)."""
+    from nested_loops import nested_loops
+
+    scene = nested_loops()
+    smallest, largest = rmod.object_sizes(scene)
+    assert largest[1] < largest[0]
+    colors = {tuple(np.round(o.color, 3)) for o in scene.objects}
+    assert len(colors) == len(scene.objects)
 
 
 def _fake_scene(boxes: list[np.ndarray]) -> Any:
@@ -162,19 +212,22 @@ def test_object_sizes_scale_with_the_scene_and_ignore_where_it_is(keys, k, shift
     assume(np.linalg.norm(np.ptp(np.vstack(boxes), axis=0)) > 1e-3)  # a scene with a size
     size, largest = rmod.object_sizes(_fake_scene(boxes))
     moved, moved_largest = rmod.object_sizes(_fake_scene([k * b + np.array(shift) for b in boxes]))
-    np.testing.assert_allclose(moved, k * size, rtol=1e-6, atol=1e-9 * k)
-    np.testing.assert_allclose(moved_largest, k * largest, rtol=1e-6, atol=1e-9 * k)
+    # scale invariance up to the rounding of the shifted keys (|shift| <= 100)
+    atol = 1e-9 * k + 1e-12 * 100
+    np.testing.assert_allclose(moved, k * size, rtol=1e-6, atol=atol)
+    np.testing.assert_allclose(moved_largest, k * largest, rtol=1e-6, atol=atol)
     assert np.all(size > 0) and np.all(largest >= size)
     # a dart is never longer than OBJECT_PATH_SCALE of its own keys' box (when it has one)
     own = np.array([np.linalg.norm(np.ptp(b, axis=0)) for b in boxes])
     diag = np.linalg.norm(np.ptp(np.vstack(boxes), axis=0))
-    limit = np.maximum(rmod.OBJECT_PATH_SCALE * own, rmod.OBJECT_MIN_SIZE * diag)
-    assert np.all((own == 0) | (size <= limit * (1 + 1e-9)))
+    scale = sg.OBJECT_CROWD_PATH if sg.is_crowd(len(boxes)) else sg.OBJECT_PATH_SCALE
+    limit = np.maximum(scale * own, sg.OBJECT_MIN_SIZE * diag)
+    assert np.all((own == 0) | (largest <= limit * (1 + 1e-9)))
 
 
 def test_crowd_darts_are_shorter_than_the_gap_to_their_neighbours(crowd) -> None:
-    size, largest = rmod.object_sizes(crowd)
-    np.testing.assert_array_equal(size, largest)  # a crowd's darts never grow
+    smallest, size = rmod.object_sizes(crowd)  # a crowd's darts never grow past `size`
+    assert np.all(smallest <= size)
     centres = np.array(
         [(np.min(o.curve.keys, axis=0) + np.max(o.curve.keys, axis=0)) / 2 for o in crowd.objects]
     )
@@ -192,7 +245,7 @@ def test_crowd_markers_and_ticks_are_smaller(crowd_renderer, target, crowd) -> N
     from scipy import ndimage
 
     cam = OrbitCamera.from_scene(crowd.camera)
-    img = grab(crowd_renderer, target, 3.3, cam, show_polygon=True)
+    img = grab(crowd_renderer, target, 3.3, cam, show_keys=True)
     want = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)
     yellow = np.abs(img - want).max(axis=2) < 40
     labels, n = ndimage.label(yellow)
@@ -209,7 +262,7 @@ def test_a_lone_path_keeps_full_size_markers(ctx, target) -> None:
     scene = load("lecture.toml")
     r = Renderer(ctx, scene, SIZE, samples=0)
     try:
-        img = grab(r, target, 3.3, OrbitCamera.from_scene(scene.camera), show_polygon=True)
+        img = grab(r, target, 3.3, OrbitCamera.from_scene(scene.camera), show_keys=True)
     finally:
         r.release()
     want = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)

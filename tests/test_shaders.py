@@ -17,7 +17,8 @@ PAIRS = [
     ("line.vert", "line.frag"),
     ("sprite.vert", "sprite.frag"),
     ("mesh.vert", "mesh.frag"),
-    ("hud.vert", "hud.frag"),
+    ("text.vert", "text.frag"),
+    ("dots.vert", "sprite.frag"),
     ("resolve.vert", "resolve.frag"),
 ]
 

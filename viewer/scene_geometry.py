@@ -57,8 +57,8 @@ LABEL_PATH_SAMPLES = 160  # points per labelled curve that labels keep clear of
 # crowd never above OBJECT_CROWD_SCALE of the scene, OBJECT_CROWD_PATH of its own box
 # and OBJECT_SPACING_SCALE of the distance to the nearest other object, so darts never
 # hide the paths they fly along.
-OBJECT_FRAME_FRACTION = 0.05
-OBJECT_PATH_SCALE = 0.45
+OBJECT_FRAME_FRACTION = 0.07
+OBJECT_PATH_SCALE = 0.6
 OBJECT_CROWD_SCALE = 0.09
 OBJECT_CROWD_PATH = 0.3
 OBJECT_SPACING_SCALE = 0.4

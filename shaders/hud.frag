@@ -1,8 +1,0 @@
-#version 330 core
-uniform sampler2D u_texture;
-in vec2 v_uv;
-out vec4 f_color;
-
-void main() {
-    f_color = texture(u_texture, v_uv);
-}
