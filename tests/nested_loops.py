@@ -18,8 +18,8 @@ def nested_loops_toml(outer: float = 8.0, inner: float = 2.0, keys: int = 8) -> 
         for k in range(keys):
             a = 2.0 * math.pi * k / keys
             t = period * k / keys
-            parts += ["[[objects.keys]]", f"t = {t!r}",
-                      f"p = [{radius * math.cos(a)!r}, 0.0, {radius * math.sin(a)!r}]", ""]  # fmt: skip
+            x, z = radius * math.cos(a), radius * math.sin(a)
+            parts += ["[[objects.keys]]", f"t = {t!r}", f"p = [{x!r}, 0.0, {z!r}]", ""]
     return "\n".join(parts)
 
 

@@ -18,6 +18,7 @@ ISSUE_KEYS = [
     ("LEFT", False), ("RIGHT", False), ("LEFT", True), ("RIGHT", True),
     ("UP", False), ("DOWN", False), ("LEFT_BRACKET", False), ("RIGHT_BRACKET", False),
     ("L", False), ("P", False), ("K", False), ("D", False), ("G", False), ("HOME", False),
+    ("N", False), ("C", False), ("I", False),  # issue 10: keys, dot colours, HUD modes
     ("R", False), ("S", False), ("ESCAPE", False), ("Q", False), ("H", False), ("F1", False),
 ]  # fmt: skip
 
@@ -124,10 +125,15 @@ def test_clock_and_option_keys_change_state() -> None:
     dispatch(rec, "LEFT_BRACKET")
     dispatch(rec, "LEFT_BRACKET")
     assert clock.speed == 0.5
-    for key, attr in (("P", "show_polygon"), ("D", "show_spacing"), ("G", "show_graph")):
+    for key, attr in (("P", "show_polygon"), ("N", "show_keys"), ("D", "show_spacing"),
+                      ("G", "show_graph")):  # fmt: skip
         before = getattr(opts, attr)
         dispatch(rec, key)
         assert getattr(opts, attr) is (not before)
+    dispatch(rec, "C")
+    assert opts.dot_colors == "speed"
+    dispatch(rec, "C")
+    assert opts.dot_colors == "plain"
     dispatch(rec, "K")
     assert opts.tick_mode == "parameter"
     dispatch(rec, "K")
@@ -157,3 +163,12 @@ def test_help_and_readme_show_every_binding() -> None:
     assert "Shift+Left" in text and "F1" in text and "wheel" in table
     assert len(help_rows()) == len(help_lines()) <= 26  # fits the overlay
     assert all(line.isascii() for line in help_lines())  # the HUD font has ASCII only
+
+
+def test_the_readme_lists_the_same_table() -> None:
+    """The README's hotkey table is `markdown_table()`, row for row (N and C included)."""
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    for row in markdown_table().splitlines():
+        assert row in readme, row

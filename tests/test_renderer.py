@@ -594,7 +594,8 @@ def test_frame_dots_stop_at_the_budget_and_the_hud_says_so(ctx, target, monkeypa
     try:
         assert r.spacing_objects == 1
         assert r._spacing is not None and r._spacing.count == frames
-        text = [line.text for line in r.hud_lines(0.0, scene.evaluate(0.0), ViewOptions(hud_mode="full"))]
+        full = ViewOptions(hud_mode="full")
+        text = [line.text for line in r.hud_lines(0.0, scene.evaluate(0.0), full)]
         assert "frame dots: first 1 of 2 objects" in text
         monkeypatch.setattr(rmod, "SPACING_BUDGET", 10 * frames)
         r.set_scene(scene)

@@ -167,7 +167,7 @@ def test_moving_objects_cover_enough_of_the_frame_to_be_seen(ctx, size, which) -
             poses = scene.evaluate(float(t))
             for i in range(len(scene.objects)):
                 # one object at a time: the others hidden by putting it alone in a scene
-                alone = scene.replace(objects=[scene.objects[i]]) if len(scene.objects) > 1 else scene
+                alone = scene.replace(objects=[scene.objects[i]])
                 r.set_scene(alone)
                 r.render(fbo, float(t), cam, ViewOptions(**{**NOTHING, "show_object": True}))
                 _, count = _extent(read_rgb(fbo).astype(int))
@@ -184,7 +184,7 @@ def test_darts_of_different_paths_differ_in_colour_and_size(ctx) -> None:
     from nested_loops import nested_loops
 
     scene = nested_loops()
-    smallest, largest = rmod.object_sizes(scene)
+    _, largest = rmod.object_sizes(scene)
     assert largest[1] < largest[0]
     colors = {tuple(np.round(o.color, 3)) for o in scene.objects}
     assert len(colors) == len(scene.objects)

@@ -95,7 +95,8 @@ class Scratch:
     def __init__(self, ctx: moderngl.Context, prog: moderngl.Program, capacity: int) -> None:
         self.capacity = capacity
         self.vbo = ctx.buffer(reserve=capacity * 4 * geo.LINE_STRIDE * 4)
-        idx = geo.segment_vertices(np.zeros((capacity, 3)), np.ones((capacity, 3)), 1.0, (1, 1, 1))[1]
+        blank = np.zeros((capacity, 3))
+        idx = geo.segment_vertices(blank, blank + 1.0, 1.0, (1, 1, 1))[1]
         self.ibo = ctx.buffer(idx.tobytes())
         self.vao = ctx.vertex_array(
             prog, [(self.vbo, geo.LINE_FORMAT, *geo.LINE_ATTRS)], index_buffer=self.ibo,

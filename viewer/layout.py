@@ -18,6 +18,7 @@ FONT_RANGE = (10, 18)  # pixels: smallest readable, largest useful
 GRAPH_WIDTH = 0.2  # the s(t) inset's width as a fraction of the frame width
 GRAPH_WIDTH_RANGE = (110.0, 300.0)  # pixels
 GRAPH_ASPECT = 0.55  # height / width of the inset's axes
+TEXT_MIN_SIZE = (240, 135)  # below this frame size no text fits: HUD and labels are left out
 
 
 def _clamp(v: float, lo: float, hi: float) -> float:
@@ -29,6 +30,11 @@ class Layout:
     """Sizes and places of the overlays for one frame size (pixels, top-left origin)."""
 
     size: tuple[int, int]
+
+    @property
+    def has_text(self) -> bool:
+        """Whether the frame is big enough for text (HUD, key labels, titles)."""
+        return self.size[0] >= TEXT_MIN_SIZE[0] and self.size[1] >= TEXT_MIN_SIZE[1]
 
     @property
     def font(self) -> int:
@@ -97,6 +103,6 @@ class Layout:
         """(x, y, w, h), top-left origin: the part of the frame the compact HUD's band
         leaves free, where the camera's view is framed."""
         vw, vh = self.size
-        top = self.margin + self.panel_height(COMPACT_LINES) if hud_on else 0
+        top = self.margin + self.panel_height(COMPACT_LINES) if hud_on and self.has_text else 0
         top = min(top, vh // 3)
         return 0.0, float(top), float(vw), float(vh - top)

@@ -61,8 +61,8 @@ from viewer.text import TextBatch, text_block
 __all__ = [
     "CONTROL_MARKER", "CROWD_MARKER_SCALE", "CURVE_WIDTH", "HUD_OBJECTS", "KEY_MARKER",
     "KEY_RADIUS", "MITER_LIMIT", "OBJECT_FRAME_FRACTION", "SPACING_BUDGET", "SPACING_DOT",
-    "TICK_COLORS", "TICK_HALF", "Lines", "Renderer", "clamp_samples", "curve_color", "curve_samples", "dot_stride", "key_bounds",
-    "object_sizes", "screen_sizes", "triad_count",
+    "TICK_COLORS", "TICK_HALF", "Lines", "Renderer", "clamp_samples", "curve_color",
+    "curve_samples", "dot_stride", "key_bounds", "object_sizes", "screen_sizes", "triad_count",
 ]  # fmt: skip
 
 GRAPH_AXES = (0.6, 0.62, 0.68, 1.0)
@@ -109,6 +109,12 @@ def dot_stride(mean_gap_px: float) -> int:
         if stride * mean_gap_px >= MIN_DOT_GAP:
             return stride
     return DOT_STRIDES[-1]
+
+
+def _draw_shown(layers: Sequence[tuple[bool, Batch | None]]) -> None:
+    for show, batch in layers:
+        if show and isinstance(batch, Lines | Sprites):
+            batch.draw()
 
 
 def _u(prog: moderngl.Program, name: str) -> moderngl.Uniform:
@@ -267,7 +273,7 @@ class Renderer:
         the HUD leaves free."""
         w, h = self.size
         vp = camera.view_projection(w / h)
-        if not options.show_hud:
+        if not (options.show_hud and Layout(self.size).has_text):
             return vp
         return ndc_window(Layout(self.size).free_rect(True), self.size) @ vp
 
@@ -276,7 +282,7 @@ class Renderer:
         that fits the frame into the free part."""
         w, h = self.size
         f = float(camera.projection_matrix(w / h)[1, 1])
-        if options.show_hud:
+        if options.show_hud and Layout(self.size).has_text:
             _, _, rw, rh = Layout(self.size).free_rect(True)
             f *= min(rw / w, rh / h)
         return f
@@ -345,23 +351,21 @@ class Renderer:
         single-sampled, back to front (painter's order, no depth buffer): each carries its
         own anti-aliasing, so multisampling would add nothing but cost. Frame dots peek out
         from under the curve, tick marks and markers sit on top of it."""
-        for show, batch in (
+        under: list[tuple[bool, Batch | None]] = [
             (options.show_grid, self._grid),
             (options.show_axes, self._axes),
             (options.show_polygon, self._edges),
-        ):
-            if show and batch is not None:
-                batch.draw()
-        if options.show_spacing and self._spacing is not None:
-            self._draw_dots(options, poses, vp, focal)
-        for show, batch in (
+        ]
+        over: list[tuple[bool, Batch | None]] = [
             (options.show_curve, self._curve),
             (options.show_ticks, self._ticks.get(options.tick_mode)),
             (options.show_polygon, self._controls),
             (options.show_keys, self._keys),
-        ):
-            if show and batch is not None:
-                batch.draw()
+        ]
+        _draw_shown(under)
+        if options.show_spacing and self._spacing is not None:
+            self._draw_dots(options, poses, vp, focal)
+        _draw_shown(over)
 
     def _draw_dots(
         self, options: ViewOptions, poses: Any, vp: NDArray[np.float64], focal: float
@@ -516,13 +520,15 @@ class Renderer:
         layout = Layout(self.size)
         ortho = hud.ortho_pixels(self.size)
         quads: list[NDArray[np.float32]] = []
+        text = layout.has_text
         if options.show_graph and self._graph is not None:
             self._draw_graph(t, poses, layout, ortho)
-            quads.append(self._caption(layout))
+            if text:
+                quads.append(self._caption(layout))
         self.label_boxes = np.zeros((0, 4))
-        if options.show_keys and self.geometry.labels.texts:
+        if options.show_keys and self.geometry.labels.texts and text:
             quads.append(self._labels(layout, vp, ortho))
-        if options.show_hud:
+        if options.show_hud and text:
             lines = overlays.hud_lines(t, self.scene, poses, options, self._facts())
             block = text_block(self.text.atlas, lines, layout.hud_origin, layout.font,
                                layout.line_step, layout.pad)  # fmt: skip
@@ -605,10 +611,11 @@ class Renderer:
         color = overlays.rgba8(KEY_MARKER)
         out: list[NDArray[np.float32]] = []
         texts = [t for t, s in zip(labels.texts, shown, strict=True) if s]
+        font, step = layout.small_font, layout.small_font + 2 * pad
         for text, corner in zip(texts, place.corners, strict=True):
-            b = text_block(self.text.atlas, [hud.TextLine(text, color)], tuple(corner),
-                           layout.small_font, layout.small_font + 2 * pad, pad, LABEL_PANEL)  # fmt: skip
-            out.append(b.quads)
+            line = [hud.TextLine(text, color)]
+            out.append(text_block(self.text.atlas, line, tuple(corner), font, step, pad,
+                                  LABEL_PANEL).quads)  # fmt: skip
         self._draw_leaders(place, ortho)
         return np.vstack(out) if out else np.zeros((0, 12), np.float32)
 

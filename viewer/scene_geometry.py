@@ -304,8 +304,8 @@ def _info(track: Any, color: tuple[float, ...], with_graph: bool) -> tuple[Objec
         t_range = (float(np.min(gt)), float(np.max(gt)))
         g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)
         graph = geo.polyline_vertices(g, 2.0, color)
-    info = ObjectInfo(float(track.length), t_range, (color[0], color[1], color[2]),
-                      float(getattr(track, "rate", 1.0)), str(getattr(track, "loop", "once")))  # fmt: skip
+    rate, loop = float(getattr(track, "rate", 1.0)), str(getattr(track, "loop", "once"))
+    info = ObjectInfo(float(track.length), t_range, (color[0], color[1], color[2]), rate, loop)
     return info, graph
 
 
@@ -319,7 +319,12 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
     a_s, a_e, a_c = geo.axes_segments(step, height, up)
     objs = list(scene.objects)
     crowd = CROWD_MARKER_SCALE if is_crowd(len(objs)) else 1.0
-    curves, edges, graphs, keys, controls, infos = [], [], [], [], [], []
+    curves: list[LineData] = []
+    edges: list[LineData] = []
+    graphs: list[LineData] = []
+    keys: list[F32] = []
+    controls: list[F32] = []
+    infos: list[ObjectInfo] = []
     first_path = np.zeros((0, 3))
     for i, track in enumerate(objs):
         color = tuple(float(c) for c in track.color)[:3]

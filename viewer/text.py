@@ -168,7 +168,8 @@ def text_block(
         return TextBlock(np.zeros((0, QUAD_FLOATS), np.float32), (ox, oy, 0.0, 0.0))
     if panel is not None and panel[3] > 0:
         parts_out.insert(0, solid_quad(atlas, box, panel))
-    return TextBlock(np.vstack(parts_out) if parts_out else np.zeros((0, QUAD_FLOATS), np.float32), box)
+    quads = np.vstack(parts_out) if parts_out else np.zeros((0, QUAD_FLOATS), np.float32)
+    return TextBlock(quads, box)
 
 
 def solid_quad(
