@@ -64,6 +64,21 @@ class Recorder:
     def quit(self) -> None:
         self.calls.append(("quit", None))
 
+    def undo(self) -> None:
+        self.calls.append(("undo", None))
+
+    def redo(self) -> None:
+        self.calls.append(("redo", None))
+
+    def save(self) -> None:
+        self.calls.append(("save", None))
+
+    def delete_key(self) -> None:
+        self.calls.append(("delete_key", None))
+
+    def lock_axis(self, axis: int) -> None:
+        self.calls.append(("lock_axis", axis))
+
 
 @pytest.mark.parametrize(("key", "shift"), ISSUE_KEYS)
 def test_every_key_the_issue_lists_is_bound(key: str, shift: bool) -> None:
@@ -73,7 +88,7 @@ def test_every_key_the_issue_lists_is_bound(key: str, shift: bool) -> None:
 
 def test_bindings_are_unique_and_named_as_glfw_names_them() -> None:
     glfw = pytest.importorskip("glfw")
-    pairs = [(h.key, h.shift) for h in HOTKEYS]
+    pairs = [(h.key, h.shift, h.ctrl) for h in HOTKEYS]
     assert len(pairs) == len(set(pairs))
     for h in HOTKEYS:
         assert isinstance(getattr(glfw, f"KEY_{h.key}"), int), h.key
@@ -148,7 +163,8 @@ def test_repeats_only_reach_repeatable_keys_and_unbound_keys_are_ignored() -> No
     rec = Recorder()
     assert not dispatch(rec, "P", repeat=True)
     assert rec.options.show_polygon
-    assert not dispatch(rec, "Z")
+    assert not dispatch(rec, "M")
+    assert not dispatch(rec, "P", ctrl=True)  # Ctrl reaches only Ctrl bindings
     assert dispatch(rec, "Q", shift=True)  # no Shift+Q binding: falls back to Q
     assert rec.calls == [("quit", None)]
 
@@ -172,3 +188,26 @@ def test_the_readme_lists_the_same_table() -> None:
     readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
     for row in markdown_table().splitlines():
         assert row in readme, row
+
+
+def test_editing_keys_reach_the_editing_verbs_and_s_stays_the_screenshot() -> None:
+    rec = Recorder()
+    expect = [
+        (("Z", False, True), ("undo", None)),
+        (("Z", True, True), ("redo", None)),
+        (("Y", False, True), ("redo", None)),
+        (("S", False, True), ("save", None)),
+        (("S", False, False), ("screenshot", None)),
+        (("DELETE", False, False), ("delete_key", None)),
+        (("BACKSPACE", False, False), ("delete_key", None)),
+        (("X", False, False), ("lock_axis", 0)),
+        (("Y", False, False), ("lock_axis", 1)),
+        (("Z", False, False), ("lock_axis", 2)),
+    ]
+    for (key, shift, ctrl), call in expect:
+        assert dispatch(rec, key, shift, ctrl=ctrl)
+        assert rec.calls[-1] == call, (key, shift, ctrl)
+    assert dispatch(rec, "Z", ctrl=True, repeat=True)  # holding Ctrl+Z walks back
+    assert not dispatch(rec, "S", ctrl=True, repeat=True)  # holding Ctrl+S saves once
+    redo = lookup("Z", True, ctrl=True)
+    assert redo is not None and redo.shown == "Ctrl+Shift+Z"

@@ -63,11 +63,14 @@ def _viewer_env(display: str | None) -> dict[str, str]:
 class Viewer:
     """A running viewer subprocess, its output lines and its X window."""
 
-    def __init__(self, display: str, scene: Path, shots: Path, *extra: str) -> None:
+    def __init__(
+        self, display: str, scene: Path, shots: Path, *extra: str, size: tuple[int, int] = SIZE
+    ) -> None:
         self.display = display
-        size = f"{SIZE[0]}x{SIZE[1]}"
+        self.size = size
+        size_arg = f"{size[0]}x{size[1]}"
         cmd = [sys.executable, "-m", "viewer.view_cli", str(scene),
-               "--size", size, "--screenshot-dir", str(shots), *extra]  # fmt: skip
+               "--size", size_arg, "--screenshot-dir", str(shots), *extra]  # fmt: skip
         self.proc = subprocess.Popen(
             cmd, env=_viewer_env(display), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         )

@@ -81,6 +81,9 @@ class Editor:
         self._gesture: _Gesture | None = None
         self._quit_asked = False
         self._pickables: tuple[SceneData, list[Markers], list[CurveSamples]] | None = None
+        self.keys_only = False
+        """Pick key discs only (no handles, no curve to insert on): the window sets it while
+        a hotkey shows another spline family than the file's."""
 
     @classmethod
     def open(cls, path: str | Path, packaged: bool | None = None) -> Editor:
@@ -136,6 +139,8 @@ class Editor:
               ) -> Hit | None:
         """What a click at the cursor would pick (for the hover highlight)."""
         markers, curves = self.pickables()
+        if self.keys_only:
+            markers, curves = markers[:1], []
         return pick(cursor, markers, curves, view_proj, viewport)
 
     # -- mouse ------------------------------------------------------------------------

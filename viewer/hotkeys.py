@@ -45,6 +45,11 @@ class Controls(Protocol):
     def reload(self) -> object: ...
     def screenshot(self) -> None: ...
     def quit(self) -> None: ...
+    def undo(self) -> None: ...
+    def redo(self) -> None: ...
+    def save(self) -> None: ...
+    def delete_key(self) -> None: ...
+    def lock_axis(self, axis: int) -> None: ...
 
 
 Action = Callable[[Controls], None]
@@ -52,7 +57,8 @@ Action = Callable[[Controls], None]
 
 @dataclass(frozen=True)
 class Hotkey:
-    """One binding. `shift` bindings need Shift; `repeat` ones also fire on key repeat.
+    """One binding. `shift` / `ctrl` bindings need Shift / Ctrl; `repeat` ones also fire
+    on key repeat.
 
     Neighbouring bindings with the same `row` share one line of the help (e.g. "Left /
     Right  one frame back / forward"), which keeps the overlay short.
@@ -65,17 +71,19 @@ class Hotkey:
     repeat: bool = False
     label: str = ""
     row: str = ""
+    ctrl: bool = False
 
     @property
     def shown(self) -> str:
-        """The key as a person reads it, e.g. "Shift+←"."""
+        """The key as a person reads it, e.g. "Shift+Left", "Ctrl+Shift+Z"."""
         name = self.label or _LABELS.get(self.key, self.key)
-        return f"Shift+{name}" if self.shift else name
+        return ("Ctrl+" if self.ctrl else "") + ("Shift+" if self.shift else "") + name
 
 
 _LABELS = {
     "TAB": "Tab", "SPACE": "Space", "LEFT": "Left", "RIGHT": "Right", "UP": "Up", "DOWN": "Down",
     "LEFT_BRACKET": "[", "RIGHT_BRACKET": "]", "HOME": "Home", "ESCAPE": "Esc",
+    "DELETE": "Delete", "BACKSPACE": "Backspace",
 }  # fmt: skip
 """Key labels in plain ASCII: the HUD's bitmap font has no arrow glyphs."""
 
@@ -211,7 +219,33 @@ def screenshot(c: Controls) -> None:
 
 
 def quit_viewer(c: Controls) -> None:
+    """Esc / Q: quit (while dragging: cancel the drag; with unsaved edits: ask once)."""
     c.quit()
+
+
+def undo(c: Controls) -> None:
+    c.undo()
+
+
+def redo(c: Controls) -> None:
+    c.redo()
+
+
+def save(c: Controls) -> None:
+    """Ctrl+S: write the edits back to the scene file (S alone is the screenshot)."""
+    c.save()
+
+
+def delete_key(c: Controls) -> None:
+    c.delete_key()
+
+
+def _lock(axis: int) -> Action:
+    def lock_axis(c: Controls) -> None:
+        c.lock_axis(axis)
+
+    lock_axis.__name__ = f"lock_axis_{'xyz'[axis]}"
+    return lock_axis
 
 
 _FAMILY_ROW = "spline: " + " / ".join(shown for _, _, shown in FAMILY_KEYS)
@@ -238,46 +272,66 @@ HOTKEYS: tuple[Hotkey, ...] = (
     Hotkey("RIGHT_BRACKET", faster, "faster playback (double speed)", repeat=True,
            row="playback speed: halve / double"),
     Hotkey("L", cycle_loop, "loop mode: once / loop / ping-pong"),
-    Hotkey("P", toggle_polygon, "control polygon and handles on / off"),
-    Hotkey("N", toggle_keys, "key discs and labels on / off"),
+    Hotkey("P", toggle_polygon, "control polygon and handles on / off",
+           row="control polygon + handles / key discs on / off"),
+    Hotkey("N", toggle_keys, "key discs and labels on / off",
+           row="control polygon + handles / key discs on / off"),
     Hotkey("K", toggle_tick_mode, "ticks at equal arc length / at equal u"),
-    Hotkey("D", toggle_spacing, "spacing dots (the inbetweens) on / off"),
-    Hotkey("C", toggle_dot_colors, "spacing dots: one colour / by speed"),
+    Hotkey("D", toggle_spacing, "spacing dots (the inbetweens) on / off",
+           row="spacing dots (the inbetweens) on / off, by speed"),
+    Hotkey("C", toggle_dot_colors, "spacing dots: one colour / by speed",
+           row="spacing dots (the inbetweens) on / off, by speed"),
     Hotkey("G", toggle_graph, "distance-time graph s(t) on / off"),
     Hotkey("I", cycle_hud, "HUD: full / compact / off"),
-    Hotkey("HOME", frame_all, "frame everything"),
-    Hotkey("R", reload, "reload the scene file"),
-    Hotkey("S", screenshot, "screenshot to PNG (path printed)"),
+    Hotkey("HOME", frame_all, "frame everything", row="frame everything / reload the file"),
+    Hotkey("R", reload, "reload the scene file", row="frame everything / reload the file"),
+    Hotkey("S", screenshot, "screenshot to PNG (path printed)",
+           row="screenshot to PNG / save the edited scene"),
+    Hotkey("S", save, "save the edited scene file", ctrl=True,
+           row="screenshot to PNG / save the edited scene"),
+    Hotkey("Z", undo, "undo", ctrl=True, repeat=True, row="undo / redo"),
+    Hotkey("Z", redo, "redo", ctrl=True, shift=True, repeat=True, row="undo / redo"),
+    Hotkey("Y", redo, "redo", ctrl=True, repeat=True, row="undo / redo"),
+    Hotkey("DELETE", delete_key, "delete the selected key", row="delete the selected key"),
+    Hotkey("BACKSPACE", delete_key, "delete the selected key", row="delete the selected key"),
+    *(Hotkey(a.upper(), _lock(i), f"while dragging: lock to the {a} axis",
+             row="while dragging: lock to that axis (Shift fine, Ctrl snap)")
+      for i, a in enumerate("xyz")),
     Hotkey("H", toggle_help, "help overlay on / off", row="help overlay on / off"),
     Hotkey("F1", toggle_help, "help overlay on / off", row="help overlay on / off"),
-    Hotkey("ESCAPE", quit_viewer, "quit", row="quit"),
-    Hotkey("Q", quit_viewer, "quit", row="quit"),
+    Hotkey("ESCAPE", quit_viewer, "quit", row="quit (asks once if unsaved; cancels a drag)"),
+    Hotkey("Q", quit_viewer, "quit", row="quit (asks once if unsaved; cancels a drag)"),
 )  # fmt: skip
 
 MOUSE: tuple[tuple[str, str], ...] = (
-    ("left drag", "orbit around the target"),
-    ("right / middle drag", "pan"),
-    ("wheel", "zoom"),
+    ("left drag", "a key / handle / s(t) key: move it; elsewhere orbit"),
+    ("Ctrl+click on the curve", "insert a key there"),
+    ("right / middle drag, wheel", "pan, zoom"),
 )
 
-_TABLE: dict[tuple[str, bool], Hotkey] = {(h.key, h.shift): h for h in HOTKEYS}
+_TABLE: dict[tuple[str, bool, bool], Hotkey] = {(h.key, h.shift, h.ctrl): h for h in HOTKEYS}
 
 
-def lookup(key: str, shift: bool = False, repeat: bool = False) -> Hotkey | None:
+def lookup(
+    key: str, shift: bool = False, repeat: bool = False, ctrl: bool = False
+) -> Hotkey | None:
     """The binding for a key press; with Shift and no Shift binding, the plain one.
+    Ctrl reaches only Ctrl bindings (Ctrl+S saves, it is not the S screenshot).
 
     Key repeats only reach bindings marked `repeat` (stepping, speed), so holding `P`
     does not flicker the polygon.
     """
-    hotkey = _TABLE.get((key, shift)) or (_TABLE.get((key, False)) if shift else None)
+    hotkey = _TABLE.get((key, shift, ctrl)) or (_TABLE.get((key, False, ctrl)) if shift else None)
     if hotkey is None or (repeat and not hotkey.repeat):
         return None
     return hotkey
 
 
-def dispatch(controls: Controls, key: str, shift: bool = False, repeat: bool = False) -> bool:
+def dispatch(
+    controls: Controls, key: str, shift: bool = False, repeat: bool = False, ctrl: bool = False
+) -> bool:
     """Run the action bound to a key on `controls`; False if the key is not bound."""
-    hotkey = lookup(key, shift, repeat)
+    hotkey = lookup(key, shift, repeat, ctrl)
     if hotkey is None:
         return False
     hotkey.action(controls)

@@ -9,6 +9,12 @@ leaves free (`free_rect`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from viewer.projection import ndc_window
 
 COMPACT_LINES = 3
 """Lines of the compact HUD: the band at the top that the camera keeps free."""
@@ -106,3 +112,17 @@ class Layout:
         top = self.margin + self.panel_height(COMPACT_LINES) if hud_on and self.has_text else 0
         top = min(top, vh // 3)
         return 0.0, float(top), float(vw), float(vh - top)
+
+
+def framed_view_projection(
+    camera: Any, size: tuple[int, int], hud_on: bool
+) -> NDArray[np.float64]:
+    """World → clip space for a frame of `size`: the camera's (an OrbitCamera), framed in
+    the part of the frame the HUD leaves free. The renderer draws with it; the editor
+    picks with it."""
+    w, h = size
+    vp = np.asarray(camera.view_projection(w / h), dtype=np.float64)
+    layout = Layout(size)
+    if not (hud_on and layout.has_text):
+        return vp
+    return ndc_window(layout.free_rect(True), size) @ vp

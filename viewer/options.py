@@ -46,6 +46,14 @@ class ViewOptions:
     tick_ds: float | None = None
     help_lines: list[tuple[str, str]] = field(default_factory=list)
     background: tuple[float, float, float] = (0.11, 0.12, 0.14)
+    # The curve editor's marks (viewer.edit_session sets them; None / empty: not drawn):
+    # the ring round what a click would pick, the selected key or handle (world points),
+    # its HUD lines (selected key, unsaved changes), and handles hidden while the shown
+    # spline family is not the file's.
+    hover_point: tuple[float, float, float] | None = None
+    selected_point: tuple[float, float, float] | None = None
+    edit_lines: list[str] = field(default_factory=list)
+    hide_handles: bool = False
 
     def __post_init__(self) -> None:
         for name, value, allowed in (

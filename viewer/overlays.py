@@ -25,6 +25,8 @@ from viewer.scene_geometry import (
 )
 from viewer.timeline import timeline_frame
 
+EDIT_COLOR: hud.RGBA = (255, 236, 160, 255)  # the editor's lines: selected key, unsaved
+
 
 def rgba8(color: Sequence[float]) -> hud.RGBA:
     """A 0..1 colour as the HUD's 0..255 RGBA."""
@@ -166,7 +168,7 @@ def legend(scene: Any, options: ViewOptions, facts: HudFacts) -> list[hud.TextLi
 
 
 def messages(options: ViewOptions) -> list[hud.TextLine]:
-    out = []
+    out = [hud.TextLine(text, EDIT_COLOR) for text in options.edit_lines]
     if options.status:
         out.append(hud.TextLine(options.status, hud.STATUS_COLOR))
     if options.error:

@@ -34,9 +34,9 @@ from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Scratch, Sprites
 from viewer.camera import OrbitCamera, gl_bytes
 from viewer.framebuffers import Box, ObjectLayer, clamp_samples
 from viewer.labels import place_labels
-from viewer.layout import Layout
+from viewer.layout import Layout, framed_view_projection
 from viewer.options import TICK_MODES, ViewOptions
-from viewer.projection import ndc_window, pixels_per_unit, project
+from viewer.projection import pixels_per_unit, project
 from viewer.scene_geometry import (  # re-exported: the names tests and tools know
     CONTROL_MARKER,
     CROWD_MARKER_SCALE,
@@ -83,6 +83,9 @@ LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA
 LABEL_LEADERS = 64  # leader lines at most (one per label)
 LABEL_PANEL: hud.RGBA = (10, 12, 16, 150)  # behind a key label: readable over grid lines
 LABEL_PAD = 2
+EDIT_MARKS = 2  # the editor's rings: the selection and the hover
+HOVER_RING = (1.0, 1.0, 1.0, 0.95)
+SELECTED_RING = (1.0, 0.45, 0.2, 1.0)
 _HULL = dart.hull_points()  # model-space points bounding the dart and its triad
 _INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
 
@@ -155,6 +158,12 @@ class Renderer:
             [(self._quad, "2f", "in_corner"),
              (self._graph_panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)],
         )  # fmt: skip
+        self._marks_vbo = ctx.buffer(reserve=geo.SPRITE_STRIDE * 4 * EDIT_MARKS)
+        self._marks = ctx.vertex_array(
+            self._sprite,
+            [(self._quad, "2f", "in_corner"),
+             (self._marks_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)],
+        )  # fmt: skip
         self.layer_box: Box | None = None  # last frame's, for tests
         self.dot_stride_shown = 1  # last frame's stride, for tests and the HUD
         self.label_boxes: NDArray[np.float64] = np.zeros((0, 4))  # last frame's, for tests
@@ -206,8 +215,10 @@ class Renderer:
             ctx, self._dots_prog, self._quad, g.dots.rows(), (DOT_FORMAT, DOT_ATTRS)
         )
         self._graph = Lines.build(ctx, line, g.graphs)
+        self._graph_keys = Sprites.build(ctx, sprite, self._quad, g.graph_keys)
         self._static = [self._grid, self._axes, self._curve, self._edges, self._keys,
-                        self._controls, self._spacing, self._graph]  # fmt: skip
+                        self._controls, self._spacing, self._graph,
+                        self._graph_keys]  # fmt: skip
         self._label_quads = [self.text.atlas.line(text, Layout(self.size).small_font)
                              for text in g.labels.texts]  # fmt: skip
         self._build_instances(len(g.infos))
@@ -271,11 +282,7 @@ class Renderer:
     def view_projection(self, camera: OrbitCamera, options: ViewOptions) -> NDArray[np.float64]:
         """World → clip space for this frame: the camera's, framed in the part of the frame
         the HUD leaves free."""
-        w, h = self.size
-        vp = camera.view_projection(w / h)
-        if not (options.show_hud and Layout(self.size).has_text):
-            return vp
-        return ndc_window(Layout(self.size).free_rect(True), self.size) @ vp
+        return framed_view_projection(camera, self.size, options.show_hud)
 
     def _focal(self, camera: OrbitCamera, options: ViewOptions) -> float:
         """The vertical focal factor of `view_projection`: the camera's, times the scale
@@ -359,13 +366,26 @@ class Renderer:
         over: list[tuple[bool, Batch | None]] = [
             (options.show_curve, self._curve),
             (options.show_ticks, self._ticks.get(options.tick_mode)),
-            (options.show_polygon, self._controls),
+            (options.show_polygon and not options.hide_handles, self._controls),
             (options.show_keys, self._keys),
         ]
         _draw_shown(under)
         if options.show_spacing and self._spacing is not None:
             self._draw_dots(options, poses, vp, focal)
         _draw_shown(over)
+        self._draw_edit_marks(options)
+
+    def _draw_edit_marks(self, options: ViewOptions) -> None:
+        """The curve editor's rings: the selected key or handle, and what a click would
+        pick (written into a buffer made once; nothing drawn when there are none)."""
+        marks = [(p, c, r) for p, c, r in ((options.selected_point, SELECTED_RING, 9.0),
+                                           (options.hover_point, HOVER_RING, 11.0))
+                 if p is not None]  # fmt: skip
+        if not marks:
+            return
+        rows = np.vstack([geo.sprite_instances([p], r, c, geo.SHAPE_RING) for p, c, r in marks])
+        self._marks_vbo.write(rows.astype("f4").tobytes())
+        self._marks.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(marks))
 
     def _draw_dots(
         self, options: ViewOptions, poses: Any, vp: NDArray[np.float64], focal: float
@@ -644,6 +664,9 @@ class Renderer:
         for batch in (self._graph_axes, self._graph):
             if batch is not None:
                 batch.draw()
+        if self._graph_keys is not None:
+            _u(self._sprite, "u_mvp").write(gl_bytes(unit))
+            self._graph_keys.draw()
         if not self._info:
             return
         s_now = np.asarray(poses.s, dtype=np.float64).reshape(-1)
@@ -669,7 +692,7 @@ class Renderer:
             if obj is not None:
                 obj.release()
         for obj in (self._mesh_vbo, self._graph_panel, self._graph_panel_vbo, self._quad,
-                    self._corners):  # fmt: skip
+                    self._corners, self._marks, self._marks_vbo):  # fmt: skip
             obj.release()
         self._leaders.release()
         self.text.release()

@@ -43,6 +43,8 @@ AXIS_WIDTH = 2.5
 KEY_RADIUS = 5.5
 CROWD_MARKER_SCALE = 0.55  # marker radii in scenes of more than HUD_OBJECTS objects
 CONTROL_RADIUS = 4.5
+GRAPH_KEY_RADIUS = 3.5  # a key on the s(t) graph (drag it sideways to retime the key)
+GRAPH_KEY = (0.95, 0.95, 0.97, 1.0)  # white beads: the graph's yellow is its time cursor
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_BUDGET = 6_000  # frame dots are built for objects until this many are placed
 HUD_OBJECTS = 4  # objects with a line of their own in the HUD (more: a crowd)
@@ -253,6 +255,8 @@ class SceneGeometry:
     labels: KeyLabels
     sizes: tuple[F64, F64]  # (smallest, largest) dart lengths
     mark_scale: float
+    graph_keys: F32 = field(default_factory=lambda: np.zeros((0, geo.SPRITE_STRIDE), np.float32))
+    """The first object's keys on its s(t) graph (unit square): where a key is retimed."""
 
     @property
     def has_controls(self) -> bool:
@@ -295,8 +299,21 @@ def _edges(track: Any) -> LineData:
     return geo.segment_vertices(pts[e[:, 0]], pts[e[:, 1]], POLYGON_WIDTH, POLYGON_EDGE)
 
 
-def _info(track: Any, color: tuple[float, ...], with_graph: bool) -> tuple[ObjectInfo, Any]:
-    """The object's HUD info and, if asked, its s(t) graph polyline (unit square)."""
+def graph_key_marks(track: Any, gt: F64, gs: F64) -> F32:
+    """Sprite rows of the track's keys on its s(t) graph (unit square), each at its key
+    time on the drawn polyline (normalised as hud.graph_points normalises the graph)."""
+    times = np.asarray(track.key_times, dtype=np.float64).reshape(-1) / float(track.rate)
+    times = np.clip(times, float(np.min(gt)), float(np.max(gt)))
+    s_keys = np.interp(times, gt, gs)
+    pts = hud.graph_points(np.r_[gt, times], np.r_[gs, s_keys])[len(gt):]
+    return geo.sprite_instances(pts, GRAPH_KEY_RADIUS, GRAPH_KEY, geo.SHAPE_DISC + geo.OUTLINED)
+
+
+def _info(
+    track: Any, color: tuple[float, ...], with_graph: bool, keys: list[F32] | None = None
+) -> tuple[ObjectInfo, Any]:
+    """The object's HUD info and, if asked, its s(t) graph polyline (unit square); its
+    keys on the graph go to `keys` when given."""
     t_range = (0.0, 0.0)
     graph = None
     if with_graph:
@@ -304,6 +321,8 @@ def _info(track: Any, color: tuple[float, ...], with_graph: bool) -> tuple[Objec
         t_range = (float(np.min(gt)), float(np.max(gt)))
         g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)
         graph = geo.polyline_vertices(g, 2.0, color)
+        if keys is not None:
+            keys.append(graph_key_marks(track, gt, gsv))
     rate, loop = float(getattr(track, "rate", 1.0)), str(getattr(track, "loop", "once"))
     info = ObjectInfo(float(track.length), t_range, (color[0], color[1], color[2]), rate, loop)
     return info, graph
@@ -325,6 +344,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
     keys: list[F32] = []
     controls: list[F32] = []
     infos: list[ObjectInfo] = []
+    graph_keys: list[F32] = []
     first_path = np.zeros((0, 3))
     for i, track in enumerate(objs):
         color = tuple(float(c) for c in track.color)[:3]
@@ -337,7 +357,8 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
         k, c = _markers(track, crowd)
         keys.append(k)
         controls.append(c)
-        info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS)
+        info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS,
+                            graph_keys if i == 0 else None)  # fmt: skip
         if graph is not None:
             graphs.append(graph)
         infos.append(info)
@@ -357,6 +378,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
         labels=key_labels(scene, first_path),
         sizes=object_sizes(scene),
         mark_scale=crowd,
+        graph_keys=stack_sprites(graph_keys),
     )
 
 

@@ -33,6 +33,7 @@ FAMILIES: tuple[str, ...] = tuple(f for _, f, _ in hotkeys.FAMILY_KEYS)
 ALPHAS: tuple[tuple[float, str], ...] = ((0.0, "uniform"), (0.5, "centripetal"), (1.0, "chordal"))
 TIMINGS: tuple[str, ...] = ("keys", "arclength", "parametric")
 """The contract's timing modes; the T key cycles anim's full list when it has one."""
+NOT_EDITABLE = "nothing to edit: this scene has no file to save to"
 MESSAGE_SECONDS = 3.0
 """How long a transient HUD message (reloaded, screenshot path, refused option) stays."""
 
@@ -210,22 +211,51 @@ class Session:
             self.options.error = str(err)
             print(f"reload failed: {err}", file=sys.stderr, flush=True)
             return False
+        self.take_reloaded(base, automatic)
+        return True
+
+    def take_reloaded(self, base: Scene, automatic: bool = False) -> None:
+        """Show a scene read again from the file: the user's view stays unless the file
+        moved the camera."""
         camera_moved = not _same_camera(base.camera, self.base.camera)
+        self.set_base(base)
+        self.options.error = None
+        if camera_moved:
+            self.camera = _orbit_camera(base)
+        name = self.path.name if self.path is not None else "scene"
+        self.say(f"reloaded {name}" + (" (changed on disk)" if automatic else ""))
+
+    def set_base(self, base: Scene) -> None:
+        """Replace the scene as the file says (a reload or an edit): the hotkey overrides
+        are applied again (dropped if the new scene refuses them), `version` goes up, the
+        camera and the clock's time stay."""
         self.base = base
         if not self._apply():
             self.overrides = {}
             self.scene = base
             self.version += 1
-        self.options.error = None
         self.clock.set_timeline(base.duration, base.fps)
         self.clock.set_loop(scene_loop(self.scene))
-        if camera_moved:
-            self.camera = _orbit_camera(base)
-        self.say(f"reloaded {self.path.name}" + (" (changed on disk)" if automatic else ""))
-        return True
 
     def screenshot(self) -> None:
         self.screenshot_requested = True
+
+    # Editing verbs (viewer.edit_session.EditSession implements them; a scene without a
+    # file to write back has nothing to edit)
+    def undo(self) -> None:
+        self.say(NOT_EDITABLE)
+
+    def redo(self) -> None:
+        self.say(NOT_EDITABLE)
+
+    def save(self) -> None:
+        self.say(NOT_EDITABLE)
+
+    def delete_key(self) -> None:
+        self.say(NOT_EDITABLE)
+
+    def lock_axis(self, axis: int) -> None:
+        """X / Y / Z: lock a drag to a world axis (nothing to drag here)."""
 
     def quit(self) -> None:
         self.should_quit = True

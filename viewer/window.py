@@ -9,6 +9,7 @@ importing this module needs no display."""
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import sys
@@ -21,11 +22,14 @@ import numpy as np
 
 from anim.errors import AnimError
 from viewer import hotkeys
+from viewer.edit_session import EditSession, EditView
+from viewer.layout import Layout
 from viewer.session import ALPHAS, FAMILIES, MESSAGE_SECONDS, TIMINGS, Session
 from viewer.watch import FileWatcher
 
 if TYPE_CHECKING:
     from anim.scene import Scene
+    from viewer.renderer import Renderer
 
 # ALPHAS, FAMILIES, MESSAGE_SECONDS, TIMINGS and Session live in viewer.session now; they
 # stay importable from here, as before the split.
@@ -142,19 +146,37 @@ def run_window(
     """
     cfg = config or WindowConfig()
     path = Path(scene_path) if scene_path is not None else None
+    shots = cfg.screenshot_dir or Path.cwd()
+    session: Session
     if scene is None:
-        from anim.scene import DEFAULT_SCENE, load_scene
-
-        path = path or Path(DEFAULT_SCENE)
-        scene = load_scene(path)
+        session = _editing_session(path, shots)
+    else:
+        session = Session(scene, path, screenshot_dir=shots)
     if not has_display():
         raise DisplayError(NO_DISPLAY)
-    session = Session(scene, path, screenshot_dir=cfg.screenshot_dir or Path.cwd())
     session.clock.set_speed(cfg.speed)
     session.clock.seek(cfg.start)
     if cfg.paused:
         session.clock.pause()
     return _Window(session, cfg).run()
+
+
+def _editing_session(path: Path | None, shots: Path) -> Session:
+    """The scene file open in the curve editor (viewer.edit_session). The default scene
+    (no path) is the one packaged with inbetween: Ctrl+S saves a copy into the current
+    folder. A bad file raises load_scene's SceneError, as without the editor."""
+    from anim.scene import DEFAULT_SCENE, load_scene
+    from viewer.edit_session import EditSession
+    from viewer.editor import Editor
+
+    path = path or Path(DEFAULT_SCENE)
+    packaged = path.resolve() == Path(DEFAULT_SCENE).resolve()
+    try:
+        return EditSession(Editor.open(path, packaged=packaged), screenshot_dir=shots)
+    except (AnimError, UnicodeDecodeError) as err:
+        scene = load_scene(path)  # the file's own error, in load_scene's words
+        logging.getLogger(__name__).warning("%s: opened without editing: %s", path, err)
+        return Session(scene, path, screenshot_dir=shots)
 
 
 class _Window:
@@ -170,6 +192,10 @@ class _Window:
         self._dirty = True  # input arrived since the last frame: draw even when paused
         self._samples = 0
         self._exit_code = 0
+        self._renderer: Renderer | None = None
+        self._editing = False  # the left drag edits (a key, handle or s(t) key), no orbit
+        self._edit_to: tuple[float, float] | None = None  # drag motion not yet applied
+        self._hover_stale = False  # the cursor moved: pick the hover again next frame
 
     # -- setup ------------------------------------------------------------------------
     def _open(self) -> Any:
@@ -216,7 +242,10 @@ class _Window:
         if name is None or action == glfw.RELEASE:
             return
         shift = bool(mods & glfw.MOD_SHIFT)
-        hotkeys.dispatch(self.session, name, shift=shift, repeat=action == glfw.REPEAT)
+        ctrl = bool(mods & glfw.MOD_CONTROL)
+        self._apply_edit_motion(win)  # a key acts on the drag as far as the mouse went
+        hotkeys.dispatch(self.session, name, shift=shift, repeat=action == glfw.REPEAT,
+                         ctrl=ctrl)  # fmt: skip
         self._dirty = True
         if self.session.should_quit:
             glfw.set_window_should_close(win, True)
@@ -231,14 +260,87 @@ class _Window:
             # not where it is now: querying would race a fast drag.
             if self._cursor is None:
                 self._cursor = glfw.get_cursor_pos(win)
+            if button == glfw.MOUSE_BUTTON_LEFT:
+                self._editing = self._press_edit(win, bool(mods & glfw.MOD_CONTROL))
         elif action == glfw.RELEASE and button == self._drag:
             self._drag = None
+            if self._editing:
+                self._apply_edit_motion(win)
+                self._editing = False
+                session = self.session
+                if isinstance(session, EditSession):
+                    session.release()
+
+    # -- editing (viewer.edit_session) ------------------------------------------------------
+    def _fb_cursor(self, win: Any, cursor: tuple[float, float]) -> tuple[float, float]:
+        """Window cursor → framebuffer pixels (HiDPI: the framebuffer's scale)."""
+        import glfw
+
+        ww, wh = glfw.get_window_size(win)
+        fw, fh = glfw.get_framebuffer_size(win)
+        return cursor[0] * fw / max(ww, 1), cursor[1] * fh / max(wh, 1)
+
+    def _edit_view(self) -> EditView | None:
+        """This frame's view for picking: the renderer's own view-projection and inset."""
+        renderer, session = self._renderer, self.session
+        if renderer is None:
+            return None
+        vp = renderer.view_projection(session.camera, session.options)
+        camera = session.camera
+        forward = np.asarray(camera.target, dtype=np.float64) - camera.eye
+        infos = renderer.geometry.infos
+        inset = None
+        if session.options.show_graph and infos and infos[0].t_range[1] > infos[0].t_range[0]:
+            t0, t1 = infos[0].t_range
+            inset = (Layout(renderer.size).graph_rect(), (t0 * infos[0].rate, t1 * infos[0].rate))
+        return EditView(vp, renderer.size, forward, inset)
+
+    def _press_edit(self, win: Any, ctrl: bool) -> bool:
+        """A left press: True if the editor took it (drag or insert), False to orbit."""
+        session, view = self.session, self._edit_view()
+        if not isinstance(session, EditSession) or view is None or self._cursor is None:
+            return False
+        return session.press(self._fb_cursor(win, self._cursor), view, ctrl)
+
+    def _apply_edit_motion(self, win: Any) -> None:
+        """The drag's latest cursor, once per frame however many motion events came, with
+        Shift (fine) and Ctrl (snap) as they are now."""
+        import glfw
+
+        session, to = self.session, self._edit_to
+        self._edit_to = None
+        if to is None or not isinstance(session, EditSession):
+            return
+
+        def held(*keys: int) -> bool:
+            return any(glfw.get_key(win, k) == glfw.PRESS for k in keys)
+
+        fine = held(glfw.KEY_LEFT_SHIFT, glfw.KEY_RIGHT_SHIFT)
+        snap = held(glfw.KEY_LEFT_CONTROL, glfw.KEY_RIGHT_CONTROL)
+        session.drag_to(self._fb_cursor(win, to), fine, snap)
+
+    def _update_hover(self, win: Any) -> None:
+        session = self.session
+        if not self._hover_stale or not isinstance(session, EditSession):
+            return
+        self._hover_stale = False
+        view = self._edit_view()
+        if view is not None and self._cursor is not None and self._drag is None:
+            before = session.hovered
+            hit = session.hover_at(self._fb_cursor(win, self._cursor), view)
+            if (hit is None) != (before is None) or (hit is not None and before is not None
+                                                     and hit.id != before.id):  # fmt: skip
+                self._dirty = True
 
     def _on_cursor(self, win: Any, x: float, y: float) -> None:
         import glfw
 
         last, self._cursor = self._cursor, (x, y)
+        if self._editing:
+            self._edit_to, self._dirty = (x, y), True
+            return
         if self._drag is None or last is None:
+            self._hover_stale = True
             return
         dx, dy = x - last[0], y - last[1]
         self._dirty = True
@@ -267,6 +369,8 @@ class _Window:
             fb_size = _fb_size(glfw, win)
             self._samples = DEFAULT_SAMPLES if self.cfg.samples is None else self.cfg.samples
             renderer = Renderer(ctx, self.session.scene, fb_size, samples=self._samples)
+            self._renderer = renderer
+            saves = 0
             built, shown = self.session.version, self.session.scene
             screen = ctx.detect_framebuffer(0)
             watcher = (
@@ -292,6 +396,12 @@ class _Window:
                     fb_size = size
                     renderer.resize(size)
                     screen = ctx.detect_framebuffer(0)
+                self._apply_edit_motion(win)
+                self._update_hover(win)
+                if isinstance(self.session, EditSession) and self.session.saves != saves:
+                    saves = self.session.saves  # our own write: watch the file from here on
+                    if watcher is not None and self.session.path is not None:
+                        watcher = FileWatcher(self.session.path)
                 if watcher is not None and watcher.changed():
                     self.session.reload(automatic=True)
                 if self.session.version != built:
@@ -333,6 +443,7 @@ class _Window:
                 if self._done():
                     break
         finally:
+            self._renderer = None
             if renderer is not None:
                 renderer.release()
             glfw.destroy_window(win)
