@@ -331,7 +331,7 @@ class Editor:
             except EditError:
                 self.selected = None
         if self.dirty:
-            out.append("● unsaved changes (Ctrl+S saves)")
+            out.append("* unsaved changes (Ctrl+S saves)")  # ASCII: the HUD font has no dot
         if self.message:
             out.append(self.message)
         return out
@@ -339,7 +339,8 @@ class Editor:
     def _describe(self, s: Selection) -> str:
         k = key_data(self.data, s.obj, s.key)
         x, y, z = (float(v) for v in k["p"])
-        text = (f"{object_label(self.data, s.obj)} key {s.key}: t = {float(k['t']):.3f} s, "
+        text = (f"{object_label(self.data, s.obj)} key {s.key} (P{s.key + 1}): "
+                f"t = {float(k['t']):.3f} s, "
                 f"p = ({x:.3f}, {y:.3f}, {z:.3f})")
         if edit.family(self.data, s.obj) == "bezier":
             text += f", handles {edit.handle_type(self.data, s.obj, s.key)}"
