@@ -122,8 +122,10 @@ def test_drag_a_key_save_undo_save_and_quit(display: str, scene_file: Path, tmp_
         (tmp_path / "orig.toml").write_text(original, encoding="utf-8")
         assert others == [_key_p(tmp_path / "orig.toml", k) for k in range(6) if k != KEY]
 
+        time.sleep(1.0)  # long enough for the file watcher to see the save
         v.keys("ctrl+z")
         v.expect(r"^undo$")
+        assert not any("reloaded" in line for line in v.seen), "the window reloaded its own save"
         v.keys("ctrl+s")
         v.expect(r"^saved ")
         assert tomllib.loads(scene_file.read_text(encoding="utf-8")) == tomllib.loads(original)

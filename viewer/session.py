@@ -230,7 +230,7 @@ class Session:
         are applied again (dropped if the new scene refuses them), `version` goes up, the
         camera and the clock's time stay."""
         self.base = base
-        if not self._apply():
+        if not (self.overrides and self._apply()):  # no overrides: show it as it is
             self.overrides = {}
             self.scene = base
             self.version += 1
