@@ -100,7 +100,13 @@ def test_grid_lies_below_the_scene_and_covers_it(lo, size, up) -> None:
     others = [i for i in range(3) if i != ax]
     assert np.all(pts[:, others].min(axis=0) <= lo[others])
     assert np.all(pts[:, others].max(axis=0) >= hi[others])
-    assert major.any() or len(major) < 5
+    # every fifth line is major: on each axis, any 5 neighbouring lines hold one (an axis
+    # with fewer lines may have none; the old oracle counted both axes together)
+    for ax_i in others:
+        along = s[:, ax_i] == e[:, ax_i]
+        assert major[along].any() or along.sum() < 5
+        k = np.rint(s[along, ax_i] / step).astype(int)
+        np.testing.assert_array_equal(major[along], k % 5 == 0)
     # lines are spaced by exactly `step`
     xs = np.unique(np.round(s[:, others[0]][s[:, others[0]] == e[:, others[0]]] / step, 6))
     np.testing.assert_allclose(np.diff(xs), 1.0)
@@ -158,22 +164,6 @@ def test_graph_points_fill_the_unit_square() -> None:
         hud.graph_points([0.0], [0.0])
 
 
-def test_text_image_is_repeatable_and_only_inside_its_panel() -> None:
-    lines = [hud.TextLine("t = 1.234 s"), hud.TextLine("error: boom", hud.ERROR_COLOR)]
-    a = hud.draw_text_image(lines, (300, 80))
-    b = hud.draw_text_image(lines, (300, 80))
-    np.testing.assert_array_equal(a, b)
-    assert a.shape == (80, 300, 4)
-    alpha = a[:, :, 3]
-    cols = np.nonzero(alpha.any(axis=0))[0]
-    assert cols.max() < 300 - 50  # the panel is fitted to the text, not full width
-    # the error line is drawn in the error colour (red dominates there)
-    err = a[30:50, :, :3].astype(int)
-    red = (err[:, :, 0] > 200) & (err[:, :, 1] < 150)
-    assert red.sum() > 20
-    assert not hud.draw_text_image([], (10, 10)).any()
-
-
 @given(st.floats(0.1, 100.0), st.floats(1e-5, 1e-2))
 def test_thin_polyline_keeps_circle_chords_within_tolerance(radius, rel_tol) -> None:
     a = np.linspace(0, 2 * np.pi, 20001)
@@ -196,24 +186,6 @@ def test_thin_polyline_keeps_corners_and_caps_chord_length() -> None:
     assert any(np.allclose(k, [10, 0, 0]) for k in kept)  # the corner
     assert np.linalg.norm(np.diff(kept, axis=0), axis=1).max() <= 2.5 + 0.011
     assert len(kept) <= 12
-
-
-def test_tab_starts_an_aligned_second_column() -> None:
-    lines = [hud.TextLine("A\tfirst"), hud.TextLine("Shift+Right\tsecond")]
-    img = hud.draw_text_image(lines, (400, 60), panel_color=(0, 0, 0, 0))
-    ink = img[:, :, 3] > 100
-    rows = [ink[8:27], ink[27:46]]
-
-    def gaps(r: np.ndarray) -> list[int]:
-        cols = np.nonzero(r.any(axis=0))[0]
-        jumps = np.nonzero(np.diff(cols) > 12)[0]
-        return [int(cols[j + 1]) for j in jumps]
-
-    # both descriptions start at one x (up to the glyphs' own side bearings)
-    assert abs(gaps(rows[0])[-1] - gaps(rows[1])[-1]) <= 2
-    assert gaps(rows[0])[-1] > 80  # past the longer key, not right after 'A'
-    help_lines = hud.help_text([("Space", "play / pause")])
-    assert help_lines[1].text == "Space\tplay / pause"
 
 
 @given(
@@ -244,10 +216,11 @@ def test_hull_points_hold_every_dart_vertex_and_the_triad() -> None:
 
 def test_characters_the_font_lacks_fall_back_to_their_base_letter() -> None:
     """Pillow's built-in font has no "é": before, "Bézier" showed a missing-glyph box."""
-    np.testing.assert_array_equal(hud.text_alpha("Bézier", 15), hud.text_alpha("Bezier", 15))
+    cache = hud.glyph_cache(15)
+    np.testing.assert_array_equal(cache.glyph("é")[0], cache.glyph("e")[0])
     box = hud.glyph_cache(15).glyph("\uffff")[0]
     for ch in "é→Δ":
         mask = hud.glyph_cache(15).glyph(ch)[0]
         assert not (mask.shape == box.shape and np.array_equal(mask, box))
     # characters the font has are its own (not replaced)
-    assert not np.array_equal(hud.text_alpha("°", 15), hud.text_alpha("?", 15))
+    assert not np.array_equal(cache.glyph("°")[0], cache.glyph("?")[0])

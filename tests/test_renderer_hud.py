@@ -92,28 +92,6 @@ def test_title_says_what_the_graph_shows() -> None:
     assert choices[1] == "s(t)"  # 106 px: the short form
 
 
-@given(
-    st.tuples(*[st.integers(0, 255) for _ in range(3)]),
-    st.tuples(*[st.integers(0, 255) for _ in range(4)]),
-    st.integers(0, 255),
-)
-def test_text_over_panel_is_straight_alpha_over(color, panel, a) -> None:
-    """draw_text_image's integer blend = the float "over" for straight alpha, within 1."""
-    out = hud._over(
-        np.array(color, dtype=np.uint32),
-        np.array([[a]], dtype=np.uint32),
-        np.array(panel, dtype=np.uint32),
-    )[0, 0].astype(float)
-    ca, pa = a / 255.0, panel[3] / 255.0
-    alpha = ca + pa * (1 - ca)
-    assert out[3] == pytest.approx(255 * alpha, abs=0.51)
-    if alpha > 0:
-        rgb = (np.array(color) * ca + np.array(panel[:3]) * pa * (1 - ca)) / alpha
-        np.testing.assert_allclose(out[:3], rgb, atol=0.51)
-    else:
-        np.testing.assert_array_equal(out[:3], 0)
-
-
 def _hud_only(ctx: moderngl.Context, scene: Any, **opt: Any) -> Any:
     size = (1280, 720)
     fbo = framebuffer(ctx, size)

@@ -220,9 +220,11 @@ def test_object_sizes_scale_with_the_scene_and_ignore_where_it_is(keys, k, shift
     # a dart is never longer than OBJECT_PATH_SCALE of its own keys' box (when it has one)
     own = np.array([np.linalg.norm(np.ptp(b, axis=0)) for b in boxes])
     diag = np.linalg.norm(np.ptp(np.vstack(boxes), axis=0))
-    scale = sg.OBJECT_CROWD_PATH if sg.is_crowd(len(boxes)) else sg.OBJECT_PATH_SCALE
-    limit = np.maximum(scale * own, sg.OBJECT_MIN_SIZE * diag)
-    assert np.all((own == 0) | (largest <= limit * (1 + 1e-9)))
+    if sg.is_crowd(len(boxes)):
+        limit = np.maximum(sg.OBJECT_CROWD_PATH * own, sg.OBJECT_MIN_SIZE * diag)
+    else:
+        limit = np.maximum(sg.OBJECT_PATH_SCALE * own, sg.OBJECT_STILL_SCALE * diag)
+    assert np.all(largest <= limit * (1 + 1e-9) + atol)
 
 
 def test_crowd_darts_are_shorter_than_the_gap_to_their_neighbours(crowd) -> None:

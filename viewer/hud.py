@@ -1,8 +1,8 @@
-"""The heads-up display: text drawn with Pillow into a texture, and the s(t) inset graph.
+"""The heads-up display's pieces: text lines and colours, glyphs, the s(t) inset's geometry.
 
 Text uses Pillow's built-in font (`ImageFont.load_default(size=...)`), the same on every
-machine, so offscreen frames are repeatable. A `TextLayer` owns one texture of fixed size
-and rewrites it in place only when its text changes.
+machine, so offscreen frames are repeatable. Each glyph is drawn by Pillow once
+(`GlyphCache`) and packed into the text room's atlas (`viewer.text`).
 """
 
 from __future__ import annotations
@@ -11,9 +11,7 @@ import unicodedata
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
 
-import moderngl
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageDraw, ImageFont
@@ -113,171 +111,6 @@ def glyph_cache(font_size: int) -> GlyphCache:
     return GlyphCache(font_size)
 
 
-@lru_cache(maxsize=512)
-def text_alpha(text: str, font_size: int) -> NDArray[np.uint8]:
-    """Coverage (glyph height, text width) of one line, cached: HUD lines that did not
-    change since the last frame cost nothing to redraw."""
-    cache = glyph_cache(font_size)
-    alpha = np.zeros((cache.height, max(cache.line_width(text), 1) + 4), dtype=np.uint8)
-    cache.paste(alpha, text, 0, 0)
-    alpha.flags.writeable = False
-    return alpha
-
-
-def _line_alphas(lines: Sequence[TextLine], font_size: int) -> list[NDArray[np.uint8]]:
-    """Coverage of every line; a tab starts a second column, aligned across all lines."""
-    split = [line.text.split("\t", 1) for line in lines]
-    lefts = [text_alpha(parts[0], font_size) for parts in split]
-    tabbed = [len(parts) == 2 for parts in split]
-    if not any(tabbed):
-        return lefts
-    tab_x = max(a.shape[1] for a, t in zip(lefts, tabbed, strict=True) if t) + 16
-    out: list[NDArray[np.uint8]] = []
-    for parts, left in zip(split, lefts, strict=True):
-        if len(parts) == 1:
-            out.append(left)
-            continue
-        right = text_alpha(parts[1], font_size)
-        both = np.zeros((left.shape[0], tab_x + right.shape[1]), dtype=np.uint8)
-        both[:, : left.shape[1]] = left
-        both[:, tab_x:] = right
-        out.append(both)
-    return out
-
-
-def panel_size(lines: Sequence[TextLine], font_size: int = 15, pad: int = 8) -> tuple[int, int]:
-    """(width, height) in pixels of the panel `draw_text_image` draws for these lines."""
-    if not lines:
-        return 0, 0
-    width = max(a.shape[1] - 4 for a in _line_alphas(lines, font_size))
-    return width + 2 * pad, (font_size + 4) * len(lines) + 2 * pad - 4
-
-
-def draw_text_image(
-    lines: Sequence[TextLine],
-    size: tuple[int, int],
-    font_size: int = 15,
-    pad: int = 8,
-    panel_color: RGBA = PANEL_COLOR,
-) -> NDArray[np.uint8]:
-    """An (H, W, 4) RGBA image: a translucent panel fitted to the text, text on top.
-
-    A tab in a line starts a second column (aligned across the lines). Everything outside
-    the panel is fully transparent; lines that do not fit are cut.
-    """
-    w, h = size
-    out = np.zeros((h, w, 4), dtype=np.uint8)
-    if not lines:
-        return out
-    step = font_size + 4
-    pw, ph = panel_size(lines, font_size, pad)
-    panel_w, panel_h = min(w, pw), min(h, ph)
-    panel = np.asarray(panel_color, dtype=np.uint32)
-    out[:panel_h, :panel_w] = panel_color
-    for i, (line, alpha) in enumerate(zip(lines, _line_alphas(lines, font_size), strict=True)):
-        y = pad + i * step
-        if y >= panel_h:
-            break
-        y1 = min(y + alpha.shape[0], panel_h)
-        x1 = min(pad + alpha.shape[1], panel_w)
-        if x1 <= pad:
-            continue
-        if "\t" in line.text:  # columns depend on the other lines: not cached
-            a = alpha[: y1 - y, : x1 - pad].astype(np.uint32)
-            out[y:y1, pad:x1] = _over(np.asarray(line.color[:3], dtype=np.uint32), a, panel)
-        else:
-            rgba = _line_image(line.text, font_size, line.color, tuple(panel_color))
-            out[y:y1, pad:x1] = rgba[: y1 - y, : x1 - pad]
-    return out
-
-
-@lru_cache(maxsize=512)
-def _line_image(text: str, font_size: int, color: RGBA, panel_color: RGBA) -> NDArray[np.uint8]:
-    """One line's text over the panel colour, cached: a HUD line that did not change since
-    the last frame (most of them) costs a copy, not a blend."""
-    a = text_alpha(text, font_size).astype(np.uint32)
-    img: NDArray[np.uint8] = _over(
-        np.asarray(color[:3], dtype=np.uint32), a, np.asarray(panel_color, dtype=np.uint32)
-    )
-    img.flags.writeable = False
-    return img
-
-
-def _over(color: NDArray[np.uint32], a: NDArray[np.uint32], panel: NDArray[np.uint32]) -> Any:
-    """Text of `color` with coverage `a` (0..255) over the RGBA `panel`, straight (not
-    premultiplied) alpha as the HUD shader blends it, in integers (same on every machine).
-    A transparent panel gives the text colour itself with alpha = coverage."""
-    pa = panel[3]
-    wa = a * 255  # text weight, scaled by 255
-    wp = pa * (255 - a)  # panel weight
-    total = wa + wp  # output alpha * 255
-    safe = np.maximum(total, 1)
-    rgb = (color[None, None, :] * wa[:, :, None] + panel[None, None, :3] * wp[:, :, None]) + (
-        safe[:, :, None] // 2
-    )
-    rgb = np.where(total[:, :, None] > 0, rgb // safe[:, :, None], 0)
-    alpha = (total + 127) // 255
-    return np.concatenate([rgb, alpha[:, :, None]], axis=2).astype(np.uint8)
-
-
-class TextLayer:
-    """A fixed-size RGBA texture holding rendered text, rewritten only on change."""
-
-    def __init__(
-        self,
-        ctx: moderngl.Context,
-        size: tuple[int, int],
-        font_size: int = 15,
-        panel_color: RGBA = PANEL_COLOR,
-    ):
-        self.size = size
-        self.panel_color = panel_color
-        self.font_size = font_size
-        self.texture = ctx.texture(size, 4)
-        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._lines: tuple[TextLine, ...] | None = None
-        self.writes = 0
-        self.content_size = (0, 0)  # the visible panel, <= size
-
-    def set_lines(self, lines: Sequence[TextLine]) -> bool:
-        """Show `lines`; re-renders and uploads only if they differ. Returns True if written."""
-        key = tuple(lines)
-        if key == self._lines:
-            return False
-        self._lines = key
-        pw, ph = panel_size(key, self.font_size)
-        self.content_size = (min(pw, self.size[0]), min(ph, self.size[1]))
-        if self.content_size[0] > 0 and self.content_size[1] > 0:
-            # only the panel's pixels are uploaded and drawn (see `uv_scale`)
-            img = draw_text_image(key, self.content_size, self.font_size, 8, self.panel_color)
-            self.texture.write(img.tobytes(), viewport=(0, 0, *self.content_size))
-        self.writes += 1
-        return True
-
-    def set_font_size(self, size: int) -> None:
-        """Change the text size; the next `set_lines` re-renders."""
-        if size != self.font_size:
-            self.font_size = size
-            self._lines = None
-
-    @property
-    def empty(self) -> bool:
-        return not self._lines or min(self.content_size) <= 0
-
-    @property
-    def uv_scale(self) -> tuple[float, float]:
-        """The part of the texture the current panel fills."""
-        return self.content_size[0] / self.size[0], self.content_size[1] / self.size[1]
-
-    def release(self) -> None:
-        self.texture.release()
-
-
-def font_size_for(height: int) -> int:
-    """HUD text size for a framebuffer height: smaller text in small frames."""
-    return 15 if height >= 540 else 13 if height >= 360 else 11
-
-
 def help_text(help_lines: Sequence[tuple[str, str]]) -> list[TextLine]:
     """The help overlay's lines from a (key, description) table."""
     if not help_lines:
@@ -320,11 +153,12 @@ def graph_panel_rect(viewport: tuple[int, int]) -> tuple[float, float, float, fl
     return Layout((int(viewport[0]), int(viewport[1]))).graph_panel_rect()
 
 
-def fit_title(choices: Sequence[str], width: float, font_size: int, pad: int = 8) -> str:
+def fit_title(choices: Sequence[str], width: float, font_size: int) -> str:
     """The first (longest, most informative) of `choices` whose text fits `width` pixels
     (the graph's width); the last one if none does."""
+    cache = glyph_cache(font_size)
     for text in choices:
-        if panel_size([TextLine(text)], font_size, pad)[0] - 2 * pad <= width:
+        if cache.line_width(text) <= width:
             return text
     return choices[-1] if choices else ""
 

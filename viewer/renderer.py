@@ -562,9 +562,7 @@ class Renderer:
         x, _, gw, _ = layout.graph_rect()
         _, py, _, ph = layout.graph_panel_rect()
         font = layout.small_font
-        choices = self._title_choices()
-        fits = (c for c in choices if self.text.atlas.line(c, font)[1] <= gw)
-        text = next(fits, choices[-1])
+        text = hud.fit_title(self._title_choices(), gw, font)
         top = self.size[1] - (py + ph)
         origin = (round(x), round(top + (layout.graph_title - font) / 2 - 1))
         step = font + 2

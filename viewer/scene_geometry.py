@@ -53,7 +53,8 @@ LABEL_PATH_SAMPLES = 160  # points per labelled curve that labels keep clear of
 # Dart length: OBJECT_FRAME_FRACTION of the frame diagonal on screen (see
 # `viewer.renderer.screen_sizes`), clamped to [smallest, largest] world lengths:
 # never below OBJECT_MIN_SIZE of the scene diagonal; with few objects never above
-# OBJECT_PATH_SCALE of the object's own key box (a small loop keeps a small dart); in a
+# OBJECT_PATH_SCALE of the object's own key box (a small loop keeps a small dart) or
+# OBJECT_STILL_SCALE of the scene's, whichever is larger; in a
 # crowd never above OBJECT_CROWD_SCALE of the scene, OBJECT_CROWD_PATH of its own box
 # and OBJECT_SPACING_SCALE of the distance to the nearest other object, so darts never
 # hide the paths they fly along.
@@ -63,6 +64,7 @@ OBJECT_CROWD_SCALE = 0.09
 OBJECT_CROWD_PATH = 0.3
 OBJECT_SPACING_SCALE = 0.4
 OBJECT_MIN_SIZE = 1e-3
+OBJECT_STILL_SCALE = 0.05  # an object that hardly moves still gets this share of the scene
 
 
 def curve_color(color: Sequence[float]) -> tuple[float, float, float, float]:
@@ -102,16 +104,15 @@ def object_sizes(scene: Any) -> tuple[F64, F64]:
     own_hi = np.array([k.max(axis=0) for k in keys])
     own = np.linalg.norm(own_hi - own_lo, axis=1)
     smallest = np.full(len(objs), OBJECT_MIN_SIZE * diag)
+    # every cap is continuous in the keys (a path shrinking to a point never jumps)
     if not is_crowd(len(objs)):
-        largest = np.where(own > 0.0, OBJECT_PATH_SCALE * own, OBJECT_CROWD_SCALE * diag)
+        largest = np.maximum(OBJECT_PATH_SCALE * own, OBJECT_STILL_SCALE * diag)
         return smallest, np.maximum(largest, smallest)
-    size = np.full(len(objs), OBJECT_CROWD_SCALE * diag)
-    size = np.where(own > 0.0, np.minimum(size, OBJECT_CROWD_PATH * own), size)
+    size = np.minimum(OBJECT_CROWD_SCALE * diag, np.maximum(OBJECT_CROWD_PATH * own, smallest))
     centre = (own_lo + own_hi) / 2.0
     d = np.linalg.norm(centre[:, None, :] - centre[None, :, :], axis=2)
     np.fill_diagonal(d, np.inf)
-    nearest = d.min(axis=1)
-    size = np.where(nearest > 0.0, np.minimum(size, OBJECT_SPACING_SCALE * nearest), size)
+    size = np.minimum(size, OBJECT_SPACING_SCALE * d.min(axis=1))
     return smallest, np.maximum(size, smallest)
 
 
