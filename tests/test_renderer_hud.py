@@ -12,8 +12,6 @@ import moderngl
 import numpy as np
 import pytest
 from glsupport import NOTHING, framebuffer, load
-from hypothesis import given
-from hypothesis import strategies as st
 
 from viewer import hud
 from viewer.camera import OrbitCamera

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from glsupport import framebuffer, read_rgb
 
-from viewer import hud
 from viewer import geometry as geo
+from viewer import hud
 from viewer.shaderlib import get_program
 from viewer.text import GlyphAtlas, TextBatch, text_block
 
