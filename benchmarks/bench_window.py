@@ -2,11 +2,11 @@
 
 Runs the real viewer (python -m viewer.view_cli) in subprocesses on a private Xvfb (or
 the DISPLAY already set) and prints a table:
-  fps / mean / p50 / p99 frame time over a timed run of the default scene at 1280×720,
-  time from process start to the first frame on screen — measured from outside (Popen
-  until the viewer prints "first frame") and inside (/proc start time, as the viewer
-  reports it).
-Goals (issue 5): fps ≥ 60, start-up ≤ 1.5 s.
+  fps / mean / p50 / p99 frame time over a timed run of the default scene (the lecture)
+  and of the 100-object crowd (scenes/crowd.json) at 1280×720, time from process start
+  to the first frame on screen — measured from outside (Popen until the viewer prints
+  "first frame") and inside (/proc start time, as the viewer reports it).
+Goals (issue 10): lecture ≥ 120 fps, crowd ≥ 60 fps; start-up ≤ 1.5 s (issue 5).
 
     python benchmarks/bench_window.py [--seconds 5] [--runs 3] [--size 1280x720]
 """
@@ -34,13 +34,17 @@ STATS_FIELDS = ("frames", "fps", "mean_ms", "p50_ms", "p99_ms", "max_ms", "first
 STATS = re.compile("stats: " + " ".join(rf"{name}=([\d.na]+)" for name in STATS_FIELDS))
 
 
+CROWD = str(ROOT / "scenes" / "crowd.json")
+
+
 def one_run(
-    display: str, size: str, seconds: float, samples: int | None, vsync: bool
+    display: str, size: str, seconds: float, samples: int | None, vsync: bool,
+    scene: str | None = None,
 ) -> dict[str, float]:
     """Start the viewer, time its first frame from outside, parse its own stats line."""
     env = {**os.environ, "DISPLAY": display}
     env.pop("WAYLAND_DISPLAY", None)
-    cmd = [sys.executable, "-m", "viewer.view_cli", "--size", size,
+    cmd = [sys.executable, "-m", "viewer.view_cli", *([scene] if scene else []), "--size", size,
            "--quit-after", str(seconds), "--stats", "--no-watch"]  # fmt: skip
     if samples is not None:
         cmd += ["--samples", str(samples)]
@@ -82,12 +86,13 @@ def main() -> int:
         xvfb = Xvfb(screen="1920x1080x24")
         display = xvfb.start()
     try:
-        configs: list[tuple[str, int | None, bool]] = [
-            ("default (4x MSAA on the objects)", None, True),
-            ("no MSAA", 0, True),
-            ("no MSAA, swap interval 0", 0, False),
+        configs: list[tuple[str, int | None, bool, str | None]] = [
+            ("lecture (4x MSAA objects)", None, True, None),
+            ("lecture, no MSAA", 0, True, None),
+            ("lecture, no MSAA, swap 0", 0, False, None),
+            ("crowd (4x MSAA objects)", None, True, CROWD),
         ]
-        print(f"inbetween view, default scene, {args.size}, {args.seconds:g} s per run, "
+        print(f"inbetween view, lecture and crowd, {args.size}, {args.seconds:g} s per run, "
               f"{args.runs} runs each, DISPLAY={display}, {os.cpu_count()} CPUs")  # fmt: skip
         cols = ("configuration", "MSAA", "fps", "mean ms", "p50 ms", "p99 ms", "max ms",
                 "CPU ms/frame", "1st frame (in)", "1st frame (out)")  # fmt: skip
@@ -96,8 +101,8 @@ def main() -> int:
                           for i, (c, w) in enumerate(zip(cols, widths, strict=True)))  # fmt: skip
         print(header)
         print("-" * len(header))
-        for name, samples, vsync in configs:
-            runs = [one_run(display, args.size, args.seconds, samples, vsync)
+        for name, samples, vsync, scene in configs:
+            runs = [one_run(display, args.size, args.seconds, samples, vsync, scene)
                     for _ in range(args.runs)]  # fmt: skip
 
             def med(key: str, rs: list[dict[str, float]] = runs) -> float:
@@ -109,7 +114,8 @@ def main() -> int:
                      f"{med('first_frame_s'):.3f} s", f"{med('outside_s'):.3f} s"]  # fmt: skip
             row = [c.rjust(w) for c, w in zip(cells, widths[1:], strict=True)]
             print(" ".join([name.ljust(widths[0]), *row]))
-        print("medians over runs; goals: fps >= 60, first frame <= 1.5 s; "
+        print("medians over runs; goals: lecture >= 120 fps, crowd >= 60 fps, "
+              "first frame <= 1.5 s; "
               f"load average now {os.getloadavg()[0]:.2f} (others' work slows these runs)")
     finally:
         if xvfb is not None:
