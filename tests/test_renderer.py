@@ -368,7 +368,7 @@ def test_spacing_dots_keep_apart_on_screen_and_the_ones_near_now_stand_out(
     rend, target, scene
 ) -> None:
     """Before: a dot at every frame, merged into one band at the default zoom. Now every
-    stride-th frame's dot (drawn dots MIN_DOT_GAP apart on average), and every frame's
+    stride-th frame's dot (drawn dots MIN_DOT_GAP apart, slow stretches too), and every frame's
     dot near the current time, larger and brighter."""
     cam = cam_of(scene)
     opt = ViewOptions(**{**NOTHING, "show_spacing": True})
@@ -379,9 +379,12 @@ def test_spacing_dots_keep_apart_on_screen_and_the_ones_near_now_stand_out(
     frames = track.spacing(scene.fps)
     dots = project(cam, frames)
     gaps = np.linalg.norm(np.diff(dots, axis=0), axis=1)
-    assert stride * gaps.mean() >= rmod.MIN_DOT_GAP
+    typical = np.percentile(gaps[gaps > 0], 10)  # slow stretches' spacing on screen
+    # (the renderer measures it at the scene centre's depth: within a factor 1.5 here)
+    assert stride * typical >= rmod.MIN_DOT_GAP / 1.5
     if stride > 1:  # the stride is the smallest that keeps them apart
-        assert (stride - 1) * gaps.mean() < rmod.MIN_DOT_GAP * 1.5
+        smaller = max(s for s in rmod.DOT_STRIDES if s < stride)
+        assert smaller * typical < rmod.MIN_DOT_GAP * 1.5
     pose = scene.evaluate(t)
     reach = pose.speed[0] * rmod.NEAR_FRAMES / scene.fps
     ds = np.abs(np.asarray(rend.geometry.dots.s) - pose.s[0])

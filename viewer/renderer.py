@@ -7,7 +7,7 @@ size, `overlays` writes the HUD's text, `labels` places the key labels, `text` d
 text from one glyph atlas, and `framebuffers` owns the objects' (MSAA) layer.
 
 A frame is three passes into the caller's target, the same for the window and offscreen
-capture: lines and marks (grid, axes, polygon, frame dots, curve, ticks, markers)
+capture: lines and marks (grid, axes, polygon, curve, frame dots, ticks, markers)
 single-sampled back to front, each with its own anti-aliasing; the objects (lit meshes,
 instanced, which need a depth buffer and gain from MSAA) in a layer of their own, cleared,
 drawn and resolved only inside the box they cover, then laid over the lines; the 2-D
@@ -72,10 +72,10 @@ LEADER = (1.0, 0.84, 0.25, 0.7)
 NEAR_DOT = (1.0, 1.0, 1.0, 1.0)
 TRIAD_WIDTH = 2.0
 MITER_LIMIT = 1.5  # as in shaders/line.vert
-SPACING_RADIUS = 2.6  # drawn under the 3 px curve: 1 px shows each side
+SPACING_RADIUS = 2.6  # drawn over the 3 px curve, under the ticks
 NEAR_RADIUS = 4.0  # the dots of the frames near the current time
 NEAR_FRAMES = 15  # frames each side of the current time whose dots stand out
-MIN_DOT_GAP = 7.0  # pixels: drawn dots are on average at least this far apart
+MIN_DOT_GAP = 6.0  # pixels between drawn dots (on slow stretches too: DOT_GAP_PERCENTILE)
 DOT_STRIDES = (1, 2, 3, 5, 10, 15, 30, 60, 120, 300, 600)
 MAX_WINDOWS = 64  # as in shaders/dots.vert: objects whose near dots can stand out
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
@@ -83,6 +83,7 @@ LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA
 LABEL_LEADERS = 64  # leader lines at most (one per label)
 LABEL_PANEL: hud.RGBA = (10, 12, 16, 150)  # behind a key label: readable over grid lines
 LABEL_PAD = 2
+HELP_MIN_FONT = 9  # the help overlay shrinks its text down to this to fit the frame
 _HULL = dart.hull_points()  # model-space points bounding the dart and its triad
 _INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
 
@@ -103,10 +104,11 @@ def screen_sizes(
     return np.clip(world, smallest, largest)
 
 
-def dot_stride(mean_gap_px: float) -> int:
-    """The smallest stride of DOT_STRIDES whose drawn dots are MIN_DOT_GAP apart."""
+def dot_stride(gap_px: float) -> int:
+    """The smallest stride of DOT_STRIDES whose drawn dots are MIN_DOT_GAP apart, for
+    consecutive frames `gap_px` apart on screen."""
     for stride in DOT_STRIDES:
-        if stride * mean_gap_px >= MIN_DOT_GAP:
+        if stride * gap_px >= MIN_DOT_GAP:
             return stride
     return DOT_STRIDES[-1]
 
@@ -349,8 +351,8 @@ class Renderer:
     ) -> None:
         """Pass 1: everything made of lines and marks straight into the target,
         single-sampled, back to front (painter's order, no depth buffer): each carries its
-        own anti-aliasing, so multisampling would add nothing but cost. Frame dots peek out
-        from under the curve, tick marks and markers sit on top of it."""
+        own anti-aliasing, so multisampling would add nothing but cost. Frame dots, tick
+        marks and markers sit on top of the curve."""
         under: list[tuple[bool, Batch | None]] = [
             (options.show_grid, self._grid),
             (options.show_axes, self._axes),
@@ -363,9 +365,10 @@ class Renderer:
             (options.show_keys, self._keys),
         ]
         _draw_shown(under)
+        _draw_shown(over[:1])
         if options.show_spacing and self._spacing is not None:
             self._draw_dots(options, poses, vp, focal)
-        _draw_shown(over)
+        _draw_shown(over[1:])
 
     def _draw_dots(
         self, options: ViewOptions, poses: Any, vp: NDArray[np.float64], focal: float
@@ -375,7 +378,7 @@ class Renderer:
         dots = self.geometry.dots
         lo, hi = self.geometry.bounds
         ppu = float(pixels_per_unit(vp, (lo + hi) / 2.0, self.size[1], focal)[0])
-        self.dot_stride_shown = dot_stride(dots.mean_gap * ppu)
+        self.dot_stride_shown = dot_stride(dots.gap * ppu)
         prog = self._dots_prog
         _u(prog, "u_stride").value = self.dot_stride_shown
         _u(prog, "u_radius").value = SPACING_RADIUS
@@ -547,9 +550,13 @@ class Renderer:
         return overlays.hud_lines(t, self.scene, poses, options, self._facts())
 
     def _help(self, layout: Layout, rows: Sequence[tuple[str, str]]) -> NDArray[np.float32]:
+        lines = hud.help_text(rows)
         font = layout.help_font
+        room = self.size[1] - 2 * layout.margin - 2 * layout.pad
+        while font > HELP_MIN_FONT and len(lines) * (font + max(2, font // 4)) > room:
+            font -= 1  # the whole table on screen, in smaller text if it must be
         step = font + max(2, font // 4)
-        block = text_block(self.text.atlas, hud.help_text(rows), (0, 0), font, step, layout.pad,
+        block = text_block(self.text.atlas, lines, (0, 0), font, step, layout.pad,
                            hud.HELP_PANEL_COLOR)  # fmt: skip
         _, _, bw, bh = block.box
         q = block.quads.copy()

@@ -45,6 +45,8 @@ CROWD_MARKER_SCALE = 0.55  # marker radii in scenes of more than HUD_OBJECTS obj
 CONTROL_RADIUS = 4.5
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_BUDGET = 6_000  # frame dots are built for objects until this many are placed
+DOT_GAP_PERCENTILE = 10  # the stride keeps even the slow stretches' dots (this percentile
+# of an object's frame-to-frame steps; the median over objects) apart on screen
 HUD_OBJECTS = 4  # objects with a line of their own in the HUD (more: a crowd)
 GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
@@ -166,7 +168,7 @@ class Dots:
     s: F64 = field(default_factory=lambda: np.zeros(0))  # arc length of the dot
     speed: F64 = field(default_factory=lambda: np.zeros(0))  # speed / the object's fastest
     objects: int = 0  # how many objects have dots
-    mean_gap: float = 0.0  # mean world distance between consecutive dots
+    gap: float = 0.0  # world distance between consecutive dots: the DOT_GAP_PERCENTILE
 
     def rows(self) -> F32:
         """(N, 7) instance rows: centre, frame, object, s, speed fraction."""
@@ -196,14 +198,14 @@ def frame_dots(scene: Any, budget: int) -> Dots:
         frac = speed / top if top > 0 else np.zeros(len(p))
         n = len(p)
         parts.append((p, np.arange(n, dtype=np.float64), np.full(n, float(i)), s, frac))
-        if n > 1:
-            gaps.append(chord[-1] / (n - 1))
+        if (step > 0).any():
+            gaps.append(float(np.percentile(step[step > 0], DOT_GAP_PERCENTILE)))
         placed += n
     if not parts:
         return Dots()
     cols = [np.concatenate([part[k] for part in parts]) for k in range(5)]
-    mean_gap = float(np.median(gaps)) if gaps else 0.0
-    return Dots(cols[0], cols[1], cols[2], cols[3], cols[4], len(parts), mean_gap)
+    gap = float(np.median(gaps)) if gaps else 0.0
+    return Dots(cols[0], cols[1], cols[2], cols[3], cols[4], len(parts), gap)
 
 
 @dataclass
