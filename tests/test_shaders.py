@@ -40,12 +40,23 @@ def _no_gl_error(request: pytest.FixtureRequest) -> Iterator[None]:
 
 
 def test_every_shader_file_is_in_the_package_and_packaged_patterns() -> None:
+    import fnmatch
+    import tomllib
+
     files = sorted(p.name for p in CHECKOUT.iterdir() if p.suffix in {".vert", ".frag"})
     assert {n for pair in PAIRS for n in pair} == set(files)
-    root = importlib.resources.files("viewer.shaders")
+    project = tomllib.loads((CHECKOUT.parent / "pyproject.toml").read_text(encoding="utf-8"))
+    tool = project["tool"]["setuptools"]
+    assert tool["package-dir"]["viewer.shaders"] == "shaders"
+    patterns = tool["package-data"]["viewer.shaders"]
     for name in files:
-        assert root.joinpath(name).read_text(encoding="utf-8") == shader_source(name)
+        assert any(fnmatch.fnmatch(name, p) for p in patterns), name
+        # what the renderer loads is this checkout's file
+        assert shader_source(name) == (CHECKOUT / name).read_text(encoding="utf-8")
         assert shader_source(name).startswith("#version 330 core")
+    root = Path(str(importlib.resources.files("viewer.shaders")))
+    if root.resolve() == CHECKOUT.resolve():  # installed from this checkout: the same files
+        assert sorted(p.name for p in root.iterdir() if p.suffix in {".vert", ".frag"}) == files
 
 
 @pytest.mark.parametrize(("vert", "frag"), PAIRS)

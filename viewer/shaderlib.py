@@ -31,7 +31,11 @@ class ShaderError(RuntimeError):
 
 
 def shader_dir() -> Path:
-    """Where the shader files are: the installed package if present, else the checkout."""
+    """Where the shader files are: the checkout's `shaders/` next to this code if it is
+    there (an editable install may map `viewer.shaders` to another tree), else the
+    installed package."""
+    if any(_CHECKOUT_DIR.glob("*.vert")):
+        return _CHECKOUT_DIR
     try:
         root = importlib.resources.files("viewer.shaders")
         path = Path(str(root))
@@ -43,7 +47,11 @@ def shader_dir() -> Path:
 
 
 def shader_source(name: str) -> str:
-    """The text of one shader file, e.g. ``shader_source("line.vert")``."""
+    """The text of one shader file, e.g. ``shader_source("line.vert")`` (from
+    `shader_dir()`: the checkout first, then the installed package)."""
+    checkout = _CHECKOUT_DIR / name
+    if checkout.is_file():
+        return checkout.read_text(encoding="utf-8")
     try:
         root = importlib.resources.files("viewer.shaders")
         res = root.joinpath(name)
@@ -51,11 +59,8 @@ def shader_source(name: str) -> str:
             return res.read_text(encoding="utf-8")
     except (ModuleNotFoundError, TypeError):
         pass
-    path = _CHECKOUT_DIR / name
-    if not path.is_file():
-        have = sorted(p.name for p in _CHECKOUT_DIR.glob("*.*") if p.suffix != ".py")
-        raise ShaderError(f"shader file {name!r} not found; available: {', '.join(have)}")
-    return path.read_text(encoding="utf-8")
+    have = sorted(p.name for p in shader_dir().glob("*.*") if p.suffix != ".py")
+    raise ShaderError(f"shader file {name!r} not found; available: {', '.join(have)}")
 
 
 def _explain(err: Exception, files: tuple[str, ...]) -> str:
