@@ -30,12 +30,12 @@ from viewer import geometry as geo
 from viewer import hud, overlays
 from viewer import mesh as dart
 from viewer import scene_geometry as sg
-from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Scratch, Sprites, release_all
+from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Sprites, release_all
 from viewer.camera import OrbitCamera, gl_bytes
 from viewer.framebuffers import Box, ObjectLayer, clamp_samples
-from viewer.labels import place_labels
 from viewer.layout import Layout
 from viewer.options import TICK_MODES, ViewOptions
+from viewer.overlay_pass import CURSOR, OverlayFrame, OverlayPass
 from viewer.projection import ndc_window, pixels_per_unit, project
 from viewer.scene_geometry import (  # re-exported: the names tests and tools know
     CONTROL_MARKER,
@@ -56,19 +56,15 @@ from viewer.scene_geometry import (  # re-exported: the names tests and tools kn
     triad_count,
 )
 from viewer.shaderlib import get_program
-from viewer.text import TextBatch, text_block
+from viewer.text import TextBatch
 
 __all__ = [
-    "CONTROL_MARKER", "CROWD_MARKER_SCALE", "CURVE_WIDTH", "HUD_OBJECTS", "KEY_MARKER",
+    "CONTROL_MARKER", "CROWD_MARKER_SCALE", "CURSOR", "CURVE_WIDTH", "HUD_OBJECTS", "KEY_MARKER",
     "KEY_RADIUS", "MITER_LIMIT", "OBJECT_FRAME_FRACTION", "SPACING_BUDGET", "SPACING_DOT",
     "TICK_COLORS", "TICK_HALF", "Lines", "Renderer", "clamp_samples", "curve_color",
     "curve_samples", "dot_stride", "key_bounds", "object_sizes", "screen_sizes", "triad_count",
 ]  # fmt: skip
 
-GRAPH_AXES = (0.6, 0.62, 0.68, 1.0)
-GRAPH_PANEL = (0.04, 0.05, 0.07, 0.72)
-CURSOR = (1.0, 0.9, 0.3, 1.0)
-LEADER = (1.0, 0.84, 0.25, 0.7)
 NEAR_DOT = (1.0, 1.0, 1.0, 1.0)
 TRIAD_WIDTH = 2.0
 MITER_LIMIT = 1.5  # as in shaders/line.vert
@@ -80,10 +76,6 @@ DOT_STRIDES = (1, 2, 3, 5, 10, 15, 30, 60, 120, 300, 600)
 MAX_WINDOWS = 64  # as in shaders/dots.vert: objects whose near dots can stand out
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
 LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA samples
-LABEL_LEADERS = 64  # leader lines at most (one per label)
-LABEL_PANEL: hud.RGBA = (10, 12, 16, 150)  # behind a key label: readable over grid lines
-LABEL_PAD = 2
-HELP_MIN_FONT = 9  # the help overlay shrinks its text down to this to fit the frame
 _HULL = dart.hull_points()  # model-space points bounding the dart and its triad
 _INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
 
@@ -141,7 +133,8 @@ class Renderer:
         self.samples = self._layer.samples
         self._quad = ctx.buffer(geo.QUAD_CORNERS.tobytes())
         self._corners = ctx.buffer(geo.HUD_CORNERS.tobytes())
-        self.text = TextBatch(ctx, self._text_prog, self._corners)
+        self._overlays = OverlayPass(ctx, (self._line, self._sprite, self._text_prog),
+                                     self._quad, self._corners)  # fmt: skip
         self._mesh_vbo = ctx.buffer(dart.dart_vertices().tobytes())
         self._mesh_vao: moderngl.VertexArray | None = None
         self._mesh_inst: moderngl.Buffer | None = None
@@ -149,17 +142,8 @@ class Renderer:
         self._triad = Lines.build(
             ctx, self._line, geo.segment_vertices(starts, ends, TRIAD_WIDTH, colors)
         )
-        self._fixed: list[Batch | None] = [self._triad, *self._graph_pieces()]
-        self._leaders = Scratch(ctx, self._line, LABEL_LEADERS)
-        self._graph_panel_vbo = ctx.buffer(reserve=geo.SPRITE_STRIDE * 4)
-        self._graph_panel = ctx.vertex_array(
-            self._sprite,
-            [(self._quad, "2f", "in_corner"),
-             (self._graph_panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)],
-        )  # fmt: skip
         self.layer_box: Box | None = None  # last frame's, for tests
         self.dot_stride_shown = 1  # last frame's stride, for tests and the HUD
-        self.label_boxes: NDArray[np.float64] = np.zeros((0, 4))  # last frame's, for tests
         self.object_boxes: NDArray[np.float64] = np.zeros((0, 4))
         self._static: list[Batch | None] = []
         self._ticks: dict[str, Sprites | None] = {}
@@ -168,23 +152,6 @@ class Renderer:
         self._released = False
         self.resize(size)
         self.set_scene(scene)
-
-    def _graph_pieces(self) -> list[Batch | None]:
-        """The inset's axes, cursor line and cursor dot, in unit-square coordinates (placed
-        by a matrix per frame)."""
-        frame_a = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-        frame_b = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-        line, ctx = self._line, self.ctx
-        self._graph_axes = Lines.build(
-            ctx, line, geo.segment_vertices(frame_a, frame_b, 1.0, GRAPH_AXES)
-        )
-        self._cursor = Lines.build(
-            ctx, line, geo.segment_vertices([[0, 0, 0]], [[0, 1, 0]], 1.5, CURSOR)
-        )
-        self._cursor_dot = Sprites.build(
-            ctx, self._sprite, self._quad, geo.sprite_instances([[0, 0, 0]], 4.0, CURSOR)
-        )
-        return [self._graph_axes, self._cursor, self._cursor_dot]
 
     # ----------------------------------------------------------------- scene (static)
     def set_scene(self, scene: Any) -> None:
@@ -210,8 +177,6 @@ class Renderer:
         self._graph = Lines.build(ctx, line, g.graphs)
         self._static = [self._grid, self._axes, self._curve, self._edges, self._keys,
                         self._controls, self._spacing, self._graph]  # fmt: skip
-        self._label_quads = [self.text.atlas.line(text, Layout(self.size).small_font)
-                             for text in g.labels.texts]  # fmt: skip
         self._build_instances(len(g.infos))
 
     def _build_instances(self, count: int) -> None:
@@ -259,15 +224,7 @@ class Renderer:
             return
         self.size = (w, h)
         self._layer.resize((w, h))
-        px, py, pw, ph = Layout(self.size).graph_panel_rect()
-        # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
-        panel = geo.sprite_instances(
-            [[px + pw / 2, py + ph / 2, 0.0]], [[pw / 2, ph / 2]], GRAPH_PANEL, geo.SHAPE_RECT
-        )
-        self._graph_panel_vbo.write(panel.tobytes())
-        if hasattr(self, "geometry"):
-            font = Layout(self.size).small_font
-            self._label_quads = [self.text.atlas.line(t, font) for t in self.geometry.labels.texts]
+        self._overlays.resize((w, h))
 
     # ----------------------------------------------------------------- per frame
     def view_projection(self, camera: OrbitCamera, options: ViewOptions) -> NDArray[np.float64]:
@@ -322,10 +279,10 @@ class Renderer:
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
         self._draw_lines_and_marks(options, poses, vp, focal)
-        rot = self._draw_objects_pass(target, options, poses, positions, sizes, vp)
+        self._draw_objects_pass(target, options, poses, positions, sizes, vp)
         self._straight_alpha()
         ctx.viewport = (0, 0, w, h)
-        self._draw_overlays(float(t), poses, options, vp, positions, rot)
+        self._draw_overlays(float(t), poses, options, vp)
 
     def _straight_alpha(self) -> None:
         # separate alpha factors keep the target's alpha opaque; moderngl's stub types only
@@ -420,13 +377,14 @@ class Renderer:
         positions: NDArray[np.float64],
         sizes: NDArray[np.float64],
         vp: NDArray[np.float64],
-    ) -> NDArray[np.float64] | None:
+    ) -> None:
         """Pass 2: the objects into their own layer, only inside the box they cover, laid
-        over the lines. Returns each dart's rotation times size (for the label boxes)."""
+        over the lines (a crowd: straight into the target). Keeps each object's screen box
+        in `object_boxes` (the labels keep clear of them)."""
         self.layer_box = None
         if not options.show_object or not len(positions):
             self.object_boxes = np.zeros((0, 4))
-            return None
+            return
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
         rot = dart.rotation_matrices(quats) * sizes[:, None, None]
         box = self._layer_box(vp, positions, rot)
@@ -436,17 +394,16 @@ class Renderer:
             # and composite cost more than everything else: draw them straight into the
             # target, far to near (painter's order; the mesh shader anti-aliases edges).
             self._draw_objects(vp, positions, rot, options.show_triad, sort=True)
-            return rot
+            return
         self.layer_box = box
         if box is None:
-            return rot
+            return
         self._layer.begin(box)
         ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
         ctx.depth_func = "<="
         self._draw_objects(vp, positions, rot, options.show_triad)
         ctx.disable(moderngl.DEPTH_TEST)
         self._layer.composite(target, box)
-        return rot
 
     def _layer_box(
         self, vp: NDArray[np.float64], positions: NDArray[np.float64], rot: NDArray[np.float64]
@@ -509,37 +466,25 @@ class Renderer:
             _u(self._line, "u_depth_bias").value = 0.0
 
     # ----------------------------------------------------------------- overlays
-    def _draw_overlays(
-        self,
-        t: float,
-        poses: Any,
-        options: ViewOptions,
-        vp: NDArray[np.float64],
-        positions: NDArray[np.float64],
-        rot: NDArray[np.float64] | None,
-    ) -> None:
-        """Pass 3: the 2-D overlays straight into the target (anti-aliased on their own):
-        the s(t) inset, the labels' leader lines, then every text quad in one draw."""
-        layout = Layout(self.size)
-        ortho = hud.ortho_pixels(self.size)
-        quads: list[NDArray[np.float32]] = []
-        text = layout.has_text
-        if options.show_graph and self._graph is not None:
-            self._draw_graph(t, poses, layout, ortho)
-            if text:
-                quads.append(self._caption(layout))
-        self.label_boxes = np.zeros((0, 4))
-        if options.show_keys and self.geometry.labels.texts and text:
-            quads.append(self._labels(layout, vp, ortho))
-        if options.show_hud and text:
-            lines = overlays.hud_lines(t, self.scene, poses, options, self._facts())
-            block = text_block(self.text.atlas, lines, layout.hud_origin, layout.font,
-                               layout.line_step, layout.pad)  # fmt: skip
-            self.hud_box = block.box
-            quads.append(block.quads)
-        if options.show_help:
-            quads.append(self._help(layout, options.help_lines))
-        self.text.draw(quads)
+    def _draw_overlays(self, t: float, poses: Any, options: ViewOptions,
+                       vp: NDArray[np.float64]) -> None:  # fmt: skip
+        """Pass 3: the 2-D overlays (`viewer.overlay_pass`)."""
+        frame = OverlayFrame(self.size, t, poses, options, vp, self.object_boxes)
+        lines = (
+            overlays.hud_lines(t, self.scene, poses, options, self._facts())
+            if options.show_hud else []
+        )  # fmt: skip
+        self._overlays.draw(frame, self.geometry, self._graph, lines)
+
+    @property
+    def label_boxes(self) -> NDArray[np.float64]:
+        """The key labels' boxes of the last frame (x0, y0, x1, y1 pixels, top left)."""
+        return self._overlays.label_boxes
+
+    @property
+    def text(self) -> TextBatch:
+        """The text batch (glyph atlas and its texture)."""
+        return self._overlays.text
 
     def _facts(self) -> overlays.HudFacts:
         return overlays.HudFacts(self._info, self._tick_ds, self.dot_stride_shown,
@@ -549,119 +494,6 @@ class Renderer:
         """The HUD text this frame would show (for tests and tools)."""
         return overlays.hud_lines(t, self.scene, poses, options, self._facts())
 
-    def _help(self, layout: Layout, rows: Sequence[tuple[str, str]]) -> NDArray[np.float32]:
-        lines = hud.help_text(rows)
-        font = layout.help_font
-        room = self.size[1] - 2 * layout.margin - 2 * layout.pad
-        while font > HELP_MIN_FONT and len(lines) * (font + max(2, font // 4)) > room:
-            font -= 1  # the whole table on screen, in smaller text if it must be
-        step = font + max(2, font // 4)
-        block = text_block(self.text.atlas, lines, (0, 0), font, step, layout.pad,
-                           hud.HELP_PANEL_COLOR)  # fmt: skip
-        _, _, bw, bh = block.box
-        q = block.quads.copy()
-        q[:, 0] += max((self.size[0] - bw) // 2, 0)
-        q[:, 1] += max((self.size[1] - bh) // 2, 0)
-        return q
-
-    def _caption(self, layout: Layout) -> NDArray[np.float32]:
-        """The inset's title, inside the panel's title band, aligned with the left axis."""
-        x, _, gw, _ = layout.graph_rect()
-        _, py, _, ph = layout.graph_panel_rect()
-        font = layout.small_font
-        text = hud.fit_title(self._title_choices(), gw, font)
-        top = self.size[1] - (py + ph)
-        origin = (round(x), round(top + (layout.graph_title - font) / 2 - 1))
-        step = font + 2
-        block = text_block(self.text.atlas, [hud.TextLine(text, hud.DIM_COLOR)], origin, font,
-                           step, 0, None)  # fmt: skip
-        return block.quads
-
-    def _title_choices(self) -> list[str]:
-        """The s(t) panel's title, most informative first (the widest that fits is shown)."""
-        g = self.geometry
-        if not self._info:
-            return ["s(t)"]
-        if g.graph_count > 1:
-            n, total = g.graph_count, len(self._info)
-            count = f"{n} of {total} objects" if n < total else f"{n} objects"
-            return [f"s(t) / L   {count}", "s(t) / L", "s(t)"]
-        first = self._info[0]
-        span = first.t_range[1] - first.t_range[0]
-        pass_ = "   one pass" if first.loop != "once" else ""
-        return [
-            f"s(t)   L = {first.length:.4g}   T = {span:.4g} s{pass_}",
-            f"s(t)   L = {first.length:.4g}   T = {span:.4g} s",
-            f"s(t)   L = {first.length:.4g}",
-            "s(t)",
-        ]
-
-    def _labels(
-        self, layout: Layout, vp: NDArray[np.float64], ortho: NDArray[np.float64]
-    ) -> NDArray[np.float32]:
-        """Key labels placed off the curve and the objects (leader lines where they had to
-        move away from their key), as text quads."""
-        labels = self.geometry.labels
-        anchors = project(vp, labels.anchors, self.size)
-        path = project(vp, labels.path, self.size)
-        pad = LABEL_PAD
-        sizes = np.array([[w + 2 * pad, layout.small_font + 2 * pad]
-                          for _, w in self._label_quads], dtype=np.float64)  # fmt: skip
-        shown = anchors.in_front
-        radius = KEY_RADIUS * self.geometry.mark_scale + 2.0
-        objects = self.object_boxes + np.array([-3.0, -3.0, 3.0, 3.0])
-        place = place_labels(anchors.xy[shown], sizes[shown], radius,
-                             path.xy[path.in_front], objects, self.size)  # fmt: skip
-        self.label_boxes = np.column_stack([place.corners, place.corners + sizes[shown]])
-        color = overlays.rgba8(KEY_MARKER)
-        out: list[NDArray[np.float32]] = []
-        texts = [t for t, s in zip(labels.texts, shown, strict=True) if s]
-        font, step = layout.small_font, layout.small_font + 2 * pad
-        for text, corner in zip(texts, place.corners, strict=True):
-            line = [hud.TextLine(text, color)]
-            out.append(text_block(self.text.atlas, line, tuple(corner), font, step, pad,
-                                  LABEL_PANEL).quads)  # fmt: skip
-        self._draw_leaders(place, ortho)
-        return np.vstack(out) if out else np.zeros((0, 12), np.float32)
-
-    def _draw_leaders(self, place: Any, ortho: NDArray[np.float64]) -> None:
-        if not place.leader.any():
-            return
-        h = self.size[1]
-        a = place.leader_from[place.leader]
-        b = place.leader_to[place.leader]
-        flip = np.array([1.0, -1.0])
-        a3 = np.column_stack([a * flip + [0, h], np.zeros(len(a))])
-        b3 = np.column_stack([b * flip + [0, h], np.zeros(len(b))])
-        verts, _ = geo.segment_vertices(a3, b3, 1.2, LEADER)
-        self._leaders.write(verts)
-        _u(self._line, "u_mvp").write(gl_bytes(ortho))
-        self._leaders.draw()
-
-    def _draw_graph(
-        self, t: float, poses: Any, layout: Layout, ortho: NDArray[np.float64]
-    ) -> None:
-        rect = layout.graph_rect()
-        unit = ortho @ hud.rect_matrix(rect)
-        _u(self._sprite, "u_mvp").write(gl_bytes(ortho))
-        self._graph_panel.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
-        _u(self._line, "u_mvp").write(gl_bytes(unit))
-        for batch in (self._graph_axes, self._graph):
-            if batch is not None:
-                batch.draw()
-        if not self._info:
-            return
-        s_now = np.asarray(poses.s, dtype=np.float64).reshape(-1)
-        first = self._info[0]
-        x = first.graph_x(t)
-        y = float(np.clip(s_now[0] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
-        if self._cursor is not None:
-            _u(self._line, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, 0.0, 1.0, 1.0))))
-            self._cursor.draw()
-        if self._cursor_dot is not None:
-            _u(self._sprite, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, y, 1.0, 1.0))))
-            self._cursor_dot.draw()
-
     def release(self) -> None:
         """Free every GPU object this renderer made (cached shader programs stay)."""
         if self._released:
@@ -669,14 +501,12 @@ class Renderer:
         self._released = True
         release_all(self._static)
         release_all(list(self._ticks.values()))
-        release_all(self._fixed)
+        release_all([self._triad])
         for obj in (self._mesh_vao, self._mesh_inst):
             if obj is not None:
                 obj.release()
-        for obj in (self._mesh_vbo, self._graph_panel, self._graph_panel_vbo, self._quad,
-                    self._corners):  # fmt: skip
+        for obj in (self._mesh_vbo, self._quad, self._corners):
             obj.release()
-        self._leaders.release()
-        self.text.release()
+        self._overlays.release()
         self._layer.release()
 

@@ -1,0 +1,241 @@
+"""The frame's 2-D overlay pass: the s(t) inset, key labels (with leader lines), the HUD
+and the help, drawn straight into the target in pixels.
+
+Everything here is anti-aliased on its own (line ramps, text coverage), so it skips the
+objects' MSAA layer. All text of a frame (inset title, labels, HUD, help) goes into one
+instanced draw from the glyph atlas (`viewer.text`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, cast
+
+import moderngl
+import numpy as np
+from numpy.typing import NDArray
+
+from viewer import geometry as geo
+from viewer import hud, overlays
+from viewer.batches import Batch, Lines, Scratch, Sprites, release_all
+from viewer.camera import gl_bytes
+from viewer.labels import Placement, place_labels
+from viewer.layout import Layout
+from viewer.options import ViewOptions
+from viewer.projection import project
+from viewer.scene_geometry import KEY_MARKER, KEY_RADIUS, SceneGeometry
+from viewer.text import TextBatch, text_block
+
+GRAPH_AXES = (0.6, 0.62, 0.68, 1.0)
+GRAPH_PANEL = (0.04, 0.05, 0.07, 0.72)
+CURSOR = (1.0, 0.9, 0.3, 1.0)
+LEADER = (1.0, 0.84, 0.25, 0.7)
+LABEL_LEADERS = 64  # leader lines at most (one per label)
+LABEL_PANEL: hud.RGBA = (10, 12, 16, 150)  # behind a key label: readable over grid lines
+LABEL_PAD = 2
+HELP_MIN_FONT = 9  # the help overlay shrinks its text down to this to fit the frame
+OBJECT_CLEARANCE = 3.0  # pixels kept between a label and an object's box
+
+
+def _u(prog: moderngl.Program, name: str) -> moderngl.Uniform:
+    return cast(moderngl.Uniform, prog[name])
+
+
+@dataclass(frozen=True)
+class OverlayFrame:
+    """What one frame's overlays depend on."""
+
+    size: tuple[int, int]
+    t: float
+    poses: Any
+    options: ViewOptions
+    vp: NDArray[np.float64]  # world -> clip, for the key labels
+    object_boxes: NDArray[np.float64]  # (B, 4) x0, y0, x1, y1: labels keep clear
+
+
+class OverlayPass:
+    """GPU pieces of the overlays (made once) and the pass that draws them."""
+
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        programs: tuple[moderngl.Program, moderngl.Program, moderngl.Program],
+        quad: moderngl.Buffer,
+        corners: moderngl.Buffer,
+    ) -> None:
+        self._line, self._sprite, text_prog = programs
+        self.text = TextBatch(ctx, text_prog, corners)
+        unit_a = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        unit_b = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+        axes = geo.segment_vertices(unit_a, unit_b, 1.0, GRAPH_AXES)
+        self._axes = Lines.build(ctx, self._line, axes)
+        self._cursor = Lines.build(
+            ctx, self._line, geo.segment_vertices([[0, 0, 0]], [[0, 1, 0]], 1.5, CURSOR)
+        )
+        self._cursor_dot = Sprites.build(
+            ctx, self._sprite, quad, geo.sprite_instances([[0, 0, 0]], 4.0, CURSOR)
+        )
+        self._leaders = Scratch(ctx, self._line, LABEL_LEADERS)
+        self._panel_vbo = ctx.buffer(reserve=geo.SPRITE_STRIDE * 4)
+        self._panel = ctx.vertex_array(
+            self._sprite,
+            [(quad, "2f", "in_corner"), (self._panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)],
+        )
+        self.label_boxes: NDArray[np.float64] = np.zeros((0, 4))  # last frame's, for tests
+
+    def resize(self, size: tuple[int, int]) -> None:
+        """Place the inset's panel for a frame size."""
+        px, py, pw, ph = Layout(size).graph_panel_rect()
+        # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
+        panel = geo.sprite_instances(
+            [[px + pw / 2, py + ph / 2, 0.0]], [[pw / 2, ph / 2]], GRAPH_PANEL, geo.SHAPE_RECT
+        )
+        self._panel_vbo.write(panel.tobytes())
+
+    def draw(
+        self,
+        f: OverlayFrame,
+        g: SceneGeometry,
+        graphs: Lines | None,
+        hud_lines: Sequence[hud.TextLine],
+    ) -> None:
+        """The inset, the labels' leader lines, then every text quad in one draw."""
+        layout = Layout(f.size)
+        ortho = hud.ortho_pixels(f.size)
+        quads: list[NDArray[np.float32]] = []
+        text = layout.has_text
+        if f.options.show_graph and graphs is not None:
+            self._draw_graph(f, g, graphs, layout, ortho)
+            if text:
+                quads.append(self._caption(g, layout))
+        self.label_boxes = np.zeros((0, 4))
+        if f.options.show_keys and g.labels.texts and text:
+            quads.append(self._labels(f, g, layout, ortho))
+        if f.options.show_hud and text:
+            block = text_block(self.text.atlas, hud_lines, layout.hud_origin, layout.font,
+                               layout.line_step, layout.pad)  # fmt: skip
+            quads.append(block.quads)
+        if f.options.show_help:
+            quads.append(self._help(f.size, layout, f.options.help_lines))
+        self.text.draw(quads)
+
+    def _help(
+        self, size: tuple[int, int], layout: Layout, rows: Sequence[tuple[str, str]]
+    ) -> NDArray[np.float32]:
+        """The hotkey table, centred; its text shrinks (to HELP_MIN_FONT) to fit."""
+        lines = hud.help_text(rows)
+        font = layout.help_font
+        room = size[1] - 2 * layout.margin - 2 * layout.pad
+        while font > HELP_MIN_FONT and len(lines) * (font + max(2, font // 4)) > room:
+            font -= 1
+        step = font + max(2, font // 4)
+        block = text_block(self.text.atlas, lines, (0, 0), font, step, layout.pad,
+                           hud.HELP_PANEL_COLOR)  # fmt: skip
+        _, _, bw, bh = block.box
+        q = block.quads.copy()
+        q[:, 0] += max((size[0] - bw) // 2, 0)
+        q[:, 1] += max((size[1] - bh) // 2, 0)
+        return q
+
+    def _caption(self, g: SceneGeometry, layout: Layout) -> NDArray[np.float32]:
+        """The inset's title, inside the panel's title band, aligned with the left axis."""
+        x, _, gw, _ = layout.graph_rect()
+        _, py, _, ph = layout.graph_panel_rect()
+        font = layout.small_font
+        text = hud.fit_title(title_choices(g), gw, font)
+        top = layout.size[1] - (py + ph)
+        origin = (round(x), round(top + (layout.graph_title - font) / 2 - 1))
+        line = [hud.TextLine(text, hud.DIM_COLOR)]
+        return text_block(self.text.atlas, line, origin, font, font + 2, 0, None).quads
+
+    def _labels(
+        self, f: OverlayFrame, g: SceneGeometry, layout: Layout, ortho: NDArray[np.float64]
+    ) -> NDArray[np.float32]:
+        """Key labels placed off the curve and the objects (leader lines where they had to
+        move away from their key), as text quads."""
+        labels = g.labels
+        anchors = project(f.vp, labels.anchors, f.size)
+        path = project(f.vp, labels.path, f.size)
+        pad, font = LABEL_PAD, layout.small_font
+        widths = [self.text.atlas.line(text, font)[1] for text in labels.texts]
+        sizes = np.array([[w + 2 * pad, font + 2 * pad] for w in widths], dtype=np.float64)
+        shown = anchors.in_front
+        radius = KEY_RADIUS * g.mark_scale + 2.0
+        c = OBJECT_CLEARANCE
+        objects = f.object_boxes + np.array([-c, -c, c, c])
+        place = place_labels(anchors.xy[shown], sizes[shown], radius,
+                             path.xy[path.in_front], objects, f.size)  # fmt: skip
+        self.label_boxes = np.column_stack([place.corners, place.corners + sizes[shown]])
+        color = overlays.rgba8(KEY_MARKER)
+        texts = [t for t, s in zip(labels.texts, shown, strict=True) if s]
+        out = [
+            text_block(self.text.atlas, [hud.TextLine(text, color)], tuple(corner), font,
+                       font + 2 * pad, pad, LABEL_PANEL).quads
+            for text, corner in zip(texts, place.corners, strict=True)
+        ]  # fmt: skip
+        self._draw_leaders(place, f.size, ortho)
+        return np.vstack(out) if out else np.zeros((0, 12), np.float32)
+
+    def _draw_leaders(self, place: Placement, size: tuple[int, int], ortho: Any) -> None:
+        if not place.leader.any():
+            return
+        h = size[1]
+        flip = np.array([1.0, -1.0])
+        a = place.leader_from[place.leader] * flip + [0, h]  # pixels, origin bottom left
+        b = place.leader_to[place.leader] * flip + [0, h]
+        verts, _ = geo.segment_vertices(a, b, 1.2, LEADER)
+        self._leaders.write(verts)
+        _u(self._line, "u_mvp").write(gl_bytes(ortho))
+        self._leaders.draw()
+
+    def _draw_graph(
+        self, f: OverlayFrame, g: SceneGeometry, graphs: Lines, layout: Layout, ortho: Any
+    ) -> None:
+        """The s(t) inset: panel, axes, every object's s(t) curve, the first one's cursor."""
+        unit = ortho @ hud.rect_matrix(layout.graph_rect())
+        _u(self._sprite, "u_mvp").write(gl_bytes(ortho))
+        self._panel.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
+        _u(self._line, "u_mvp").write(gl_bytes(unit))
+        for batch in (self._axes, graphs):
+            if batch is not None:
+                batch.draw()
+        if not g.infos:
+            return
+        s_now = np.asarray(f.poses.s, dtype=np.float64).reshape(-1)
+        first = g.infos[0]
+        x = first.graph_x(f.t)
+        y = float(np.clip(s_now[0] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
+        if self._cursor is not None:
+            _u(self._line, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, 0.0, 1.0, 1.0))))
+            self._cursor.draw()
+        if self._cursor_dot is not None:
+            _u(self._sprite, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, y, 1.0, 1.0))))
+            self._cursor_dot.draw()
+
+    def release(self) -> None:
+        pieces: list[Batch | None] = [self._axes, self._cursor, self._cursor_dot]
+        release_all(pieces)
+        self._leaders.release()
+        self._panel.release()
+        self._panel_vbo.release()
+        self.text.release()
+
+
+def title_choices(g: SceneGeometry) -> list[str]:
+    """The s(t) panel's title, most informative first (the widest that fits is shown)."""
+    if not g.infos:
+        return ["s(t)"]
+    if g.graph_count > 1:
+        n, total = g.graph_count, len(g.infos)
+        count = f"{n} of {total} objects" if n < total else f"{n} objects"
+        return [f"s(t) / L   {count}", "s(t) / L", "s(t)"]
+    first = g.infos[0]
+    span = first.t_range[1] - first.t_range[0]
+    pass_ = "   one pass" if first.loop != "once" else ""
+    return [
+        f"s(t)   L = {first.length:.4g}   T = {span:.4g} s{pass_}",
+        f"s(t)   L = {first.length:.4g}   T = {span:.4g} s",
+        f"s(t)   L = {first.length:.4g}",
+        "s(t)",
+    ]
