@@ -47,6 +47,8 @@ GRAPH_KEY_RADIUS = 3.5  # a key on the s(t) graph (drag it sideways to retime th
 GRAPH_KEY = (0.95, 0.95, 0.97, 1.0)  # white beads: the graph's yellow is its time cursor
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_BUDGET = 6_000  # frame dots are built for objects until this many are placed
+DOT_GAP_PERCENTILE = 10  # the stride keeps even the slow stretches' dots (this percentile
+# of an object's frame-to-frame steps; the median over objects) apart on screen
 HUD_OBJECTS = 4  # objects with a line of their own in the HUD (more: a crowd)
 GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
@@ -55,7 +57,8 @@ LABEL_PATH_SAMPLES = 160  # points per labelled curve that labels keep clear of
 # Dart length: OBJECT_FRAME_FRACTION of the frame diagonal on screen (see
 # `viewer.renderer.screen_sizes`), clamped to [smallest, largest] world lengths:
 # never below OBJECT_MIN_SIZE of the scene diagonal; with few objects never above
-# OBJECT_PATH_SCALE of the object's own key box (a small loop keeps a small dart); in a
+# OBJECT_PATH_SCALE of the object's own key box (a small loop keeps a small dart) or
+# OBJECT_STILL_SCALE of the scene's, whichever is larger; in a
 # crowd never above OBJECT_CROWD_SCALE of the scene, OBJECT_CROWD_PATH of its own box
 # and OBJECT_SPACING_SCALE of the distance to the nearest other object, so darts never
 # hide the paths they fly along.
@@ -65,6 +68,7 @@ OBJECT_CROWD_SCALE = 0.09
 OBJECT_CROWD_PATH = 0.3
 OBJECT_SPACING_SCALE = 0.4
 OBJECT_MIN_SIZE = 1e-3
+OBJECT_STILL_SCALE = 0.05  # an object that hardly moves still gets this share of the scene
 
 
 def curve_color(color: Sequence[float]) -> tuple[float, float, float, float]:
@@ -104,16 +108,15 @@ def object_sizes(scene: Any) -> tuple[F64, F64]:
     own_hi = np.array([k.max(axis=0) for k in keys])
     own = np.linalg.norm(own_hi - own_lo, axis=1)
     smallest = np.full(len(objs), OBJECT_MIN_SIZE * diag)
+    # every cap is continuous in the keys (a path shrinking to a point never jumps)
     if not is_crowd(len(objs)):
-        largest = np.where(own > 0.0, OBJECT_PATH_SCALE * own, OBJECT_CROWD_SCALE * diag)
+        largest = np.maximum(OBJECT_PATH_SCALE * own, OBJECT_STILL_SCALE * diag)
         return smallest, np.maximum(largest, smallest)
-    size = np.full(len(objs), OBJECT_CROWD_SCALE * diag)
-    size = np.where(own > 0.0, np.minimum(size, OBJECT_CROWD_PATH * own), size)
+    size = np.minimum(OBJECT_CROWD_SCALE * diag, np.maximum(OBJECT_CROWD_PATH * own, smallest))
     centre = (own_lo + own_hi) / 2.0
     d = np.linalg.norm(centre[:, None, :] - centre[None, :, :], axis=2)
     np.fill_diagonal(d, np.inf)
-    nearest = d.min(axis=1)
-    size = np.where(nearest > 0.0, np.minimum(size, OBJECT_SPACING_SCALE * nearest), size)
+    size = np.minimum(size, OBJECT_SPACING_SCALE * d.min(axis=1))
     return smallest, np.maximum(size, smallest)
 
 
@@ -167,7 +170,7 @@ class Dots:
     s: F64 = field(default_factory=lambda: np.zeros(0))  # arc length of the dot
     speed: F64 = field(default_factory=lambda: np.zeros(0))  # speed / the object's fastest
     objects: int = 0  # how many objects have dots
-    mean_gap: float = 0.0  # mean world distance between consecutive dots
+    gap: float = 0.0  # world distance between consecutive dots: the DOT_GAP_PERCENTILE
 
     def rows(self) -> F32:
         """(N, 7) instance rows: centre, frame, object, s, speed fraction."""
@@ -197,14 +200,14 @@ def frame_dots(scene: Any, budget: int) -> Dots:
         frac = speed / top if top > 0 else np.zeros(len(p))
         n = len(p)
         parts.append((p, np.arange(n, dtype=np.float64), np.full(n, float(i)), s, frac))
-        if n > 1:
-            gaps.append(chord[-1] / (n - 1))
+        if (step > 0).any():
+            gaps.append(float(np.percentile(step[step > 0], DOT_GAP_PERCENTILE)))
         placed += n
     if not parts:
         return Dots()
     cols = [np.concatenate([part[k] for part in parts]) for k in range(5)]
-    mean_gap = float(np.median(gaps)) if gaps else 0.0
-    return Dots(cols[0], cols[1], cols[2], cols[3], cols[4], len(parts), mean_gap)
+    gap = float(np.median(gaps)) if gaps else 0.0
+    return Dots(cols[0], cols[1], cols[2], cols[3], cols[4], len(parts), gap)
 
 
 @dataclass
