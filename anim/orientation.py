@@ -2,8 +2,8 @@
 one implementation, re-exported here) or frames from the path (forward = tangent) or
 looking at a point.
 
-Model space convention (shared with viewer/mesh.py): the object's nose is local +x and its
-top is local +y. Quaternions are (x, y, z, w), unit. All functions are batched: leading axes
+Model space convention (shared with the mesh that draws it): the object's nose is local +x
+and its top is local +y. Quaternions are (x, y, z, w), unit. All functions are batched: leading axes
 are samples (and objects), never a Python loop per sample.
 
 Path frames: forward = unit tangent. The normal is propagated along a dense table by the

@@ -22,8 +22,8 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 from PIL import Image
 
-from anim.errors import AnimError
 from viewer.capture import CaptureInterrupted, Progress, capture, check_frames
+from viewer.errors import ViewerError
 from viewer.writers import (
     CaptureError,
     GifSink,
@@ -124,7 +124,7 @@ def test_output_kind(tmp_path: Path, name: str, kind: str) -> None:
 def test_unknown_extension_is_one_clear_error(tmp_path: Path, name: str) -> None:
     with pytest.raises(CaptureError, match=r"unknown extension.*folder.*gif.*mp4"):
         output_kind(tmp_path / name)
-    assert issubclass(CaptureError, AnimError)
+    assert issubclass(CaptureError, ViewerError)
 
 
 def test_existing_folder_with_dot_is_png(tmp_path: Path) -> None:

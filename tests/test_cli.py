@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from anim import cli
+from anim import commands
 from anim.scene import DEFAULT_SCENE, load_scene, scene_path
+from inbetween import cli
 
 LECTURE = str(DEFAULT_SCENE)
 BAD = """
@@ -84,7 +85,7 @@ def test_sample_csv_columns_and_half_open_frames(capsys: pytest.CaptureFixture[s
     code, out, err = run(["sample", LECTURE, "--frames", "298:302"], capsys)
     assert code == 0 and err == ""
     rows = list(csv.reader(io.StringIO(out)))
-    assert tuple(rows[0]) == cli.COLUMNS
+    assert tuple(rows[0]) == commands.COLUMNS
     assert [int(r[0]) for r in rows[1:]] == [298, 299, 300, 301]
     r300 = rows[3]
     assert float(r300[1]) == 10.0 and r300[2] == "starfighter"
@@ -207,7 +208,7 @@ def test_internal_errors_exit_1_and_interrupts_130(
     def crash(args: argparse.Namespace) -> int:
         raise RuntimeError("kaboom")
 
-    monkeypatch.setattr(cli, "cmd_info", crash)
+    monkeypatch.setattr(commands, "cmd_info", crash)
     code, _, err = run(["info", LECTURE], capsys)
     assert code == 1 and "internal error: RuntimeError: kaboom" in err and err.count("\n") == 1
     code, _, err = run(["--debug", "info", LECTURE], capsys)
@@ -216,7 +217,7 @@ def test_internal_errors_exit_1_and_interrupts_130(
     def interrupt(args: argparse.Namespace) -> int:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "cmd_info", interrupt)
+    monkeypatch.setattr(commands, "cmd_info", interrupt)
     code, _, _ = run(["info", LECTURE], capsys)
     assert code == 130
 
@@ -224,7 +225,7 @@ def test_internal_errors_exit_1_and_interrupts_130(
 def test_real_process_exit_codes_and_no_gl_imports(bad_scene: Path) -> None:
     code = (
         "import sys\n"
-        "from anim.cli import main\n"
+        "from inbetween.cli import main\n"
         f"rc = main(['check', {LECTURE!r}])\n"
         f"rc2 = main(['sample', {LECTURE!r}, '--frames', '0:2'])\n"
         "assert 'moderngl' not in sys.modules and 'glfw' not in sys.modules, 'GL imported'\n"
@@ -233,15 +234,53 @@ def test_real_process_exit_codes_and_no_gl_imports(bad_scene: Path) -> None:
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 0, p.stderr
-    p = subprocess.run([sys.executable, "-m", "anim", "check", str(bad_scene)],
+    p = subprocess.run([sys.executable, "-m", "inbetween", "check", str(bad_scene)],
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and p.stderr.count("\n") == 1
 
 
 def test_sample_rows_match_scene_evaluate_many() -> None:
     sc = load_scene(scene_path("slerp_vs_squad.toml"))
-    rows = list(cli.sample_rows(sc, range(10, 20), sc.fps, chunk=3))
+    rows = list(commands.sample_rows(sc, range(10, 20), sc.fps, chunk=3))
     assert len(rows) == 20
     r = sc.evaluate_many(np.arange(10, 20) / sc.fps)
     got = np.array([row[3:6] for row in rows]).reshape(10, 2, 3)
     assert np.array_equal(got, r.positions)
+
+
+def test_anim_never_names_viewer_and_the_console_script_is_inbetween() -> None:
+    """`anim` is the room below: no import of `viewer`, not even by string."""
+    import tomllib
+
+    root = Path(commands.__file__).resolve().parent
+    naming = [str(p.relative_to(root)) for p in root.rglob("*.py")
+              if "viewer" in p.read_text(encoding="utf-8").lower()]
+    assert naming == []
+    project = tomllib.loads((root.parent / "pyproject.toml").read_text())
+    assert project["project"]["scripts"] == {"inbetween": "inbetween.cli:main"}
+    assert "inbetween" in project["tool"]["setuptools"]["packages"]
+    assert "inbetween" in project["tool"]["mypy"]["packages"]
+
+
+def test_viewer_errors_are_their_own_family_and_exit_2(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from anim.errors import AnimError
+    from viewer.clock import ClockError
+    from viewer.errors import ViewerError
+    from viewer.view_cli import ViewArgumentError
+    from viewer.writers import CaptureError
+
+    for err in (CaptureError, ClockError, ViewArgumentError):
+        assert issubclass(err, ViewerError) and not issubclass(err, AnimError)
+    mod = types.ModuleType("viewer.render_cli")
+    mod.add_arguments = lambda p: p.add_argument("scene", nargs="?")  # type: ignore[attr-defined]
+
+    def boom(args: argparse.Namespace) -> int:
+        raise CaptureError("output 'x.gif' already exists (pass --overwrite to replace it)")
+
+    mod.run = boom  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "viewer.render_cli", mod)
+    code, _, err = run(["render"], capsys)
+    assert code == 2 and err == "inbetween: output 'x.gif' already exists (pass --overwrite " \
+        "to replace it)\n"

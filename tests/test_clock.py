@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from anim.errors import AnimError
 from viewer.clock import SPEEDS, Clock
+from viewer.errors import ViewerError
 
 
 class FakeWall:
@@ -119,7 +119,7 @@ def test_speed_steps_through_the_table_and_stops_at_its_ends() -> None:
 )
 def test_bad_settings_raise_one_clear_error(kwargs: dict[str, object]) -> None:
     args: dict[str, object] = {"duration": 10.0, "fps": 30.0, **kwargs}
-    with pytest.raises(AnimError) as err:
+    with pytest.raises(ViewerError) as err:
         Clock(**args)  # type: ignore[arg-type]
     text = str(err.value)
     assert any(word in text for word in ("duration", "fps", "speed", "loop"))
@@ -131,5 +131,5 @@ def test_seek_rejects_nan_and_clamps_to_the_timeline() -> None:
     assert clock.t == 0.0
     clock.seek(99.0)
     assert clock.t == 3.0
-    with pytest.raises(AnimError, match="finite"):
+    with pytest.raises(ViewerError, match="finite"):
         clock.seek(float("nan"))

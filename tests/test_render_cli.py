@@ -1,6 +1,6 @@
 """`inbetween render`: real scenes, real EGL frames, outputs decoded by independent readers.
 
-In-process runs go through `anim.cli.main` (the real subcommand wiring); the range-split
+In-process runs go through `inbetween.cli.main` (the real subcommand wiring); the range-split
 and Ctrl-C tests use separate processes, as a render farm or a user at a terminal would.
 """
 
@@ -22,9 +22,10 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 from PIL import Image
 
-from anim.cli import main
+from anim.commands import UsageError, parse_frames
 from anim.scene import DEFAULT_SCENE
-from viewer.render_cli import parse_frames, parse_size
+from inbetween.cli import main
+from viewer.render_cli import parse_size
 from viewer.writers import CaptureError, frame_filename
 
 SCENE = str(DEFAULT_SCENE)
@@ -57,7 +58,7 @@ def no_temp_files(folder: Path) -> bool:
 
 def cli_subprocess(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "anim", "render", SCENE, *args],
+        [sys.executable, "-m", "inbetween", "render", SCENE, *args],
         capture_output=True,
         text=True,
         timeout=120,
@@ -89,14 +90,14 @@ def test_parse_frames_accepts_every_valid_range(case: tuple[int, int]) -> None:
 
 @pytest.mark.parametrize("bad", ["5:5", "7:3", "0:1801", "-1:4", "a:b", "1:2:3", "1800"])
 def test_parse_frames_rejects(bad: str) -> None:
-    with pytest.raises(CaptureError, match=r"--frames.*0:1800|--frames.*expected"):
+    with pytest.raises(UsageError, match=r"--frames.*0:1800|--frames.*expected"):
         parse_frames(bad, 1800)
 
 
 # --------------------------------------------------------------------------- outputs
 
 
-def test_png_sequence_quiet_when_not_a_terminal(
+def test_png_sequence_one_summary_line_and_no_bar_when_not_a_terminal(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "seq"
@@ -105,7 +106,10 @@ def test_png_sequence_quiet_when_not_a_terminal(
     assert list(frames) == [frame_filename(n) for n in range(100, 104)]
     assert all(f.shape == (28, 48, 3) for f in frames.values())
     captured = capsys.readouterr()
-    assert captured.err == "" and captured.out == ""
+    assert captured.err == ""  # no progress bar when stderr is not a terminal
+    summary = re.fullmatch(r"wrote 4 frames \(frames 100-103\) to '(.+)' in ([\d.]+) s "
+                           r"\(([\d.]+|inf) fps\)\n", captured.out)
+    assert summary and Path(summary[1]) == out, captured.out
 
 
 def test_gif_and_mp4(tmp_path: Path) -> None:
@@ -268,7 +272,7 @@ def test_bad_scene_is_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFixt
 def test_ctrl_c_leaves_a_playable_shorter_mp4(tmp_path: Path) -> None:
     out = tmp_path / "cut.mp4"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "anim", "render", SCENE, "--out", str(out), "--size", "128x72"],
+        [sys.executable, "-m", "inbetween", "render", SCENE, "--out", str(out), "--size", "128x72"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -295,7 +299,7 @@ def test_ctrl_c_leaves_a_playable_shorter_mp4(tmp_path: Path) -> None:
 
 
 def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
-    """stderr a pseudo-terminal: a redrawn bar, then a one-line summary."""
+    """stderr a pseudo-terminal: a redrawn bar there; the one-line summary on stdout."""
     import pty
 
     leader, follower = pty.openpty()
@@ -303,11 +307,12 @@ def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
     args = ["--out", str(out), "--size", "32x18", "--frames", "0:40", "--samples", "0"]
     try:
         proc = subprocess.run(
-            [sys.executable, "-m", "anim", "render", SCENE, *args],
+            [sys.executable, "-m", "inbetween", "render", SCENE, *args],
             stdout=subprocess.PIPE,
             stderr=follower,
             timeout=120,
             check=False,
+            text=True,
         )
         os.close(follower)
         chunks = []
@@ -324,5 +329,6 @@ def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
     text = b"".join(chunks).decode()
     assert proc.returncode == 0, text
     assert "\r[" in text and "40/40" in text
-    assert re.search(r"wrote 40 frames \(frames 0-39\)", text)
+    assert "wrote" not in text  # the summary is the command's output, on stdout
+    assert re.fullmatch(r"wrote 40 frames \(frames 0-39\) to .* s \(.* fps\)\n", proc.stdout)
     assert len(png_frames(out)) == 40

@@ -258,11 +258,12 @@ def test_broken_edit_keeps_the_last_good_scene_and_shows_the_error(
 
 @pytest.mark.parametrize(
     ("display_value", "command"),
-    [(None, ["viewer.view_cli", "--max-frames", "1"]), (None, ["anim"]), (":4711", ["anim"])],
+    [(None, ["viewer.view_cli", "--max-frames", "1"]), (None, ["inbetween"]),
+     (":4711", ["inbetween"])],
 )
 def test_no_display_is_one_line_and_exit_2(display_value: str | None, command: list[str]) -> None:
     """DISPLAY unset, or naming no server: one line on stderr, exit 2, no traceback —
-    also for a bare `inbetween` (python -m anim), the default command."""
+    also for a bare `inbetween` (python -m inbetween), the default command."""
     proc = subprocess.run(
         [sys.executable, "-m", *command],
         env=_viewer_env(display_value), capture_output=True, text=True, timeout=60,

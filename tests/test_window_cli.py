@@ -1,4 +1,4 @@
-"""`inbetween view` options: parsing, refusals as AnimError / usage errors, --keys; and the
+"""`inbetween view` options: parsing, refusals as ViewerError / usage errors, --keys; and the
 parsers and stand-alone entry both CLIs share (viewer.cli_args)."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from anim.errors import AnimError
 from viewer import cli_args, render_cli, view_cli
+from viewer.errors import ViewerError
 from viewer.hotkeys import help_lines
 from viewer.writers import CaptureError
 
@@ -58,7 +59,7 @@ def test_bad_options_are_usage_errors_that_say_what_would_do(
 
 @pytest.mark.parametrize("speed", ["0", "-2", "nan", "inf"])
 def test_a_speed_that_cannot_play_is_an_anim_error(speed: str) -> None:
-    with pytest.raises(AnimError, match="--speed"):
+    with pytest.raises(ViewerError, match="--speed"):
         view_cli.run(parse("--speed", speed))
 
 

@@ -1,7 +1,7 @@
 """Argument parsers and the stand-alone entry shared by `inbetween view` and `inbetween render`.
 
 GL-free and import-light. Each parser takes the text the user typed and returns the value,
-or raises one `ArgumentError` (an AnimError) naming the option, what was given and what
+or raises one `ArgumentError` (a ViewerError) naming the option, what was given and what
 would be accepted. `argparse_type` turns a parser into an argparse `type=` (argparse then
 prints `argument --size: ...` and exits 2); `standalone_main` is the `python -m` entry
 both CLIs had written out by hand.
@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from typing import TypeVar
 
 from anim.errors import AnimError
+from viewer.errors import ViewerError
 
 __all__ = [
     "ArgumentError",
@@ -32,13 +33,13 @@ T = TypeVar("T")
 _SIZE = re.compile(r"^\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
 
 
-class ArgumentError(AnimError):
+class ArgumentError(ViewerError):
     """A command-line value that cannot be used (the message says what would do)."""
 
 
 def _refuse(
-    option: str | None, text: str, what: str, error: type[AnimError] = ArgumentError
-) -> AnimError:
+    option: str | None, text: str, what: str, error: type[ViewerError] = ArgumentError
+) -> ViewerError:
     """The one exception for a bad value: "--size 'big': expected ..." (or "..., got 'big'")."""
     return error(f"{option} {text!r}: {what}" if option else f"{what}, got {text!r}")
 
@@ -49,12 +50,12 @@ def parse_size(
     option: str | None = "--size",
     smallest: int = 1,
     largest: int | None = None,
-    error: type[AnimError] = ArgumentError,
+    error: type[ViewerError] = ArgumentError,
 ) -> tuple[int, int]:
     """Parse "1280x720" (also "1280 X 720", "1280×720") → (1280, 720).
 
     Both sides at least `smallest` and, if given, at most `largest`; `error` is the
-    AnimError subclass to raise (render raises its CaptureError).
+    ViewerError subclass to raise (render raises its CaptureError).
     """
     match = _SIZE.match(text)
     if not match:
@@ -93,17 +94,17 @@ def parse_positive_int(text: str, *, option: str | None = None) -> int:
 
 
 def argparse_type(parse: Callable[[str], T], name: str) -> Callable[[str], T]:
-    """`parse` as an argparse `type=`: its AnimError becomes argparse's usage error.
+    """`parse` as an argparse `type=`: its ViewerError becomes argparse's usage error.
 
     (argparse shows an ArgumentTypeError's own message; for any other ValueError, which
-    AnimError is, it would print only "invalid <name> value".) `name` is what argparse
+    ViewerError is, it would print only "invalid <name> value".) `name` is what argparse
     calls the type in its messages.
     """
 
     def convert(text: str) -> T:
         try:
             return parse(text)
-        except AnimError as err:
+        except ViewerError as err:
             raise argparse.ArgumentTypeError(str(err)) from None
 
     convert.__name__ = name
@@ -119,16 +120,17 @@ def standalone_main(
     *,
     error_prefix: str,
 ) -> int:
-    """Parse `argv`, run, and print an AnimError as one line with exit 2 (as `inbetween` does).
+    """Parse `argv`, run, and print an anim or viewer error as one line with exit 2 (as
+    `inbetween` does).
 
-    For a subcommand run on its own (`python -m viewer.view_cli`) when anim.cli is not at
-    hand; usage errors exit 2 through argparse.
+    For a subcommand run on its own (`python -m viewer.view_cli`, which the window tests
+    use); usage errors exit 2 through argparse.
     """
     parser = argparse.ArgumentParser(prog=prog, description=description)
     add_arguments(parser)
     args = parser.parse_args(None if argv is None else list(argv))
     try:
         return run(args)
-    except AnimError as err:
+    except (AnimError, ViewerError) as err:
         print(f"{error_prefix}{err}", file=sys.stderr)
         return 2

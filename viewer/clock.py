@@ -14,14 +14,14 @@ import math
 import time
 from collections.abc import Callable
 
-from anim.errors import AnimError
+from viewer.errors import ViewerError
 
 LOOP_MODES: tuple[str, ...] = ("once", "loop", "ping-pong")
 SPEEDS: tuple[float, ...] = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 """Playback speeds that `faster()` / `slower()` step through."""
 
 
-class ClockError(AnimError):
+class ClockError(ViewerError):
     """Bad clock settings (duration, fps, speed or loop mode)."""
 
 

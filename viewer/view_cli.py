@@ -1,6 +1,6 @@
 """`inbetween view [SCENE]`: the interactive window's command-line options.
 
-anim/cli.py registers this as the `view` subcommand and also runs it for a bare
+inbetween/cli.py registers this as the `view` subcommand and also runs it for a bare
 `inbetween` (default scene). glfw and moderngl are imported only inside run().
 """
 
@@ -11,7 +11,6 @@ import math
 import sys
 from pathlib import Path
 
-from anim.errors import AnimError
 from viewer.cli_args import (
     argparse_type,
     parse_positive_int,
@@ -19,9 +18,10 @@ from viewer.cli_args import (
     parse_size,
     standalone_main,
 )
+from viewer.errors import ViewerError
 
 
-class ViewArgumentError(AnimError):
+class ViewArgumentError(ViewerError):
     """A `view` option with a value it cannot use."""
 
 
@@ -65,7 +65,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Open the window as the arguments say; returns the exit code (AnimError → CLI exit 2)."""
+    """Open the window as the arguments say; returns the exit code (Viewer/AnimError → exit 2)."""
     from viewer import hotkeys
 
     if getattr(args, "keys", False):
@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry (python -m viewer.view_cli) for when anim.cli is not at hand."""
+    """Stand-alone entry (python -m viewer.view_cli), same exit codes as `inbetween view`."""
     return standalone_main("inbetween view", __doc__, add_arguments, run, argv,
                            error_prefix="inbetween: ")  # fmt: skip
 

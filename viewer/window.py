@@ -21,6 +21,7 @@ import numpy as np
 
 from anim.errors import AnimError
 from viewer import hotkeys
+from viewer.errors import ViewerError
 from viewer.session import ALPHAS, FAMILIES, MESSAGE_SECONDS, TIMINGS, Session
 from viewer.watch import FileWatcher
 
@@ -40,7 +41,7 @@ IDLE_WAIT = 0.05
 """Seconds to sleep in GLFW's event wait when paused with nothing to redraw (or minimised)."""
 
 
-class DisplayError(AnimError):
+class DisplayError(ViewerError):
     """No display to open a window on (or no OpenGL 3.3 core context on it)."""
 
 

@@ -22,7 +22,7 @@ from typing import IO, TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from anim.errors import AnimError
+from viewer.errors import ViewerError
 
 if TYPE_CHECKING:
     from PIL import Image as PILImage
@@ -48,7 +48,7 @@ MAX_GIF_FPS = 50.0  # 2 cs per frame: the shortest delay browsers honour
 PNG_PATTERN = "frame_{:05d}.png"
 
 
-class CaptureError(AnimError):
+class CaptureError(ViewerError):
     """Bad capture request: output path, size, frame range, existing output, encoder."""
 
 

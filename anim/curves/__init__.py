@@ -1,7 +1,7 @@
 """Spline families behind one `Curve` interface, and the factory `make_curve`.
 
 Families: linear, hermite, catmull-rom, bezier, bspline, nurbs (see DESIGN.md for the math).
-The same (N, D) keys work for every family, so a viewer can switch families live.
+The same (N, D) keys work for every family, so a caller can switch families live.
 """
 
 from __future__ import annotations

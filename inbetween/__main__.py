@@ -1,10 +1,10 @@
-"""`python -m anim` is the `inbetween` command line."""
+"""`python -m inbetween` is the `inbetween` command line."""
 
 from __future__ import annotations
 
 import sys
 
-from anim.cli import main
+from inbetween.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())
