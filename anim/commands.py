@@ -168,7 +168,7 @@ def key_frame_count(scene: Any) -> int:
     at = times * scene.fps
     nearest = np.rint(at)
     on = np.abs(at - nearest) <= KEY_ON_FRAME * np.maximum(1.0, np.abs(at))
-    frames = nearest[on & (nearest >= 0) & (nearest <= scene.frame_count)]
+    frames = nearest[on & (nearest >= 0) & (nearest < scene.frame_count)]
     return int(np.unique(frames).size)
 
 
@@ -295,7 +295,7 @@ def cmd_sample(args: argparse.Namespace) -> int:
         rows = sample_rows_at(scene, times, args.object)
     else:
         fps = scene.fps if args.fps is None else args.fps
-        frames = parse_frames(args.frames, round(scene.duration * fps))
+        frames = parse_frames(args.frames, scene.frame_count_at(fps))
         rows = sample_rows(scene, frames, fps, args.object)
     write_rows(rows, args.format, sys.stdout)
     return 0

@@ -103,8 +103,20 @@ class Scene:
 
     @property
     def frame_count(self) -> int:
-        """round(duration · fps): frame n is at t = n / fps, n = 0 … frame_count − 1."""
-        return round(self.duration * self.fps)
+        """Frames n = 0 … frame_count − 1, frame n at t = n / fps (see `frame_count_at`)."""
+        return self.frame_count_at(self.fps)
+
+    @property
+    def last_frame(self) -> int:
+        """Number of the last frame: round(duration · fps) for `once`, one less if looping."""
+        return self.frame_count - 1
+
+    def frame_count_at(self, fps: float) -> int:
+        """Frames at `fps`: 0 … round(duration · fps) inclusive when every object plays
+        `once` (the last key is a frame); when any object loops, the last frame is the one
+        before the wrap, round(duration · fps) − 1."""
+        looping = any(o.loop != "once" for o in self.objects)
+        return round(self.duration * fps) + (0 if looping else 1)
 
     @cached_property
     def names(self) -> tuple[str, ...]:

@@ -42,7 +42,7 @@ def bad_scene(tmp_path: Path) -> Path:
 def test_check_ok_and_bad(capsys: pytest.CaptureFixture[str], bad_scene: Path) -> None:
     code, out, err = run(["check", LECTURE, str(scene_path("crowd.json"))], capsys)
     assert code == 0 and err == ""
-    assert out.count(": ok") == 2 and "1800 frames" in out
+    assert out.count(": ok") == 2 and "1801 frames" in out
     code, out, err = run(["check", LECTURE, str(bad_scene)], capsys)
     assert code == 2
     assert out.count(": ok") == 1
@@ -66,14 +66,14 @@ def test_info_reports_objects_keys_families_and_the_lecture_count(
 ) -> None:
     code, out, _ = run(["info", LECTURE], capsys)
     assert code == 0
-    assert "1800 frames (6 on keys, 1794 inbetweens)" in out
+    assert "1801 frames (6 on keys, 1795 inbetweens)" in out
     assert "6 keys at t = 0, 10, 35, 50, 55, 60" in out
     for fam in ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs"):
         assert fam in out
     code, out, _ = run(["info", "--json", LECTURE], capsys)
     info = json.loads(out)
     ship = info["objects"][0]
-    assert info["frames"] == 1800 and info["inbetweens"] == 1794
+    assert info["frames"] == 1801 and info["inbetweens"] == 1795
     lengths = {r["family"]: r["length"] for r in ship["families"]}
     sc = load_scene(DEFAULT_SCENE)
     assert lengths["bspline"] == pytest.approx(
@@ -110,13 +110,13 @@ def test_sample_options_json_fps_and_objects(capsys: pytest.CaptureFixture[str])
     lines = out.strip().split("\n")
     assert len(lines) == 2 and lines[1].startswith("5,")
     code, out, _ = run(["sample", LECTURE], capsys)
-    assert code == 0 and out.count("\n") == 1 + 1800
+    assert code == 0 and out.count("\n") == 1 + 1801  # frames 0..1800: P6 at 60 s too
 
 
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["sample", LECTURE, "--frames", "0:2000"], "need 0 <= A < B <= 1800"),
+        (["sample", LECTURE, "--frames", "0:2000"], "need 0 <= A < B <= 1801"),
         (["sample", LECTURE, "--frames", "a:b"], "expected A:B"),
         (["sample", LECTURE, "--spline", "bsplin"], "did you mean 'bspline'"),
         (["sample", LECTURE, "--timing", "fast"], "timing 'fast'"),
@@ -284,3 +284,43 @@ def test_viewer_errors_are_their_own_family_and_exit_2(
     code, _, err = run(["render"], capsys)
     assert code == 2 and err == "inbetween: output 'x.gif' already exists (pass --overwrite " \
         "to replace it)\n"
+
+
+def _keys_scene(tmp_path: Path, times: list[float], fps: float, loop: str = "once") -> str:
+    keys = ", ".join(f"{{ t = {t!r}, p = [{i}, {i % 2}, 0] }}" for i, t in enumerate(times))
+    p = tmp_path / f"keys_{fps:g}_{loop}.toml"
+    p.write_text(f'fps = {fps}\n[[objects]]\nname = "k"\nloop = "{loop}"\nkeys = [{keys}]\n')
+    return str(p)
+
+
+def test_info_counts_frames_that_sit_on_a_key_time(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Keys at 0, 10.01, 35, 50, 55, 60 s at 30 fps: 5 frames on keys (10.01 s is frame
+    300.3); at 24 fps a key at 1.8 s (frame 43.2) is on no frame."""
+    scene = _keys_scene(tmp_path, [0.0, 10.01, 35.0, 50.0, 55.0, 60.0], 30.0)
+    code, out, _ = run(["info", "--json", scene], capsys)
+    info = json.loads(out)
+    assert code == 0 and info["key_frames"] == 5 and info["frames"] == 1801
+    assert info["inbetweens"] == 1801 - 5
+    scene = _keys_scene(tmp_path, [0.0, 1.8, 3.0], 24.0)
+    info = json.loads(run(["info", "--json", scene], capsys)[1])
+    assert info["key_frames"] == 2 and info["frames"] == 73
+
+
+def test_the_last_key_of_a_once_track_is_a_frame_and_a_loop_ends_before_the_wrap(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, out, err = run(["sample", LECTURE, "--frames", "1800"], capsys)
+    assert code == 0, err
+    (row,) = list(csv.reader(io.StringIO(out)))[1:]
+    assert int(row[0]) == 1800 and float(row[1]) == 60.0
+    p6 = load_scene(DEFAULT_SCENE).objects[0].curve.keys[-1]  # P6 at t = 60 s
+    assert [float(x) for x in row[3:6]] == pytest.approx(list(p6), abs=1e-12)
+    assert run(["sample", LECTURE, "--frames", "1801"], capsys)[0] == 2
+    looping = _keys_scene(tmp_path, [0.0, 1.0, 2.0], 30.0, loop="loop")
+    assert load_scene(looping).frame_count == 60  # frame 60 would be frame 0 again
+    code, out, _ = run(["sample", looping, "--frames", "59:"], capsys)
+    assert code == 0 and [r[0] for r in csv.reader(io.StringIO(out))][1:] == ["59"]
+    code, out, _ = run(["sample", LECTURE, "--fps", "2"], capsys)
+    assert out.count("\n") == 1 + 121  # frames 0..120 at 2 fps

@@ -91,8 +91,27 @@ def test_step_pauses_and_moves_on_the_frame_grid() -> None:
     assert clock.frame == 10
     clock.step(-100)
     assert clock.t == 0.0
+    clock.to_end()  # looping: the last frame is the one before the wrap
+    assert clock.t == 1439 / 24 and clock.frame == clock.last_frame == 1439
+    assert clock.frame_count == 1440
+
+
+@pytest.mark.parametrize(("loop", "frames"), [("once", 1441), ("loop", 1440),
+                                              ("ping-pong", 1440)])
+def test_a_once_timeline_ends_on_its_last_key_and_a_loop_before_the_wrap(
+    loop: str, frames: int
+) -> None:
+    """Frames 0..round(duration·fps) inclusive for once (60 s at 24 fps: frame 1440 at t = 60
+    is the last key); looping, frame 1440 would be frame 0 again."""
+    clock, wall = make(fps=24.0, loop=loop)
+    assert clock.frame_count == frames and clock.last_frame == frames - 1
     clock.to_end()
-    assert clock.t == 60.0 and clock.frame == clock.frame_count == 1440
+    assert clock.frame == clock.last_frame and clock.t == clock.last_frame / 24
+    if loop == "once":
+        clock.play()
+        wall.now += 61.0
+        clock.next_frame()
+        assert clock.t == 60.0 and clock.frame == clock.last_frame == 1440
 
 
 def test_speed_steps_through_the_table_and_stops_at_its_ends() -> None:

@@ -67,4 +67,4 @@ print("ok", scene.frame_count)
         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["ok", "1800"]
+    assert done.stdout.split() == ["ok", "1801"]

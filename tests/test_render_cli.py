@@ -172,7 +172,7 @@ def test_range_split_equals_one_full_run(tmp_path: Path) -> None:
 def test_fps_override_changes_the_frame_count(tmp_path: Path) -> None:
     out = tmp_path / "slow"
     assert run_cli("--out", str(out), "--size", "32x18", "--fps", "0.5", "--samples", "0") == 0
-    assert len(png_frames(out)) == 30  # 60 s at 0.5 fps
+    assert len(png_frames(out)) == 31  # 60 s at 0.5 fps: frames 0..30, the last key at 60 s
 
 
 @pytest.mark.parametrize(
@@ -236,8 +236,8 @@ def test_refuses_to_overwrite_png_frames(
         (("--out", "x.avi"), ("unknown extension", ".gif", ".mp4")),
         (("--out", "x.mp4", "--size", "65x36"), ("even width and height",)),
         (("--out", "d", "--size", "big"), ("--size", "WIDTHxHEIGHT")),
-        (("--out", "d", "--frames", "10:2"), ("--frames", "0:1800")),
-        (("--out", "d", "--frames", "0:5000"), ("--frames", "0:1800")),
+        (("--out", "d", "--frames", "10:2"), ("--frames", "0:1801")),
+        (("--out", "d", "--frames", "0:5000"), ("--frames", "0:1801")),
         (("--out", "d", "--samples", "-2"), ("--samples",)),
         (("--out", "d", "--fps", "0"), ("--fps",)),
         (("--out", "x.mp4", "--crf", "99"), ("--crf",)),
@@ -332,3 +332,12 @@ def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
     assert "wrote" not in text  # the summary is the command's output, on stdout
     assert re.fullmatch(r"wrote 40 frames \(frames 0-39\) to .* s \(.* fps\)\n", proc.stdout)
     assert len(png_frames(out)) == 40
+
+
+def test_the_lecture_renders_its_last_key_frame(tmp_path: Path) -> None:
+    """Frame 1800 (t = 60 s, key P6) is a frame of the once-scene; 1801 is not."""
+    out = tmp_path / "end"
+    assert run_cli("--out", str(out), "--size", "32x18", "--samples", "0", "--frames",
+                   "1799:") == 0
+    assert list(png_frames(out)) == [frame_filename(1799), frame_filename(1800)]
+    assert run_cli("--out", str(out), "--frames", "1801") == 2

@@ -27,7 +27,7 @@ def scene(name: str) -> Scene:
 def test_default_scene_is_the_lecture_example() -> None:
     assert DEFAULT_SCENE.name == "lecture.toml" and DEFAULT_SCENE.is_file()
     sc = scene("lecture.toml")
-    assert sc.fps == 30 and sc.duration == 60.0 and sc.frame_count == 1800
+    assert sc.fps == 30 and sc.duration == 60.0 and sc.frame_count == 1801
     (ship,) = sc.objects
     assert ship.key_times.tolist() == [0, 10, 35, 50, 55, 60]
     assert ship.orientation == "keys" and ship.rotations is not None
@@ -143,7 +143,7 @@ def test_scene_without_camera_or_duration_gets_sensible_defaults() -> None:
 [[objects]]
 keys = [{ t = 0.0, p = [0, 0, 0] }, { t = 4.0, p = [10, 0, 0] }]
 """)
-    assert sc.duration == 4.0 and sc.fps == 30.0 and sc.frame_count == 120
+    assert sc.duration == 4.0 and sc.fps == 30.0 and sc.frame_count == 121  # 0..120, once
     assert isinstance(sc.camera, Camera)
     lo, hi = sc.bounds()
     centre = (lo + hi) / 2
@@ -176,7 +176,7 @@ keys = [{ t = 0, p = [0, 0, 0], tangent = [1, 0, 0] }, { t = 2, p = [1, 1, 0] },
 def test_scene_built_from_tracks_directly() -> None:
     tr = ObjectTrack.from_keys([0, 1, 2], [[0, 0, 0], [1, 0, 0], [1, 1, 0]], name="x")
     sc = Scene([tr], fps=10)
-    assert sc.frame_count == 20 and sc.object("x") is tr
+    assert sc.frame_count == 21 and sc.object("x") is tr  # frames 0..20: the last key is one
     assert sc.evaluate(0.5).positions.shape == (1, 3)
 
 

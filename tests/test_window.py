@@ -216,7 +216,7 @@ def test_keys_pause_step_switch_family_resize_and_quit(
 
         viewer.keys("shift+Right")
         _, end = viewer.screenshot()
-        assert end == scene.frame_count
+        assert end == scene.last_frame
 
         subprocess.run(["xdotool", "windowsize", viewer.wid, "320", "200"],
                        env=_viewer_env(display), check=True, timeout=10)  # fmt: skip

@@ -103,8 +103,15 @@ class Clock:
 
     @property
     def frame_count(self) -> int:
-        """Frames in the scene duration, as Scene.frame_count counts them."""
-        return round(self.duration * self.fps)
+        """Frames on the timeline, as Scene.frame_count counts them: 0 … round(duration·fps)
+        inclusive for "once" (the last key is a frame); one less when looping (the last
+        frame is the one before the wrap)."""
+        return round(self.duration * self.fps) + (1 if self.loop == "once" else 0)
+
+    @property
+    def last_frame(self) -> int:
+        """Number of the last frame (what `to_end` shows)."""
+        return self.frame_count - 1
 
     # -- controls -------------------------------------------------------------------
     def play(self) -> None:
@@ -143,9 +150,10 @@ class Clock:
         self.seek(0.0)
 
     def to_end(self) -> None:
-        """Jump to the last frame of the scene (t = duration) and pause there."""
+        """Jump to the last frame (t = duration for "once", the frame before the wrap when
+        looping) and pause there."""
         self.pause()
-        self.seek(self.duration)
+        self.seek(min(self.last_frame / self.fps, self.duration))
 
     def set_speed(self, speed: float) -> None:
         """Set the playback speed factor (> 0)."""
