@@ -32,6 +32,8 @@ VIEWER_COMMANDS = {
     "view": ("viewer.view_cli", "open a scene in the interactive window (default command)"),
     "render": ("viewer.render_cli", "render frames offscreen to PNG, GIF or MP4"),
 }
+DASH_VALUE_OPTIONS = ("--frames", "--at")
+"""Options whose value may start with '-' (a negative frame or time)."""
 LOGGERS = ("anim", "viewer", "inbetween")
 """Loggers whose messages the command line prints on stderr as `inbetween: message`."""
 log = logging.getLogger(__name__)
@@ -96,9 +98,21 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     return p
 
 
+def attach_dash_values(argv: Sequence[str]) -> list[str]:
+    """`--frames -5:2` → `--frames=-5:2` (also `--at`): argparse would take a value that
+    starts with '-' for an option and say "expected one argument" instead of letting the
+    option's own check name what is wrong with it."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1] in DASH_VALUE_OPTIONS and arg.startswith("-") and arg != "--":
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def _run(argv: list[str]) -> int:
-    if not argv:
-        argv = ["view"]
+    argv = attach_dash_values(argv) if argv else ["view"]
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     if args.command is None:

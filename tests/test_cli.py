@@ -324,3 +324,35 @@ def test_the_last_key_of_a_once_track_is_a_frame_and_a_loop_ends_before_the_wrap
     assert code == 0 and [r[0] for r in csv.reader(io.StringIO(out))][1:] == ["59"]
     code, out, _ = run(["sample", LECTURE, "--fps", "2"], capsys)
     assert out.count("\n") == 1 + 121  # frames 0..120 at 2 fps
+
+
+def test_check_a_directory_says_so_and_suggests_its_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for command in (["check", str(tmp_path)], ["info", str(tmp_path)],
+                    ["sample", str(tmp_path)]):
+        code, _, err = run(command, capsys)
+        assert code == 2 and err.count("\n") == 1
+        assert "is a directory" in err and str(tmp_path / "*.toml") in err
+        assert "file type" not in err
+
+
+@pytest.mark.parametrize("frames", [["--frames", "-5:2"], ["--frames=-5:2"], ["--frames", "-3"]])
+def test_negative_frames_get_the_frames_message(
+    capsys: pytest.CaptureFixture[str], frames: list[str]
+) -> None:
+    code, _, err = run(["sample", LECTURE, *frames], capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert "--frames '-" in err and "need 0 <= A < B <= 1801" in err
+    assert "expected one argument" not in err
+
+
+def test_fps_refusals_read_the_same_in_sample_and_render(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    for bad in ("0", "-2", "nan", "5000"):
+        _, _, sample_err = run(["sample", LECTURE, f"--fps={bad}"], capsys)
+        code, _, render_err = run(["render", LECTURE, "--out", str(tmp_path / "o"),
+                                   f"--fps={bad}"], capsys)
+        assert code == 2 and sample_err == render_err and "--fps" in sample_err
+    assert not (tmp_path / "o").exists()
