@@ -356,3 +356,28 @@ def test_fps_refusals_read_the_same_in_sample_and_render(
                                    f"--fps={bad}"], capsys)
         assert code == 2 and sample_err == render_err and "--fps" in sample_err
     assert not (tmp_path / "o").exists()
+
+
+def test_info_labels_bezier_continuity_from_the_handles(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Mirrored handles at the middle key: C1 (the derivatives match); the out handle
+    longer but in line: G1; bent: C0 — in info and in describe() (which the HUD shows)."""
+    def scene(out: str) -> str:
+        p = tmp_path / f"bezier_{len(list(tmp_path.iterdir()))}.toml"
+        p.write_text(f"""
+[[objects]]
+name = "b"
+spline = "bezier"
+keys = [{{ t = 0.0, p = [0, 0, 0] }},
+        {{ t = 1.0, p = [2, 0, 0], handles = [[1, -1, 0], {out}] }},
+        {{ t = 2.0, p = [4, 0, 0] }}]
+""")
+        return str(p)
+
+    for out, label in (("[3, 1, 0]", "C1"), ("[4, 2, 0]", "G1"), ("[3, 0, 0]", "C0")):
+        code, text, err = run(["info", "--json", scene(out)], capsys)
+        assert code == 0, err
+        (obj,) = json.loads(text)["objects"]
+        bezier = {r["family"]: r for r in obj["families"]}["bezier"]
+        assert bezier["continuity"] == label and f", {label}, " in obj["curve"]

@@ -208,7 +208,7 @@ def test_explicit_bezier_handles_are_absolute_positions() -> None:
     # cubic Bézier at w = 1/2: (B0 + 3B1 + 3B2 + B3) / 8
     np.testing.assert_allclose(c.evaluate(0.5), [1.5, 1.5], atol=1e-15)
     np.testing.assert_allclose(c.derivative(0.0), 3 * (handles[0, 0] - keys[0]), atol=1e-14)
-    assert c.continuity == "C0"
+    assert c.continuity == "C1"  # one segment: no joint where a derivative could jump
     np.testing.assert_array_equal(c.control_polygon().points[1:3], handles[0])
 
 

@@ -163,3 +163,53 @@ def test_segment_lookup_matches_searchsorted(
     idx, w = pp.locate(u)
     np.testing.assert_array_equal(idx, np.searchsorted(b[1:-1], u, side="right"))
     assert np.all((w >= -1e-12) & (w <= 1 + 1e-12))
+
+
+@st.composite
+def bezier_joints(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray, str]:
+    """Keys with handles built to be C1 (mirrored), G1 (out handle scaled) or C0 (bent)."""
+    keys = draw(key_sets(min_n=3, max_n=6))
+    n, d = keys.shape
+    assume(np.all(np.linalg.norm(np.diff(keys, axis=0), axis=1) > 1e-3 * scale(keys)))
+    step = draw(arrays(np.float64, (n, d), elements=st.floats(0.2, 2.0)))
+    want = draw(st.sampled_from(["C1", "G1", "C0"]))
+    h_in = keys - step  # the handle before each key
+    factor = {"C1": 1.0, "G1": draw(st.floats(1.5, 3.0))}.get(want, 1.0)
+    h_out = keys + factor * step  # mirrored (C1) or the same direction, longer (G1)
+    if want == "C0":
+        h_out[1] = keys[1] + np.roll(step[1], 1) + 1.0  # bent at key 1
+    handles = np.stack([h_out[:-1], h_in[1:]], axis=1)  # (S, 2, D): after key i, before i+1
+    return keys, handles, want
+
+
+def _joint_label(d_left: np.ndarray, d_right: np.ndarray, tol: float) -> str | None:
+    """The oracle's label for one join from the two one-sided derivatives (None: too close
+    to a boundary between labels to call)."""
+    gap = float(np.linalg.norm(d_left - d_right))
+    if gap <= tol:
+        return "C1"
+    nl, nr = float(np.linalg.norm(d_left)), float(np.linalg.norm(d_right))
+    off = float(np.linalg.norm(d_right - (d_right @ d_left) / (nl * nl) * d_left)) if nl else nr
+    if nl > tol and nr > tol and d_right @ d_left > 0 and off <= tol:
+        return "G1"
+    return "C0" if off > 1e3 * tol or d_right @ d_left < 0 else None
+
+
+@given(bezier_joints())
+def test_bezier_continuity_label_follows_the_handles(
+    case: tuple[np.ndarray, np.ndarray, str],
+) -> None:
+    """The label is what the one-sided derivatives at the joins show (oracle: `derivative`
+    just left and at each join): equal → C1, parallel → G1, else C0; the weakest join wins."""
+    keys, handles, want = case
+    c = make_curve("bezier", keys, handles=handles)
+    joins = np.arange(1, keys.shape[0] - 1, dtype=np.float64)
+    d_left = c.derivative(np.array([left(u) for u in joins]))
+    d_right = c.derivative(joins)
+    tol = 1e-6 * scale(keys)
+    labels = [_joint_label(a, b, tol) for a, b in zip(d_left, d_right, strict=True)]
+    assume(None not in labels)
+    expected = min(labels, key=["C0", "G1", "C1"].index)
+    assert c.continuity == expected and expected in c.describe()
+    if want != "C0":
+        assert expected == want  # the strategy built what it meant to

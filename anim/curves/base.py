@@ -137,7 +137,8 @@ class Curve(ABC):
 
     @property
     def continuity(self) -> str:
-        """'C0', 'C1', 'C2' (or 'C{p-1}' for NURBS, 'G1' for non-uniform Catmull-Rom)."""
+        """'C0', 'C1', 'C2' (or 'C{p-1}' for NURBS, 'G1' for non-uniform Catmull-Rom; Bézier:
+        from its handles, 'C1' / 'G1' / 'C0' at the weakest join)."""
         return self._built.continuity
 
     @property

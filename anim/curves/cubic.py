@@ -15,6 +15,7 @@ from anim._validate import as_bool, as_finite_array, as_real
 from anim.curves.base import Built, ControlPolygon, Curve
 from anim.curves.piecewise import Piecewise
 from anim.errors import CurveError
+from anim.tolerances import JOINT_MATCH
 
 __all__ = [
     "M_BEZIER",
@@ -24,6 +25,7 @@ __all__ = [
     "CatmullRomCurve",
     "HermiteCurve",
     "LinearCurve",
+    "bezier_continuity",
     "cubic_table",
     "default_tangents",
 ]
@@ -183,6 +185,25 @@ class CatmullRomCurve(Curve):
         )
 
 
+def bezier_continuity(ctrl: NDArray[np.float64]) -> str:
+    """The weakest joint of Bézier control points B_0 … B_3S (unit segments): "C1" where the
+    one-sided derivatives 3(B_3k − B_3k−1) and 3(B_3k+1 − B_3k) are equal, "G1" where they
+    point the same way, else "C0" (JOINT_MATCH, relative). No joint (one segment): "C1"."""
+    joint = ctrl[3:-1:3]
+    before, after = joint - ctrl[2:-2:3], ctrl[4::3] - joint
+    if joint.shape[0] == 0:
+        return "C1"
+    nb, na = np.linalg.norm(before, axis=1), np.linalg.norm(after, axis=1)
+    scale = np.maximum(nb, na)
+    if np.all(np.linalg.norm(before - after, axis=1) <= JOINT_MATCH * scale):
+        return "C1"
+    along = np.einsum("ij,ij->i", after, before) / np.where(nb > 0, nb * nb, 1.0)
+    across = np.linalg.norm(after - along[:, None] * before, axis=1)
+    if np.all((nb > 0) & (na > 0) & (along > 0) & (across <= JOINT_MATCH * na)):
+        return "G1"
+    return "C0"
+
+
 class BezierCurve(Curve):
     """Piecewise cubic Bézier, one segment per key interval.
 
@@ -212,7 +233,7 @@ class BezierCurve(Curve):
                 )
             ctrl = keys
             key_params = np.arange(n, dtype=np.float64) / 3.0
-            continuity, label = "C0", "Bézier (control points)"
+            label = "Bézier (control points)"
         else:
             self._need(keys, 2, "a Bézier curve")
             s = n - 1
@@ -222,13 +243,14 @@ class BezierCurve(Curve):
                 ext = phantom_extended(keys, closed=False)
                 ctrl[1::3] = keys[:-1] + (ext[2:-1] - ext[:-3]) / 6.0
                 ctrl[2::3] = keys[1:] - (ext[3:] - ext[1:-2]) / 6.0
-                continuity, label = "C1", "Bézier (automatic handles)"
+                label = "Bézier (automatic handles)"
             else:
                 h = as_finite_array(handles, "bezier handles", error=CurveError, shape=(s, 2, d))
                 ctrl[1::3] = h[:, 0]
                 ctrl[2::3] = h[:, 1]
-                continuity, label = "C0", "Bézier (explicit handles)"
+                label = "Bézier (explicit handles)"
             key_params = np.arange(n, dtype=np.float64)
+        continuity = bezier_continuity(ctrl)
         pp = cubic_table(M_BEZIER, _windows(ctrl, 4)[::3])
         # Raw control points are only hit every third one, so the curve is not "interpolating".
         return Built(pp, _bezier_polygon(ctrl), key_params, continuity, not raw, label)
