@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, overload
@@ -42,6 +43,7 @@ __all__ = [
     "get_easing",
     "get_easing_derivative",
     "is_monotone",
+    "suggest_easings",
 ]
 
 
@@ -561,9 +563,30 @@ def easing_names() -> tuple[str, ...]:
     return tuple(EASINGS)
 
 
+_EASINGS_NET = re.compile(r"ease(inout|in|out)?([a-z]*)")
+_DIRECTIONS = {"inout": "in-out", "in": "in", "out": "out"}
+COMMON_FAMILIES = ("sine", "quad", "cubic")
+"""What a family-less "easeInOut" most likely meant, most common first (easings.net)."""
+
+
+def suggest_easings(name: str) -> list[str]:
+    """Closest known names: easings.net / CSS spellings first ("easeInOutSine" →
+    sine-in-out; "easeInOut", "ease-in-out" → sine-, quad-, cubic-in-out), else by spelling."""
+    flat = re.sub(r"[-_\s]", "", name.lower())
+    m = _EASINGS_NET.fullmatch(flat)
+    if m and m[1]:
+        way = _DIRECTIONS[m[1]]
+        exact = f"{m[2]}-{way}"
+        if exact in EASINGS:
+            return [exact]
+        if not m[2]:
+            return [f"{family}-{way}" for family in COMMON_FAMILIES]
+    return difflib.get_close_matches(name, EASINGS, n=3, cutoff=0.5)
+
+
 def _lookup(name: str) -> Easing:
     if not isinstance(name, str) or name not in EASINGS:
-        close = difflib.get_close_matches(str(name), EASINGS, n=3, cutoff=0.5)
+        close = suggest_easings(str(name))
         hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
         raise EasingError(f"unknown easing {name!r}{hint} (known: {', '.join(EASINGS)})")
     return EASINGS[name]

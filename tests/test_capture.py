@@ -283,8 +283,13 @@ def test_png_refuses_only_clashing_frames(tmp_path: Path) -> None:
     out = tmp_path / "seq"
     capture(FakeSource(), open_sink(out, range(0, 5), (W, H), 30.0), range(0, 5))
     before = (out / frame_filename(4)).read_bytes()
-    with pytest.raises(CaptureError, match=r"frame_00004\.png.*already exist"):
+    with pytest.raises(CaptureError, match=r"frame_00004\.png' already exists \(.*it\)$"):
         open_sink(out, range(4, 8), (W, H), 30.0)
+    with pytest.raises(CaptureError, match=r"frame_00003\.png' and 1 more frame already "
+                       r"exist \(.*them\)$"):
+        open_sink(out, range(3, 8), (W, H), 30.0)
+    with pytest.raises(CaptureError, match=r"frame_00002\.png' and 2 more frames already"):
+        open_sink(out, range(2, 8), (W, H), 30.0)
     assert (out / frame_filename(4)).read_bytes() == before
     assert not (out / frame_filename(5)).exists()
     # A disjoint range may go into the same folder (how a render farm splits a job).

@@ -381,3 +381,31 @@ keys = [{{ t = 0.0, p = [0, 0, 0] }},
         (obj,) = json.loads(text)["objects"]
         bezier = {r["family"]: r for r in obj["families"]}["bezier"]
         assert bezier["continuity"] == label and f", {label}, " in obj["curve"]
+
+
+@pytest.mark.parametrize("spelling", ["catmullrom", "Catmull-Rom", "catmull_rom", "B-Spline"])
+def test_spline_option_takes_every_spelling_make_curve_takes(
+    spelling: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from anim.curves import make_curve, normalize_family
+
+    canonical = normalize_family(spelling)
+    assert make_curve(spelling, [[0, 0, 0], [1, 0, 0], [2, 1, 0], [3, 0, 0]]).family == canonical
+    code, out, err = run(["sample", LECTURE, "--spline", spelling, "--frames", "300"], capsys)
+    assert code == 0, err
+    ref = load_scene(DEFAULT_SCENE).with_options(spline=canonical).evaluate(10.0)
+    row = list(csv.reader(io.StringIO(out)))[1]
+    assert [float(x) for x in row[3:6]] == pytest.approx(ref.positions[0].tolist(), rel=1e-15)
+
+
+def test_render_and_sample_help_list_the_spline_and_timing_values(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from anim.curves import FAMILIES
+    from anim.scene_schema import TIMINGS
+
+    for command in ("render", "sample"):
+        code, out, _ = run([command, "--help"], capsys)
+        flat = " ".join(out.split())
+        assert code == 0
+        assert ", ".join(FAMILIES) in flat and ", ".join(TIMINGS) in flat, flat

@@ -351,3 +351,19 @@ def test_rational_scalar_path_equals_vector_path() -> None:
     u = np.linspace(*c.domain, 29)
     np.testing.assert_allclose([c.evaluate(float(x)) for x in u], c.evaluate(u), atol=1e-13)
     np.testing.assert_allclose([c.derivative(float(x)) for x in u], c.derivative(u), atol=1e-12)
+
+
+def test_update_draws_a_version_larger_than_any_before() -> None:
+    """The documented rule: not "+1" (other curves draw from the same counter), but larger
+    than every version handed out so far, and unchanged by a refused update."""
+    c = make_curve("catmull-rom", KEYS)
+    alone = c.version
+    c.update(KEYS * 2)
+    assert c.version == alone + 1  # nothing else was built in between
+    other = make_curve("linear", KEYS)
+    c.update(KEYS * 3)
+    assert c.version > other.version > alone + 1
+    before = c.version
+    with pytest.raises(CurveError):
+        c.update(alpha=7.0)
+    assert c.version == before

@@ -417,3 +417,20 @@ def test_errors_are_clear(call: object, needle: str) -> None:
         call()  # type: ignore[operator]
     assert needle in str(info.value)
     assert isinstance(info.value, AnimError) and isinstance(info.value, ValueError)
+
+
+@pytest.mark.parametrize(
+    ("typed", "first"),
+    [("easeInOut", ["sine-in-out", "quad-in-out", "cubic-in-out"]),
+     ("ease-in-out", ["sine-in-out", "quad-in-out", "cubic-in-out"]),
+     ("easeOut", ["sine-out", "quad-out", "cubic-out"]),
+     ("easeInOutSine", ["sine-in-out"]), ("easeOutBounce", ["bounce-out"]),
+     ("easeInQuad", ["quad-in"]), ("easeInOutCubic", ["cubic-in-out"])],
+)
+def test_did_you_mean_reads_easings_net_camel_case(typed: str, first: list[str]) -> None:
+    """The names easings.net and CSS use map to ours before any spelling distance (which
+    offered elastic-in-out for "easeInOut")."""
+    with pytest.raises(EasingError) as info:
+        ease(typed, 0.5)
+    hint = str(info.value).split("; did you mean ", 1)[1].split("?", 1)[0]
+    assert hint == " or ".join(repr(n) for n in first)

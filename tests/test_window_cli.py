@@ -169,7 +169,7 @@ def test_argparse_shows_the_parsers_own_message_as_a_usage_error(
     [
         (view_cli.main, ["no-such-scene.toml"], r"^inbetween: .*no-such-scene\.toml"),
         (render_cli.main, ["--out", "x.gif", "--size", "0x5"],
-         r"^inbetween render: error: --size '0x5': size must be at least 1x1$"),
+         r"^inbetween render: error: --size '0x5': size must be 16x16 to 16384x16384$"),
     ],
 )  # fmt: skip
 def test_each_cli_run_on_its_own_prints_one_line_and_exits_2(
@@ -183,3 +183,17 @@ def test_each_cli_run_on_its_own_prints_one_line_and_exits_2(
     assert entry(argv) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and re.match(line, err[0]), err
+
+
+@pytest.mark.parametrize("size", ["8x8", "15x600", "16385x16"])
+def test_view_and_render_accept_the_same_sizes(
+    size: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """One range for both commands: 16x16 to 16384x16384 (render took 1x1 before)."""
+    with pytest.raises(SystemExit):
+        parse("--size", size)
+    view_err = capsys.readouterr().err
+    with pytest.raises(CaptureError) as render_err:
+        render_cli.parse_size(size)
+    assert "16x16 to 16384x16384" in view_err and "16x16 to 16384x16384" in str(render_err.value)
+    assert parse("--size", "16x16").size == render_cli.parse_size("16x16") == (16, 16)

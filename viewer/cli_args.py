@@ -20,6 +20,8 @@ from anim.errors import AnimError
 from viewer.errors import ViewerError
 
 __all__ = [
+    "MAX_SIZE",
+    "MIN_SIZE",
     "ArgumentError",
     "argparse_type",
     "parse_positive_int",
@@ -29,6 +31,11 @@ __all__ = [
 ]
 
 T = TypeVar("T")
+
+MIN_SIZE = 16
+"""Smallest picture side `view` and `render` accept (a HUD line needs some room)."""
+MAX_SIZE = 16384
+"""Largest side (a common GL texture limit)."""
 
 _SIZE = re.compile(r"^\s*(\d+)\s*[xX×]\s*(\d+)\s*$")
 

@@ -27,8 +27,9 @@ log = logging.getLogger(__name__)
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    """Parse "1280x720" → (1280, 720); CaptureError naming the accepted form otherwise."""
-    return cli_args.parse_size(text, option="--size", error=CaptureError)
+    """Parse "1280x720" → (1280, 720), the same range as `view`; CaptureError otherwise."""
+    return cli_args.parse_size(text, option="--size", smallest=cli_args.MIN_SIZE,
+                               largest=cli_args.MAX_SIZE, error=CaptureError)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 
 from viewer.cli_args import (
+    MAX_SIZE,
+    MIN_SIZE,
     argparse_type,
     parse_positive_int,
     parse_seconds,
@@ -26,7 +28,7 @@ class ViewArgumentError(ViewerError):
 
 
 def _window_size(text: str) -> tuple[int, int]:
-    return parse_size(text, option=None, smallest=16, largest=16384)
+    return parse_size(text, option=None, smallest=MIN_SIZE, largest=MAX_SIZE)
 
 
 _size = argparse_type(_window_size, "size")
@@ -53,7 +55,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--screenshot", type=Path, default=None, metavar="PNG",
                         help="save the first frame to PNG and quit")  # fmt: skip
     parser.add_argument("--screenshot-dir", type=Path, default=None, metavar="DIR",
-                        help="where S saves screenshots (default: current directory)")  # fmt: skip
+                        help="where S saves screenshots (default: screenshots/ beside the "
+                        "scene file; ./screenshots/ for a bundled scene)")  # fmt: skip
     parser.add_argument("--no-watch", action="store_true",
                         help="do not reload the scene file when it changes")  # fmt: skip
     parser.add_argument("--no-vsync", action="store_true",

@@ -34,6 +34,7 @@ __all__ = [
     "ALPHAS", "DEFAULT_SAMPLES", "FAMILIES", "IDLE_WAIT", "MESSAGE_SECONDS", "NO_DISPLAY",
     "TIMINGS", "DisplayError", "FrameStats", "Session", "WindowConfig", "has_display",
     "import_glfw", "process_age", "read_framebuffer", "run_window", "save_png",
+    "screenshot_folder",
 ]  # fmt: skip
 
 NO_DISPLAY = 'no display: use "inbetween render" for offscreen capture'
@@ -57,7 +58,7 @@ class WindowConfig:
     max_frames: int | None = None
     quit_after: float | None = None
     screenshot: Path | None = None  # take one screenshot after the first frame, then quit
-    screenshot_dir: Path | None = None  # where S puts its PNGs (default: current directory)
+    screenshot_dir: Path | None = None  # where S puts its PNGs (None: screenshot_folder)
     watch: bool = True
     stats: bool = False
     vsync: bool = True
@@ -115,6 +116,17 @@ def has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def screenshot_folder(scene: Path | None) -> Path:
+    """Where `S` puts its PNGs by default: `screenshots/` beside the scene file, or in the
+    current folder for a bundled scene (an installed package is no place for them)."""
+    from anim.scene import DEFAULT_SCENE
+
+    folder = Path(scene).resolve().parent if scene is not None else None
+    if folder is None or folder == DEFAULT_SCENE.resolve().parent:
+        return Path.cwd() / "screenshots"
+    return folder / "screenshots"
+
+
 def save_png(path: Path, rgb: np.ndarray) -> None:
     """Write an (H, W, 3) uint8 image, top row first."""
     from PIL import Image
@@ -150,7 +162,7 @@ def run_window(
         scene = load_scene(path)
     if not has_display():
         raise DisplayError(NO_DISPLAY)
-    session = Session(scene, path, screenshot_dir=cfg.screenshot_dir or Path.cwd())
+    session = Session(scene, path, screenshot_dir=cfg.screenshot_dir or screenshot_folder(path))
     session.clock.set_speed(cfg.speed)
     session.clock.seek(cfg.start)
     if cfg.paused:

@@ -166,11 +166,13 @@ class PngSequenceSink:
         if not overwrite and folder.is_dir():
             clash = [frame_filename(n) for n in frames if (folder / frame_filename(n)).exists()]
             if clash:
-                more = f" and {len(clash) - 1} more" if len(clash) > 1 else ""
-                raise CaptureError(
-                    f"output {str(folder / clash[0])!r}{more} already exist(s) "
-                    "(pass --overwrite to replace them)"
-                )
+                first = repr(str(folder / clash[0]))
+                if len(clash) == 1:
+                    raise CaptureError(f"output {first} already exists (pass --overwrite "
+                                       "to replace it)")
+                more = len(clash) - 1
+                raise CaptureError(f"output {first} and {more} more frame{'s' * (more > 1)} "
+                                   "already exist (pass --overwrite to replace them)")
         _ensure_parent(folder)
         folder.mkdir(exist_ok=True)
         self.path = folder

@@ -148,7 +148,8 @@ class Curve(ABC):
 
     @property
     def version(self) -> int:
-        """Changes on every rebuild; unique across all curves of the process."""
+        """Changes on every rebuild to a value larger than any handed out before, by any curve
+        of the process (so the step is 1 only when no other curve was built in between)."""
         return self._version
 
     @property
