@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
@@ -299,16 +299,31 @@ def test_css_ease_reference_value() -> None:
     y2=st.floats(-2.0, 3.0),
     ts=st.lists(st.floats(0.0, 1.0), min_size=1, max_size=8),
 )
+@example(x1=0.0, y1=0.0, x2=1.0, y2=0.0, ts=[float(np.nextafter(1.0, 0.0))])
+@example(x1=1.0, y1=2.0, x2=0.0, y2=0.0, ts=[float(np.nextafter(0.0, 1.0)), 0.5])
 def test_cubic_bezier_against_brentq(
     x1: float, y1: float, x2: float, y2: float, ts: list[float]
 ) -> None:
     t = np.array(ts)
     got = ease("cubic-bezier", t, x1=x1, y1=y1, x2=x2, y2=y2)
     ref = np.array([_css_oracle(float(v), x1, y1, x2, y2) for v in t])
-    # x is monotone in τ; where X' vanishes the root is ill-conditioned in τ but y tracks
-    # it with the same conditioning, so compare to a tolerance scaled by the y range
+    # Compare to a tolerance scaled by the y range, plus the function's own conditioning:
+    # where X'(τ) = 0 (x2 = 1 at t → 1, x1 = 0 at t → 0, ...) y(x) has an infinite slope,
+    # so no double implementation can do better than how far y moves over a few ulps of x
+    # (at t = 1 − ulp with x2 = 1, y2 = 0 that is ~1e-8).
     scale = 1 + abs(y1) + abs(y2)
-    np.testing.assert_allclose(got, ref, rtol=0, atol=5e-14 * scale)
+    wiggle = np.array([_x_conditioning(float(v), x1, y1, x2, y2) for v in t])
+    assert np.all(np.abs(got - ref) <= 5e-14 * scale + wiggle), (got, ref, wiggle)
+
+
+X_ROUNDING = 8 * np.finfo(float).eps
+"""How far a computed X(τ) in [0, 1] may be from the exact value: a few roundings."""
+
+
+def _x_conditioning(t: float, x1: float, y1: float, x2: float, y2: float) -> float:
+    """|y(t + δ) − y(t − δ)| for δ = X_ROUNDING: the error y inherits from x's rounding."""
+    lo, hi = max(0.0, t - X_ROUNDING), min(1.0, t + X_ROUNDING)
+    return abs(_css_oracle(hi, x1, y1, x2, y2) - _css_oracle(lo, x1, y1, x2, y2))
 
 
 def test_cubic_bezier_flat_x_derivative() -> None:

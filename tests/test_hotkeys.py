@@ -71,7 +71,8 @@ def test_every_key_the_issue_lists_is_bound(key: str, shift: bool) -> None:
 
 
 def test_bindings_are_unique_and_named_as_glfw_names_them() -> None:
-    glfw = pytest.importorskip("glfw")
+    import glfw  # a dependency: a rename or a missing install must fail here, not skip
+
     pairs = [(h.key, h.shift) for h in HOTKEYS]
     assert len(pairs) == len(set(pairs))
     for h in HOTKEYS:
@@ -79,12 +80,11 @@ def test_bindings_are_unique_and_named_as_glfw_names_them() -> None:
 
 
 def test_family_keys_follow_the_contract_order() -> None:
-    curves = pytest.importorskip("anim.curves")
-    if not hasattr(curves, "FAMILIES"):
-        pytest.skip("anim.curves.FAMILIES not there yet")
-    assert tuple(f for _, f, _ in hotkeys.FAMILY_KEYS) == curves.FAMILIES
+    from anim.curves import FAMILIES
+
+    assert tuple(f for _, f, _ in hotkeys.FAMILY_KEYS) == FAMILIES
     rec = Recorder()
-    for n, family in enumerate(curves.FAMILIES, start=1):
+    for n, family in enumerate(FAMILIES, start=1):
         assert dispatch(rec, str(n))
         assert rec.calls[-1] == ("set_family", family)
 
@@ -116,7 +116,7 @@ def test_clock_and_option_keys_change_state() -> None:
     dispatch(rec, "LEFT")
     assert clock.frame == 1
     dispatch(rec, "RIGHT", shift=True)
-    assert clock.t == clock.duration
+    assert clock.frame == clock.last_frame  # looping clock: the frame before the wrap
     dispatch(rec, "LEFT", shift=True)
     assert clock.t == 0.0
     dispatch(rec, "RIGHT_BRACKET")
