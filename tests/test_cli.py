@@ -409,3 +409,45 @@ def test_render_and_sample_help_list_the_spline_and_timing_values(
         flat = " ".join(out.split())
         assert code == 0
         assert ", ".join(FAMILIES) in flat and ", ".join(TIMINGS) in flat, flat
+
+
+@pytest.mark.parametrize("at", [["--at=-0.5,1,10,60.25"], ["--at", "-0.5,1,10,60.25"]])
+def test_sample_at_times_rows_equal_evaluate_many_with_no_frame_number(
+    capsys: pytest.CaptureFixture[str], at: list[str]
+) -> None:
+    times = [-0.5, 1.0, 10.0, 60.25]
+    code, out, err = run(["sample", LECTURE, *at], capsys)
+    assert code == 0, err
+    rows = list(csv.reader(io.StringIO(out)))[1:]
+    assert [r[0] for r in rows] == [""] * 4 and [float(r[1]) for r in rows] == times
+    ref = load_scene(DEFAULT_SCENE).evaluate_many(np.array(times))
+    got = np.array([[float(x) for x in r[3:13]] for r in rows])
+    want = np.hstack([ref.positions[:, 0], ref.quaternions[:, 0], ref.u[:, :1], ref.s[:, :1],
+                      ref.speed[:, :1]])
+    assert np.array_equal(got, want)
+
+
+def test_sample_at_times_json_any_scene_and_objects(capsys: pytest.CaptureFixture[str]) -> None:
+    crowd = scene_path("crowd.json")
+    sc = load_scene(crowd)
+    pick = [sc.names[3], sc.names[0]]
+    code, out, err = run(["sample", str(crowd), "--at", "0.3,7", "--format", "json",
+                          "--object", pick[0], "--object", pick[1]], capsys)
+    assert code == 0, err
+    rows = json.loads(out)
+    assert [(r["frame"], r["t"], r["object"]) for r in rows] == [
+        (None, 0.3, pick[0]), (None, 0.3, pick[1]), (None, 7.0, pick[0]), (None, 7.0, pick[1])]
+    ref = sc.evaluate(7.0)
+    assert [rows[2][k] for k in ("x", "y", "z")] == ref.positions[3].tolist()
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [(["--at", "1,x"], "--at '1,x': expected times"), (["--at", "1,nan"], "finite"),
+     (["--at", ""], "expected times"), (["--at", "1", "--frames", "2"], "give one of them")],
+)
+def test_sample_at_refusals(
+    capsys: pytest.CaptureFixture[str], args: list[str], needle: str
+) -> None:
+    code, out, err = run(["sample", LECTURE, *args], capsys)
+    assert code == 2 and needle in err and err.count("\n") == 1 and out == ""
