@@ -32,7 +32,10 @@ def test_wheel_holds_every_shader_and_scene(wheel: Path) -> None:
     for f in (ROOT / "scenes").glob("*"):
         if f.suffix in (".toml", ".json", ".md"):
             assert f"anim/scenes/{f.name}" in names
-    assert any(n.endswith("entry_points.txt") for n in names)
+    (entry,) = [n for n in names if n.endswith("entry_points.txt")]
+    scripts = zipfile.ZipFile(wheel).read(entry).decode()
+    assert "inbetween = inbetween.cli:main" in scripts  # the console script is outside anim
+    assert {"inbetween/cli.py", "inbetween/__main__.py", "anim/commands.py"} <= names
 
 
 def test_installed_wheel_loads_the_default_scene_and_renders_away_from_the_checkout(
