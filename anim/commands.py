@@ -286,6 +286,8 @@ def cmd_sample(args: argparse.Namespace) -> int:
     check_fps(args.fps)
     if args.at is not None and args.frames is not None:
         raise UsageError("--at and --frames: give one of them (times or frame numbers)")
+    if args.at is not None and args.fps is not None:
+        raise UsageError("--at and --fps: --at takes times in seconds, no frame rate applies")
     times = parse_times(args.at) if args.at is not None else None
     scene = _with_overrides(load(args.scene), args)
     for n in args.object or ():

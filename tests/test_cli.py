@@ -444,7 +444,8 @@ def test_sample_at_times_json_any_scene_and_objects(capsys: pytest.CaptureFixtur
 @pytest.mark.parametrize(
     ("args", "needle"),
     [(["--at", "1,x"], "--at '1,x': expected times"), (["--at", "1,nan"], "finite"),
-     (["--at", ""], "expected times"), (["--at", "1", "--frames", "2"], "give one of them")],
+     (["--at", ""], "expected times"), (["--at", "1", "--frames", "2"], "give one of them"),
+     (["--at", "1", "--fps", "24"], "no frame rate applies")],
 )
 def test_sample_at_refusals(
     capsys: pytest.CaptureFixture[str], args: list[str], needle: str
