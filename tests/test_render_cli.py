@@ -341,3 +341,20 @@ def test_the_lecture_renders_its_last_key_frame(tmp_path: Path) -> None:
                    "1799:") == 0
     assert list(png_frames(out)) == [frame_filename(1799), frame_filename(1800)]
     assert run_cli("--out", str(out), "--frames", "1801") == 2
+
+
+def test_no_headless_gl_is_one_line_saying_what_to_install(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import viewer.offscreen
+
+    def no_egl(*args: object, **kwargs: object) -> None:
+        raise viewer.offscreen.OffscreenUnavailable(
+            "offscreen rendering needs an EGL OpenGL 3.3 driver (on Debian/Ubuntu: "
+            "libegl1 libegl-mesa0 libgl1-mesa-dri); creating the context failed: no EGL")
+
+    monkeypatch.setattr(viewer.offscreen, "OffscreenRenderer", no_egl)
+    assert run_cli("--out", str(tmp_path / "o"), "--frames", "0:2") == 1
+    err = one_line_error(capsys, "libegl-mesa0")
+    assert "internal error" not in err and err.startswith("inbetween: offscreen rendering")
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())

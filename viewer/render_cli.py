@@ -87,10 +87,11 @@ _PRESETS = (
 
 
 def run(args: argparse.Namespace) -> int:
-    """Render as asked; 0 on success, 130 after Ctrl-C. Bad input raises Viewer/AnimError."""
+    """Render as asked; 0 on success, 1 without headless GL (one line saying what to
+    install), 130 after Ctrl-C. Bad input raises ViewerError / AnimError."""
     from anim.scene import DEFAULT_SCENE
     from viewer.capture import CaptureInterrupted, capture_scene
-    from viewer.offscreen import scene_at_rate
+    from viewer.offscreen import OffscreenUnavailable, scene_at_rate
 
     size = parse_size(args.size)
     if args.samples < 0:
@@ -122,6 +123,9 @@ def run(args: argparse.Namespace) -> int:
             fps=fps,
             **encoder,
         )
+    except OffscreenUnavailable as err:  # a set-up problem, not an internal error
+        log.error("%s", err)
+        return 1
     except CaptureInterrupted as stop:
         log.warning("render interrupted; %s (every frame written is complete)",
                     stop.result.summary())
