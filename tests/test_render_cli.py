@@ -1,6 +1,6 @@
 """`inbetween render`: real scenes, real EGL frames, outputs decoded by independent readers.
 
-In-process runs go through `anim.cli.main` (the real subcommand wiring); the range-split
+In-process runs go through `inbetween.cli.main` (the real subcommand wiring); the range-split
 and Ctrl-C tests use separate processes, as a render farm or a user at a terminal would.
 """
 
@@ -22,9 +22,10 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 from PIL import Image
 
-from anim.cli import main
+from anim.commands import UsageError, parse_frames
 from anim.scene import DEFAULT_SCENE
-from viewer.render_cli import parse_frames, parse_size
+from inbetween.cli import main
+from viewer.render_cli import parse_size
 from viewer.writers import CaptureError, frame_filename
 
 SCENE = str(DEFAULT_SCENE)
@@ -57,7 +58,7 @@ def no_temp_files(folder: Path) -> bool:
 
 def cli_subprocess(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "anim", "render", SCENE, *args],
+        [sys.executable, "-m", "inbetween", "render", SCENE, *args],
         capture_output=True,
         text=True,
         timeout=120,
@@ -89,14 +90,14 @@ def test_parse_frames_accepts_every_valid_range(case: tuple[int, int]) -> None:
 
 @pytest.mark.parametrize("bad", ["5:5", "7:3", "0:1801", "-1:4", "a:b", "1:2:3", "1800"])
 def test_parse_frames_rejects(bad: str) -> None:
-    with pytest.raises(CaptureError, match=r"--frames.*0:1800|--frames.*expected"):
+    with pytest.raises(UsageError, match=r"--frames.*0:1800|--frames.*expected"):
         parse_frames(bad, 1800)
 
 
 # --------------------------------------------------------------------------- outputs
 
 
-def test_png_sequence_quiet_when_not_a_terminal(
+def test_png_sequence_one_summary_line_and_no_bar_when_not_a_terminal(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "seq"
@@ -105,7 +106,10 @@ def test_png_sequence_quiet_when_not_a_terminal(
     assert list(frames) == [frame_filename(n) for n in range(100, 104)]
     assert all(f.shape == (28, 48, 3) for f in frames.values())
     captured = capsys.readouterr()
-    assert captured.err == "" and captured.out == ""
+    assert captured.err == ""  # no progress bar when stderr is not a terminal
+    summary = re.fullmatch(r"wrote 4 frames \(frames 100-103\) to '(.+)' in ([\d.]+) s "
+                           r"\(([\d.]+|inf) fps\)\n", captured.out)
+    assert summary and Path(summary[1]) == out, captured.out
 
 
 def test_gif_and_mp4(tmp_path: Path) -> None:
@@ -168,7 +172,7 @@ def test_range_split_equals_one_full_run(tmp_path: Path) -> None:
 def test_fps_override_changes_the_frame_count(tmp_path: Path) -> None:
     out = tmp_path / "slow"
     assert run_cli("--out", str(out), "--size", "32x18", "--fps", "0.5", "--samples", "0") == 0
-    assert len(png_frames(out)) == 30  # 60 s at 0.5 fps
+    assert len(png_frames(out)) == 31  # 60 s at 0.5 fps: frames 0..30, the last key at 60 s
 
 
 @pytest.mark.parametrize(
@@ -232,8 +236,8 @@ def test_refuses_to_overwrite_png_frames(
         (("--out", "x.avi"), ("unknown extension", ".gif", ".mp4")),
         (("--out", "x.mp4", "--size", "65x36"), ("even width and height",)),
         (("--out", "d", "--size", "big"), ("--size", "WIDTHxHEIGHT")),
-        (("--out", "d", "--frames", "10:2"), ("--frames", "0:1800")),
-        (("--out", "d", "--frames", "0:5000"), ("--frames", "0:1800")),
+        (("--out", "d", "--frames", "10:2"), ("--frames", "0:1801")),
+        (("--out", "d", "--frames", "0:5000"), ("--frames", "0:1801")),
         (("--out", "d", "--samples", "-2"), ("--samples",)),
         (("--out", "d", "--fps", "0"), ("--fps",)),
         (("--out", "x.mp4", "--crf", "99"), ("--crf",)),
@@ -268,7 +272,7 @@ def test_bad_scene_is_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFixt
 def test_ctrl_c_leaves_a_playable_shorter_mp4(tmp_path: Path) -> None:
     out = tmp_path / "cut.mp4"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "anim", "render", SCENE, "--out", str(out), "--size", "128x72"],
+        [sys.executable, "-m", "inbetween", "render", SCENE, "--out", str(out), "--size", "128x72"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -295,7 +299,7 @@ def test_ctrl_c_leaves_a_playable_shorter_mp4(tmp_path: Path) -> None:
 
 
 def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
-    """stderr a pseudo-terminal: a redrawn bar, then a one-line summary."""
+    """stderr a pseudo-terminal: a redrawn bar there; the one-line summary on stdout."""
     import pty
 
     leader, follower = pty.openpty()
@@ -303,11 +307,12 @@ def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
     args = ["--out", str(out), "--size", "32x18", "--frames", "0:40", "--samples", "0"]
     try:
         proc = subprocess.run(
-            [sys.executable, "-m", "anim", "render", SCENE, *args],
+            [sys.executable, "-m", "inbetween", "render", SCENE, *args],
             stdout=subprocess.PIPE,
             stderr=follower,
             timeout=120,
             check=False,
+            text=True,
         )
         os.close(follower)
         chunks = []
@@ -324,5 +329,32 @@ def test_progress_bar_on_a_terminal(tmp_path: Path) -> None:
     text = b"".join(chunks).decode()
     assert proc.returncode == 0, text
     assert "\r[" in text and "40/40" in text
-    assert re.search(r"wrote 40 frames \(frames 0-39\)", text)
+    assert "wrote" not in text  # the summary is the command's output, on stdout
+    assert re.fullmatch(r"wrote 40 frames \(frames 0-39\) to .* s \(.* fps\)\n", proc.stdout)
     assert len(png_frames(out)) == 40
+
+
+def test_the_lecture_renders_its_last_key_frame(tmp_path: Path) -> None:
+    """Frame 1800 (t = 60 s, key P6) is a frame of the once-scene; 1801 is not."""
+    out = tmp_path / "end"
+    assert run_cli("--out", str(out), "--size", "32x18", "--samples", "0", "--frames",
+                   "1799:") == 0
+    assert list(png_frames(out)) == [frame_filename(1799), frame_filename(1800)]
+    assert run_cli("--out", str(out), "--frames", "1801") == 2
+
+
+def test_no_headless_gl_is_one_line_saying_what_to_install(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import viewer.offscreen
+
+    def no_egl(*args: object, **kwargs: object) -> None:
+        raise viewer.offscreen.OffscreenUnavailable(
+            "offscreen rendering needs an EGL OpenGL 3.3 driver (on Debian/Ubuntu: "
+            "libegl1 libegl-mesa0 libgl1-mesa-dri); creating the context failed: no EGL")
+
+    monkeypatch.setattr(viewer.offscreen, "OffscreenRenderer", no_egl)
+    assert run_cli("--out", str(tmp_path / "o"), "--frames", "0:2") == 1
+    err = one_line_error(capsys, "libegl-mesa0")
+    assert "internal error" not in err and err.startswith("inbetween: offscreen rendering")
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())

@@ -137,7 +137,8 @@ class Curve(ABC):
 
     @property
     def continuity(self) -> str:
-        """'C0', 'C1', 'C2' (or 'C{p-1}' for NURBS, 'G1' for non-uniform Catmull-Rom)."""
+        """'C0', 'C1', 'C2' (or 'C{p-1}' for NURBS, 'G1' for non-uniform Catmull-Rom; Bézier:
+        from its handles, 'C1' / 'G1' / 'C0' at the weakest join)."""
         return self._built.continuity
 
     @property
@@ -147,7 +148,8 @@ class Curve(ABC):
 
     @property
     def version(self) -> int:
-        """Changes on every rebuild; unique across all curves of the process."""
+        """Changes on every rebuild to a value larger than any handed out before, by any curve
+        of the process (so the step is 1 only when no other curve was built in between)."""
         return self._version
 
     @property
