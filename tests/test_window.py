@@ -64,12 +64,13 @@ class Viewer:
     """A running viewer subprocess, its output lines and its X window."""
 
     def __init__(
-        self, display: str, scene: Path, shots: Path, *extra: str, size: tuple[int, int] = SIZE
+        self, display: str, scene: Path, shots: Path, *extra: str, size: tuple[int, int] = SIZE,
+        command: tuple[str, ...] = ("viewer.view_cli",),
     ) -> None:
         self.display = display
         self.size = size
         size_arg = f"{size[0]}x{size[1]}"
-        cmd = [sys.executable, "-m", "viewer.view_cli", str(scene),
+        cmd = [sys.executable, "-m", *command, str(scene),
                "--size", size_arg, "--screenshot-dir", str(shots), *extra]  # fmt: skip
         self.proc = subprocess.Popen(
             cmd, env=_viewer_env(display), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True

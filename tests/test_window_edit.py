@@ -1,6 +1,6 @@
 """The curve editor in the real window (Xvfb): real xdotool mouse drags and key presses.
 
-Each test copies the lecture scene, opens it in `python -m viewer.view_cli` at 640x360,
+Each test copies the lecture scene, opens it in `python -m inbetween view` at 640x360,
 finds key P2's pixel with the same projection the renderer draws with
 (viewer.layout.framed_view_projection from the scene camera, HUD on), drags it with
 `xdotool mousedown / mousemove / mouseup` and checks what Ctrl+S writes: exactly that key's
@@ -89,7 +89,7 @@ def _drag(v: Viewer, start: np.ndarray, by: np.ndarray) -> np.ndarray:
 
 
 def _open(display: str, scene: Path, shots: Path) -> Viewer:
-    v = Viewer(display, scene, shots, size=SIZE)
+    v = Viewer(display, scene, shots, size=SIZE, command=("inbetween", "view"))
     v.keys("space")  # paused: nothing but the edit changes the picture
     return v
 
