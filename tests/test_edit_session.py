@@ -187,3 +187,17 @@ def test_the_packaged_scene_saves_a_copy_into_the_current_folder(
     assert (tmp_path / "lecture.toml").is_file() and str(tmp_path) in s.message
     assert Path(DEFAULT_SCENE).read_text(encoding="utf-8") == before
     assert _file_p(tmp_path / "lecture.toml") != P2
+
+
+def test_an_outside_change_during_a_drag_waits_for_the_release(lecture: Path) -> None:
+    s = _session(lecture)
+    start = _px(s, P2)
+    assert s.press(start, _view(s))
+    s.drag_to(start + np.array([20.0, 0.0]))
+    lecture.write_text(lecture.read_text().replace("p = [8.0, 2.0, 2.0]", "p = [8.0, 2.0, 3.0]"))
+    assert not s.reload(automatic=True)
+    assert s.dragging  # the gesture goes on
+    s.drag_to(start + np.array([30.0, 0.0]))
+    s.release()  # now the change is looked at: the edits are unsaved, so they are kept
+    assert "changed on disk" in s.message and s.editor.dirty
+    assert not np.allclose(np.asarray(s.scene.objects[0].curve.keys)[1, :3], P2)

@@ -68,6 +68,7 @@ class EditSession(Session):
         self.hovered: Hit | None = None
         self.axis: int | None = None
         self._last: tuple[F64, bool, bool] | None = None  # the drag's cursor, fine, snap
+        self._reload_after_drag = False  # the file changed during a drag: look after it
 
     # -- state --------------------------------------------------------------------------
     @property
@@ -139,6 +140,9 @@ class EditSession(Session):
         changed = self.editor.release()
         self._last = None
         self._relay()
+        if self._reload_after_drag:
+            self._reload_after_drag = False
+            self.reload(automatic=True)
         return changed
 
     def cancel_drag(self) -> None:
@@ -210,9 +214,10 @@ class EditSession(Session):
         """R, or the file changed on disk: read it again unless edits are unsaved (then
         they are kept and the HUD says so)."""
         ed = self.editor
-        if ed.dirty or ed.dragging:
-            if ed.dragging:
-                ed.cancel()
+        if ed.dragging:  # not in the middle of a gesture: when the button is up
+            self._reload_after_drag = True
+            return False
+        if ed.dirty:
             ed.reload()  # refuses, and says why
             self._relay()
             return False

@@ -370,7 +370,7 @@ class _Window:
 
     def _on_scroll(self, win: Any, dx: float, dy: float) -> None:
         self.session.camera.zoom(dy)
-        self._dirty = True
+        self._dirty = self._hover_stale = True
 
     # -- the loop ---------------------------------------------------------------------
     def run(self) -> int:
