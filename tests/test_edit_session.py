@@ -201,3 +201,22 @@ def test_an_outside_change_during_a_drag_waits_for_the_release(lecture: Path) ->
     s.release()  # now the change is looked at: the edits are unsaved, so they are kept
     assert "changed on disk" in s.message and s.editor.dirty
     assert not np.allclose(np.asarray(s.scene.objects[0].curve.keys)[1, :3], P2)
+
+
+def test_ctrl_click_on_the_curve_inserts_and_delete_removes_it(lecture: Path) -> None:
+    s = _session(lecture)
+    track = s.scene.objects[0]
+    u = 0.5 * (float(track.key_u[1]) + float(track.key_u[2]))  # between P2 and P3
+    on_curve = np.asarray(track.curve.evaluate(np.array([u])), dtype=np.float64)[0, :3]
+    at = _px(s, on_curve)
+    assert not s.press(at, _view(s))  # a plain click on the curve orbits
+    version = s.version
+    assert s.press(at, _view(s), ctrl=True)
+    assert len(s.scene.objects[0].key_times) == 7 and s.version > version
+    t_new = float(s.scene.objects[0].key_times[2])
+    assert 10.0 < t_new < 35.0 and "new key 2" in s.message
+    dispatch(s, "DELETE")
+    assert len(s.scene.objects[0].key_times) == 6
+    dispatch(s, "Z", ctrl=True)
+    dispatch(s, "Z", ctrl=True)
+    assert not s.editor.dirty
