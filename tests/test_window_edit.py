@@ -189,3 +189,27 @@ def test_s_alone_is_still_the_screenshot(display: str, scene_file: Path, tmp_pat
         assert re.search(r"p = \[-6\.0, 3\.0, -6\.0\]", original)
     finally:
         v.close()
+
+
+def test_drag_a_key_on_the_s_t_inset_retimes_it(
+    display: str, scene_file: Path, tmp_path: Path
+) -> None:
+    from viewer.layout import Layout
+
+    original = scene_file.read_text(encoding="utf-8")
+    x, y, w, h = Layout(SIZE).graph_rect()  # origin bottom left; the lecture spans 0..60 s
+    start = np.array([x + w * 35.0 / 60.0, SIZE[1] - (y + h / 2)])  # P3's column, t = 35 s
+    v = _open(display, scene_file, tmp_path)
+    try:
+        drop = _drag(v, start, np.array([w * 6.0 / 60.0, 0.0]))  # 6 s later
+        v.keys("ctrl+s")
+        v.expect(r"^saved ")
+        edited = scene_file.read_text(encoding="utf-8")
+        changed = _changed_lines(original, edited)
+        assert len(changed) == 1 and changed[0][1].lstrip().startswith("t = "), changed
+        t_new = tomllib.loads(edited)["objects"][0]["keys"][2]["t"]
+        want = 35.0 + (drop[0] - round(start[0])) / w * 60.0
+        assert t_new == pytest.approx(want, abs=60.0 / w)  # within a pixel's worth of time
+        assert v.quit() == 0
+    finally:
+        v.close()
