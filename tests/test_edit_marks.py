@@ -58,7 +58,7 @@ def test_a_ring_sits_round_the_point_picking_projects_to(ctx, target, option, co
     assert r.min() > 4.0 and r.max() < 12.0  # a ring, not a disc
 
 
-def test_hide_handles_leaves_the_keys_and_hides_the_handles(ctx, target) -> None:
+def test_hide_handles_leaves_the_keys_and_hides_the_handles_and_their_edges(ctx, target) -> None:
     scene = load("lecture.toml").with_options(spline="bezier")
     shown = {**NOTHING, "show_polygon": True, "show_keys": True}
     handles = _near(_frame(ctx, target, scene, **shown), rmod.CONTROL_MARKER).sum()
@@ -66,6 +66,8 @@ def test_hide_handles_leaves_the_keys_and_hides_the_handles(ctx, target) -> None
     assert handles > 50
     assert _near(hidden_img, rmod.CONTROL_MARKER).sum() < 0.05 * handles
     assert _near(hidden_img, rmod.KEY_MARKER).sum() > 50
+    no_polygon = _frame(ctx, target, scene, **{**shown, "show_polygon": False})
+    assert np.array_equal(hidden_img, no_polygon)  # the edges to the handles go too
 
 
 def test_the_s_t_inset_shows_each_key_at_its_time(ctx, target) -> None:

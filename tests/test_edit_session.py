@@ -138,8 +138,12 @@ def test_a_switched_family_edits_the_files_keys_only(tmp_path: Path) -> None:
     dispatch(s, "1")  # show it as linear
     assert s.hover_at(_px(s, handle), _view(s)) is None
     s.refresh_hud(None)
-    assert s.options.hide_handles
-    assert "editing the bezier keys" in s.options.edit_lines[0]
+    assert not s.options.hide_handles  # linear has no handles to hide
+    assert "editing the bezier keys (shown as linear)" in s.options.edit_lines[0]
+    dispatch(s, "2")  # Hermite's tangent handles are not the file's Bezier handles
+    s.refresh_hud(None)
+    assert s.options.hide_handles and "handles hidden" in s.options.edit_lines[0]
+    dispatch(s, "1")
     _drag(s, _px(s, [0.0, 0.0, 0.0]), (0.0, -30.0))
     assert s.scene.objects[0].family == "linear"  # the override survives the edit
     assert _file_p(path) == [0.0, 0.0, 0.0]  # not saved yet

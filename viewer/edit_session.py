@@ -9,8 +9,8 @@ pixels (top-left origin) and an `EditView` of the frame it drew; the hotkey tabl
 editing verbs (undo, redo, save, delete_key, lock_axis, quit) land here.
 
 While a hotkey shows another spline family than the file's, only the file's keys can be
-dragged (handles and the curve belong to the family in the file): the HUD says so and the
-handle markers are hidden.
+dragged (handles and the curve belong to the family in the file): the HUD says so, and the
+shown family's handles (Bézier, Hermite), which are no key of the file, are not drawn.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from anim import edit
 from anim.edit_data import EditError, key_data
-from viewer.editor import Editor, Selection
+from viewer.editor import HANDLE_FAMILIES, Editor, Selection
 from viewer.picking import Hit, Modifiers
 from viewer.session import Session
 
@@ -236,12 +236,13 @@ class EditSession(Session):
         super().refresh_hud(fps)
         opts, ed = self.options, self.editor
         lines = ed.hud_lines()
-        switched = self.family_switched()
-        if switched:
-            lines.insert(0, f"editing the {self.file_family()} keys (shown as "
-                            f"{self.overrides['spline']}; handles hidden)")  # fmt: skip
+        shown = str(self.overrides.get("spline", ""))
+        hide = self.family_switched() and shown in HANDLE_FAMILIES  # handles of no file key
+        if self.family_switched():
+            lines.insert(0, f"editing the {self.file_family()} keys (shown as {shown}"
+                            + ("; its handles hidden)" if hide else ")"))  # fmt: skip
         opts.edit_lines = lines
-        opts.hide_handles = switched
+        opts.hide_handles = hide
         hover = self.hovered if not ed.dragging else None
         opts.hover_point = _point(hover.world) if hover is not None else None
         opts.selected_point = self._selected_point(ed.selected)

@@ -48,8 +48,8 @@ class ViewOptions:
     background: tuple[float, float, float] = (0.11, 0.12, 0.14)
     # The curve editor's marks (viewer.edit_session sets them; None / empty: not drawn):
     # the ring round what a click would pick, the selected key or handle (world points),
-    # its HUD lines (selected key, unsaved changes), and handles hidden while the shown
-    # spline family is not the file's.
+    # its HUD lines (selected key, unsaved changes), and the handles (with the polygon's
+    # edges to them) hidden while the shown family's handles are not the file's.
     hover_point: tuple[float, float, float] | None = None
     selected_point: tuple[float, float, float] | None = None
     edit_lines: list[str] = field(default_factory=list)

@@ -320,7 +320,7 @@ class Renderer:
         under: list[tuple[bool, Batch | None]] = [
             (options.show_grid, self._grid),
             (options.show_axes, self._axes),
-            (options.show_polygon, self._edges),
+            (options.show_polygon and not options.hide_handles, self._edges),
         ]
         over: list[tuple[bool, Batch | None]] = [
             (options.show_curve, self._curve),
