@@ -14,14 +14,14 @@ import math
 import time
 from collections.abc import Callable
 
-from anim.errors import AnimError
+from viewer.errors import ViewerError
 
 LOOP_MODES: tuple[str, ...] = ("once", "loop", "ping-pong")
 SPEEDS: tuple[float, ...] = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 """Playback speeds that `faster()` / `slower()` step through."""
 
 
-class ClockError(AnimError):
+class ClockError(ViewerError):
     """Bad clock settings (duration, fps, speed or loop mode)."""
 
 
@@ -103,8 +103,15 @@ class Clock:
 
     @property
     def frame_count(self) -> int:
-        """Frames in the scene duration, as Scene.frame_count counts them."""
-        return round(self.duration * self.fps)
+        """Frames on the timeline, as Scene.frame_count counts them: 0 … round(duration·fps)
+        inclusive for "once" (the last key is a frame); one less when looping (the last
+        frame is the one before the wrap)."""
+        return round(self.duration * self.fps) + (1 if self.loop == "once" else 0)
+
+    @property
+    def last_frame(self) -> int:
+        """Number of the last frame (what `to_end` shows)."""
+        return self.frame_count - 1
 
     # -- controls -------------------------------------------------------------------
     def play(self) -> None:
@@ -143,9 +150,10 @@ class Clock:
         self.seek(0.0)
 
     def to_end(self) -> None:
-        """Jump to the last frame of the scene (t = duration) and pause there."""
+        """Jump to the last frame (t = duration for "once", the frame before the wrap when
+        looping) and pause there."""
         self.pause()
-        self.seek(self.duration)
+        self.seek(min(self.last_frame / self.fps, self.duration))
 
     def set_speed(self, speed: float) -> None:
         """Set the playback speed factor (> 0)."""

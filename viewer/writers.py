@@ -22,7 +22,7 @@ from typing import IO, TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from anim.errors import AnimError
+from viewer.errors import ViewerError
 
 if TYPE_CHECKING:
     from PIL import Image as PILImage
@@ -48,7 +48,7 @@ MAX_GIF_FPS = 50.0  # 2 cs per frame: the shortest delay browsers honour
 PNG_PATTERN = "frame_{:05d}.png"
 
 
-class CaptureError(AnimError):
+class CaptureError(ViewerError):
     """Bad capture request: output path, size, frame range, existing output, encoder."""
 
 
@@ -166,11 +166,13 @@ class PngSequenceSink:
         if not overwrite and folder.is_dir():
             clash = [frame_filename(n) for n in frames if (folder / frame_filename(n)).exists()]
             if clash:
-                more = f" and {len(clash) - 1} more" if len(clash) > 1 else ""
-                raise CaptureError(
-                    f"output {str(folder / clash[0])!r}{more} already exist(s) "
-                    "(pass --overwrite to replace them)"
-                )
+                first = repr(str(folder / clash[0]))
+                if len(clash) == 1:
+                    raise CaptureError(f"output {first} already exists (pass --overwrite "
+                                       "to replace it)")
+                more = len(clash) - 1
+                raise CaptureError(f"output {first} and {more} more frame{'s' * (more > 1)} "
+                                   "already exist (pass --overwrite to replace them)")
         _ensure_parent(folder)
         folder.mkdir(exist_ok=True)
         self.path = folder
