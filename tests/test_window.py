@@ -153,7 +153,11 @@ def _offscreen(
 
 
 def _diff(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.mean(np.abs(a.astype(np.int16) - b.astype(np.int16))))
+    """Mean absolute difference, leaving out differences of 1 or 2: the window's and the
+    offscreen framebuffer's blending round a few hundred grid pixels differently by one
+    (measured: the same with the code before issue 10), which is not a different picture."""
+    d = np.abs(a.astype(np.int16) - b.astype(np.int16))
+    return float(np.mean(np.where(d > 2, d, 0)))
 
 
 def _error_pixels(img: np.ndarray) -> int:

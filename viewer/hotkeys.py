@@ -247,7 +247,7 @@ HOTKEYS: tuple[Hotkey, ...] = (
     Hotkey("I", cycle_hud, "HUD: full / compact / off"),
     Hotkey("HOME", frame_all, "frame everything"),
     Hotkey("R", reload, "reload the scene file"),
-    Hotkey("S", screenshot, "screenshot to PNG (path printed)"),
+    Hotkey("S", screenshot, "screenshot to PNG in screenshots/ beside the scene (path printed)"),
     Hotkey("H", toggle_help, "help overlay on / off", row="help overlay on / off"),
     Hotkey("F1", toggle_help, "help overlay on / off", row="help overlay on / off"),
     Hotkey("ESCAPE", quit_viewer, "quit", row="quit"),
