@@ -285,7 +285,7 @@ HOTKEYS: tuple[Hotkey, ...] = (
     Hotkey("I", cycle_hud, "HUD: full / compact / off"),
     Hotkey("HOME", frame_all, "frame everything", row="frame everything / reload the file"),
     Hotkey("R", reload, "reload the scene file", row="frame everything / reload the file"),
-    Hotkey("S", screenshot, "screenshot to PNG (path printed)",
+    Hotkey("S", screenshot, "screenshot to PNG in screenshots/ beside the scene (path printed)",
            row="screenshot to PNG / save the edited scene"),
     Hotkey("S", save, "save the edited scene file", ctrl=True,
            row="screenshot to PNG / save the edited scene"),
