@@ -5,51 +5,57 @@ Two methods:
 * ``"forward"`` — the lecture's forward-differencing table exactly: sample u at equal
   steps, accumulate chord lengths, invert by binary search plus linear interpolation
   between the bracketing entries. Kept as the baseline (it always under-estimates).
-* ``"gauss"`` (default) — an adaptively refined table whose error is checked while it is
-  built: each interval's length is Gauss–Legendre on its four quarters (nodes and weights
-  from numpy.polynomial.legendre.leggauss), compared against one rule on the whole
-  interval; s(u) and u(s) are cubic Hermite interpolants on the nodes with the exact
-  slopes ds/du = |P'| and du/ds = 1/|P'|, checked against the quadrature at the quarter
-  points. An interval that misses a tolerance (1e-10 of L for s, 1e-10 of the domain width
-  for u) is halved. A lookup is then one binary search (np.interp on the node index) plus
-  four takes and a Horner cubic in the local fraction: measured 1.1x a plain np.interp
-  table on 1e6 shuffled values, ~2x on sorted ones, at ~1e-10 accuracy instead of the
-  forward table's ~1e-4.
+* ``"gauss"`` (default) — adaptive Gauss–Legendre panels whose error is checked while they
+  are built: a panel is accepted when the 8-point rule on it agrees with the rule on its two
+  halves to its share of the tolerance (1e-10 of L), and the halves are kept. A smooth
+  segment needs one or two panels, so the table is O(keys) in memory and build time.
+  s(u) is the panel's start plus the 8-point rule on [panel start, u]; u(s) starts from a
+  monotone cubic guess inside the panel and runs safeguarded Newton steps on that s(u)
+  (a bracket is kept, so it never leaves the panel) until |s(u) − s| is far below the
+  tolerance.
 
-Degenerate geometry never divides by zero: intervals that do not move (repeated keys,
-zero-length spans) are kept as flat table entries, and where |P'| = 0 (cusps) the slope
-du/ds is limited to three times the secant (the Fritsch–Carlson bound, which also keeps
-u(s) monotone) and the adaptive halving does the rest. The table remembers the curve's
-`version` and is rebuilt on the next call after any `curve.update`, so it cannot serve
-stale lengths.
+The same kernels serve `ArcLengthStack`, which puts many objects' panels side by side for
+the batched per-frame engine (anim.engine): one table per object, one lookup for all.
+
+Degenerate geometry never divides by zero: panels that do not move (repeated keys,
+zero-length spans) are kept as flat entries, and where |P'| = 0 (cusps) Newton falls back
+to bisection inside the bracket. On a flat stretch (s stops growing) u(s) is the *first*
+u reaching s. The table remembers the curve's `version` and is rebuilt on the next call
+after any `curve.update`, so it cannot serve stale lengths.
 """
 
 from __future__ import annotations
 
-import bisect
 import math
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim.errors import ArcLengthError
+from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
+I64 = NDArray[np.intp]
+# |P'| at parameters u (M, k) of the panels `rows` (M,): the one thing a table asks of a curve.
+SpeedFn = Callable[[I64, F64], F64]
 
-__all__ = ["METHODS", "ArcLength"]
+__all__ = ["METHODS", "ArcLength", "ArcLengthStack"]
 
 METHODS: tuple[str, ...] = ("gauss", "forward")
 
-_GL_ORDER = 5  # Gauss-Legendre points per quarter interval
+_GL_ORDER = 8  # Gauss-Legendre points per panel
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(_GL_ORDER)
-_INIT_PER_SEGMENT = 4  # initial equal-u intervals per polynomial piece (gauss)
+_X01 = 0.5 * (_GL_X + 1.0)  # nodes on [0, 1]
+_W01 = 0.5 * _GL_W
 _FORWARD_PER_SEGMENT = 32  # default table intervals per piece (forward)
 _MAX_ROUNDS = 60  # halvings; 2^-60 of a segment is far below any useful width
 _MAX_TICKS = 10_000_000
 _TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
-_MAX_PENDING = 50_000  # safety net: never refine more intervals than this in one round
-_CHUNK = 16384  # lookups per pass: 128 KiB per array, so each Horner pass stays in cache
+_MAX_PENDING = 2_000_000  # safety net: never refine more panels than this in one round
+_NEWTON_MAX = 60  # safeguarded steps; bisection alone halves the bracket each time
+_NEWTON_SHARPEN = 1e-3  # Newton stops at |s(u) − s| <= this × the table's tolerance
 
 
 class _CurveLike(Protocol):
@@ -64,13 +70,66 @@ class _CurveLike(Protocol):
     def breakpoints(self) -> F64: ...
 
 
+# ---------------------------------------------------------------------- kernels
+
+
+def partial_lengths(speed: SpeedFn, rows: I64, a: F64, u: F64) -> tuple[F64, F64]:
+    """∫_a^u |P'| by the 8-point rule (M,), and |P'| at u (M,), for panels `rows`."""
+    h = u - a
+    nodes = np.empty((a.shape[0], _GL_ORDER + 1))
+    nodes[:, :_GL_ORDER] = a[:, None] + h[:, None] * _X01[None, :]
+    nodes[:, _GL_ORDER] = u
+    sp = speed(rows, nodes)
+    # an elementwise sum, not a BLAS product: its rounding must not depend on M
+    return np.sum(sp[:, :_GL_ORDER] * _W01, axis=1) * h, sp[:, _GL_ORDER]
+
+
+def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
+                   guess: F64, tol: F64) -> F64:
+    """u in [pa, pe] with ps + ∫_pa^u |P'| = s: safeguarded Newton from `guess`.
+
+    Each entry iterates on its own (the active set only shrinks), so a result does not
+    depend on which other entries were solved with it.
+    """
+    u = np.minimum(np.maximum(guess, pa), pe)
+    lo, hi = pa.copy(), pe.copy()
+    act = np.arange(u.shape[0])
+    for _ in range(_NEWTON_MAX):
+        if act.size == 0:
+            break
+        ua, la, ha = u[act], lo[act], hi[act]
+        part, sp = partial_lengths(speed, rows[act], pa[act], ua)
+        f = ps[act] + part - s[act]
+        busy = np.abs(f) > tol[act]
+        la = np.where(f < 0, ua, la)
+        ha = np.where(f > 0, ua, ha)
+        ok = sp > 1e-300
+        step = ua - f / np.where(ok, sp, 1.0)
+        inside = ok & (step > la) & (step < ha)
+        nxt = np.where(inside, step, 0.5 * (la + ha))
+        lo[act], hi[act] = la, ha
+        u[act] = np.where(busy, nxt, ua)
+        act = act[busy & (ha > la)]
+    return u
+
+
+def _guess_u(cols: tuple[F64, F64, F64, F64], j: I64, s: F64, ps: F64, inv_ds: F64) -> F64:
+    """Monotone cubic first guess of u(s) inside panel j (t is the fraction of its s)."""
+    t = np.minimum(np.maximum((s - ps) * inv_ds, 0.0), 1.0)
+    d0, d1, d2, d3 = cols
+    return d0[j] + t * (d1[j] + t * (d2[j] + t * d3[j]))
+
+
+# ---------------------------------------------------------------------- one curve
+
+
 class ArcLength:
     """Arc-length table of one curve: `length`, `s(u)`, `u(s)`, equal-arc parameters, ticks.
 
     `samples` is the number of equal-u intervals over the whole domain: the table itself
-    for "forward" (default 32 per curve segment), the starting grid before adaptive
-    refinement for "gauss" (default 4 per segment). `tolerance` (gauss only) is the
-    relative target for both s (of L) and u (of the domain width).
+    for "forward" (default 32 per curve segment), extra starting panels before adaptive
+    refinement for "gauss" (default: one per segment). `tolerance` (gauss only) is the
+    relative target for s (of L); u(s) is solved far below it.
     """
 
     def __init__(
@@ -137,6 +196,10 @@ class ArcLength:
         d = np.asarray(self._curve.derivative(u), dtype=np.float64)
         return np.sqrt(np.sum(d * d, axis=-1))
 
+    def _panel_speed(self, rows: I64, u: F64) -> F64:
+        """SpeedFn of one curve: the curve finds each u's segment itself."""
+        return self._speed(u)
+
     def _build_forward(self) -> None:
         """The seed's table: equal u steps, cumulative chord lengths."""
         b = self._breaks()
@@ -146,124 +209,74 @@ class ArcLength:
         chords = np.sqrt(np.sum(np.diff(p, axis=0) ** 2, axis=-1))
         s = np.concatenate([[0.0], np.cumsum(chords)])
         self._set_table(u, s, None, None)
+        self._tol_abs = 0.0
 
-    def _quarters(self, a: F64, b: F64) -> tuple[F64, F64]:
-        """Gauss–Legendre lengths of the four quarters of each [a, b] (P, 4) and of the
-        whole interval with one rule (P,)."""
-        h = b - a
-        # quarter k spans a + h(k + (x+1)/2)/4
-        t = (np.arange(4)[:, None] + 0.5 * (_GL_X[None, :] + 1.0)) / 4.0  # (4, n)
-        uq = a[:, None, None] + h[:, None, None] * t[None]
-        sq = self._speed(uq.reshape(-1)).reshape(uq.shape)
-        quarters = (h / 8.0)[:, None] * (sq @ _GL_W)  # (h/4)/2 · Σ w f
-        uw = a[:, None] + h[:, None] * (0.5 * (_GL_X[None, :] + 1.0))
-        whole = (h / 2.0) * (self._speed(uw.reshape(-1)).reshape(uw.shape) @ _GL_W)
-        return quarters, whole
+    def _rule(self, a: F64, e: F64) -> F64:
+        """8-point Gauss–Legendre length of each panel [a, e]."""
+        h = e - a
+        nodes = a[:, None] + h[:, None] * _X01[None, :]
+        return np.sum(self._speed(nodes.reshape(-1)).reshape(nodes.shape) * _W01, axis=1) * h
 
     def _build_gauss(self) -> None:
-        """Adaptive table; every interval meets the quadrature and both interpolation checks."""
+        """Adaptive panels: accept [a, e] when one rule on it matches the rule on its halves."""
         b = self._breaks()
         width = float(b[-1] - b[0])
-        if self.samples is not None:
-            grid = np.linspace(b[0], b[-1], self.samples + 1)
-            nodes = np.unique(np.concatenate([b, grid]))
-        else:
-            frac = np.arange(_INIT_PER_SEGMENT) / _INIT_PER_SEGMENT
-            nodes = np.concatenate([(b[:-1, None] + np.diff(b)[:, None] * frac).ravel(), b[-1:]])
+        nodes = b if self.samples is None else np.unique(
+            np.concatenate([b, np.linspace(b[0], b[-1], self.samples + 1)]))
         a, e = nodes[:-1], nodes[1:]
         min_width = 1e-13 * width
-        fr = np.array([0.25, 0.5, 0.75])
-        done: list[tuple[F64, F64, F64, F64, F64]] = []  # a, e, ds, |P'| at a and at e
-        tol_s: float | None = None
-        length_est = 0.0
-        still_speed = 0.0
+        done_a: list[F64] = []
+        done_ds: list[F64] = []
+        tol_s = 0.0
+        scale = float(np.abs(np.asarray(self._curve.evaluate(nodes))).max())
+        noise = 64.0 * np.finfo(np.float64).eps * scale
+        whole = self._rule(a, e)
+        length_est = float(whole.sum())
+        tol_s = max(self.tolerance * length_est, noise)
+        still_speed = max(1e-12 * length_est, noise) / width
         for _ in range(_MAX_ROUNDS):
-            quarters, whole = self._quarters(a, e)
-            ds = quarters.sum(axis=1)
+            m = 0.5 * (a + e)
+            left, right = self._rule(a, m), self._rule(m, e)
             du = e - a
-            if tol_s is None:  # from the first (coarse but already close) total length
-                length_est = float(ds.sum())
-                # lengths below the rounding noise of the coordinates cannot be resolved
-                scale = float(np.abs(np.asarray(self._curve.evaluate(nodes))).max())
-                noise = 64.0 * np.finfo(np.float64).eps * scale
-                tol_s = max(self.tolerance * length_est, noise)
-                still_speed = max(1e-12 * length_est, noise) / width
-            ok = np.abs(whole - ds) <= tol_s
-            # interpolation checks at the quarter points, in the same normalised form
-            # the table will use
-            sp_a = self._speed(a)
-            sp_e = self._speed(np.nextafter(e, a))  # left limit at the interval's end
-            cum = np.cumsum(quarters, axis=1)[:, :3]  # s(a + k·du/4) − s(a), k = 1, 2, 3
-            ys = _unit_hermite(*_slopes_s(du, ds, sp_a, sp_e), fr[None, :])
-            ok &= np.all(np.abs(ds[:, None] * ys - cum) <= tol_s, axis=1)
-            moving = ds > 0.0
-            t = cum / np.where(moving, ds, 1.0)[:, None]
-            yu = _unit_hermite(*_slopes_u(du, ds, sp_a, sp_e), t)
-            ok &= np.all(np.abs(yu - fr[None, :]) * du[:, None] <= self.tolerance * width, axis=1)
-            # intervals that (all but) stand still: their u(s) is noise, and any u in them is
-            # within ds of the right position; exempt them from the u check (else a segment
-            # of repeated keys whose |P'| is rounding noise would be halved forever)
-            still = ds <= still_speed * du
-            # and a curve at subnormal scale (keys 1e-300 apart) has no digits left to check
-            ok |= still | (du <= min_width) | (length_est < _TINY_LENGTH)
-            done.append((a[ok], e[ok], ds[ok], sp_a[ok], sp_e[ok]))
-            if ok.all():
+            ok = np.abs(whole - left - right) <= tol_s * du / width
+            # panels that (all but) stand still, or too narrow / too small to resolve
+            ok |= (whole <= still_speed * du) | (du <= min_width) | (length_est < _TINY_LENGTH)
+            done_a += [a[ok], m[ok]]
+            done_ds += [left[ok], right[ok]]
+            if ok.all() or np.count_nonzero(~ok) > _MAX_PENDING:
+                if not ok.all():  # pragma: no cover - safety net
+                    done_a += [a[~ok], m[~ok]]
+                    done_ds += [left[~ok], right[~ok]]
                 break
-            if np.count_nonzero(~ok) > _MAX_PENDING:  # pragma: no cover - safety net
-                done.append((a[~ok], e[~ok], ds[~ok], sp_a[~ok], sp_e[~ok]))
-                break
-            bad_a, bad_e = a[~ok], e[~ok]
-            mid = 0.5 * (bad_a + bad_e)
-            a = np.concatenate([bad_a, mid])
-            e = np.concatenate([mid, bad_e])
-        else:  # pragma: no cover - needs a pathological curve
-            ends = (self._speed(a), self._speed(np.nextafter(e, a)))
-            done.append((a, e, self._quarters(a, e)[0].sum(axis=1), *ends))
-        aa, ee, lens, sp_aa, sp_ee = (np.concatenate(col) for col in zip(*done, strict=True))
+            bad = ~ok
+            a = np.concatenate([a[bad], m[bad]])
+            e = np.concatenate([m[bad], e[bad]])
+            whole = np.concatenate([left[bad], right[bad]])
+        aa = np.concatenate(done_a)
+        lens = np.concatenate(done_ds)
         order = np.argsort(aa, kind="stable")
-        u = np.concatenate([aa[order], ee[order][-1:]])
+        u = np.concatenate([aa[order], b[-1:]])
         s = np.concatenate([[0.0], np.cumsum(lens[order])])
-        self._set_table(u, s, sp_aa[order], sp_ee[order])
+        sp_a = self._speed(u[:-1])
+        sp_e = self._speed(np.nextafter(u[1:], u[:-1]))  # left limit at the panel's end
+        self._set_table(u, s, sp_a, sp_e)
+        self._tol_abs = _NEWTON_SHARPEN * tol_s
 
     def _set_table(self, u: F64, s: F64, sp_a: F64 | None, sp_e: F64 | None) -> None:
-        """Store nodes and per-interval cubics in the local fraction t ∈ [0, 1].
-
-        A cubic is y(t) = start + D·(α t + (3 − 2α − β) t² + (α + β − 2) t³): the Hermite
-        cubic with end slopes α, β in units of the secant, both in [0, 3], so its
-        coefficients are bounded whatever the interval's size (no huge numbers near cusps
-        or tiny spans). "forward" uses α = β = 1 (linear).
-        """
+        """Store panel ends and the monotone cubic guess of u(s) per panel."""
         du = np.diff(u)
         ds = np.diff(s)
-        total = float(s[-1])
-        if sp_a is None or sp_e is None:
-            one = np.ones_like(du)
-            au, bu, as_, bs = one, one, one, one
-        else:
-            au, bu = _slopes_u(du, ds, sp_a, sp_e)
-            as_, bs = _slopes_s(du, ds, sp_a, sp_e)
         self._u_nodes = u
         self._s_nodes = s
-        self._length = total
+        self._length = float(s[-1])
         self._linear = sp_a is None
-        self._index = np.arange(u.size, dtype=np.float64)
-        self._last = u.size - 2  # index of the last interval
-        # one contiguous column per power: a lookup is np.interp for (j + t), four takes,
-        # Horner. np.interp never lands inside a flat interval (ds = 0) except at s = L,
-        # where t = 1 gives the interval's end.
+        if sp_a is None or sp_e is None:
+            au = bu = np.ones_like(du)
+        else:
+            au, bu = _slopes_u(du, ds, sp_a, sp_e)
         self._tu = _cubic_columns(u[:-1], du, au, bu)
-        self._ts = _cubic_columns(s[:-1], ds, as_, bs)
-        flat = ds <= 0.0
-        self._lists = (
-            s[1:-1].tolist(),
-            u[1:-1].tolist(),
-            [c.tolist() for c in self._tu],
-            [c.tolist() for c in self._ts],
-            s[:-1].tolist(),
-            u[:-1].tolist(),
-            np.where(flat, np.inf, 1.0 / np.where(flat, 1.0, ds)).tolist(),
-            (1.0 / du).tolist(),
-        )
+        self._inv_ds = np.where(ds > 0.0, 1.0 / np.where(ds > 0.0, ds, 1.0), 0.0)
+        self._last = u.size - 2  # index of the last panel
 
     # ------------------------------------------------------------------ public API
 
@@ -279,6 +292,13 @@ class ArcLength:
         self._fresh()
         return self._u_nodes.copy(), self._s_nodes.copy()
 
+    @property
+    def panels(self) -> tuple[F64, F64, F64, tuple[F64, F64, F64, F64], float]:
+        """(u nodes, s nodes, 1/Δs per panel, guess cubic columns, |s| tolerance): what
+        ArcLengthStack stacks (read-only views)."""
+        self._fresh()
+        return self._u_nodes, self._s_nodes, self._inv_ds, self._tu, self._tol_abs
+
     @overload
     def s(self, u: float) -> float: ...
     @overload
@@ -286,75 +306,39 @@ class ArcLength:
     def s(self, u: ArrayLike) -> float | F64:
         """Distance along the curve from the domain start to u (u clamped to the domain)."""
         self._fresh()
-        if isinstance(u, float | int) and not isinstance(u, bool):
-            return self._scalar(float(u), inverse=False)
+        scalar = isinstance(u, float | int) and not isinstance(u, bool)
         uu = _as_values(u, "curve parameter u")
+        flat = np.clip(uu.reshape(-1), self._u_nodes[0], self._u_nodes[-1])
         if self._linear:
-            return np.interp(uu, self._u_nodes, self._s_nodes)
-        return self._lookup(uu, self._u_nodes, self._ts)
+            out = np.interp(flat, self._u_nodes, self._s_nodes)
+        else:
+            j = np.minimum(np.searchsorted(self._u_nodes, flat, side="right") - 1, self._last)
+            out = self._s_nodes[j] + partial_lengths(
+                self._panel_speed, j, self._u_nodes[j], flat)[0]
+        return float(out[0]) if scalar else out.reshape(uu.shape)
 
     @overload
     def u(self, s: float) -> float: ...
     @overload
     def u(self, s: NDArray[Any] | list[float]) -> F64: ...
     def u(self, s: ArrayLike) -> float | F64:
-        """Inverse arc length: the parameter u at distance s (s clamped to [0, L])."""
+        """Inverse arc length: the first parameter u at distance s (s clamped to [0, L])."""
         self._fresh()
-        if isinstance(s, float | int) and not isinstance(s, bool):
-            return self._scalar(float(s), inverse=True)
+        scalar = isinstance(s, float | int) and not isinstance(s, bool)
         ss = _as_values(s, "arc length s")
-        if self._length == 0.0:  # a curve that does not move: every s is at its start
-            return np.full(ss.shape, self._u_nodes[0])
+        flat = np.clip(ss.reshape(-1), 0.0, self._length)
+        j = np.maximum(np.searchsorted(self._s_nodes, flat, side="left") - 1, 0)
+        j = np.minimum(j, self._last)
+        s0 = self._s_nodes[j]
         if self._linear:  # the seed's lookup: binary search + linear interpolation
-            return np.interp(ss, self._s_nodes, self._u_nodes)
-        return self._lookup(ss, self._s_nodes, self._tu)
-
-    def _lookup(self, x: F64, nodes: F64, coefs: tuple[F64, F64, F64, F64]) -> F64:
-        """Cubic table lookup: np.interp finds j + t (binary search, clamping, flat
-        intervals skipped), then Horner in t on the interval's coefficients. Long inputs
-        go in cache-sized chunks (every pass then stays in L2: ~1.6x faster at 1e6)."""
-        flat = x.reshape(-1)
-        out = np.empty_like(flat)
-        n = flat.size
-        jbuf = np.empty(min(n, _CHUNK), dtype=np.intp)
-        d0, d1, d2, d3 = coefs
-        for a in range(0, n, _CHUNK):
-            b = min(a + _CHUNK, n)
-            pos = np.interp(flat[a:b], nodes, self._index)
-            j = jbuf[: b - a]
-            np.copyto(j, pos, casting="unsafe")  # floor, as pos >= 0
-            np.minimum(j, self._last, out=j)
-            pos -= j  # now the local fraction t
-            o = out[a:b]
-            np.take(d3, j, out=o)
-            o *= pos
-            o += np.take(d2, j)
-            o *= pos
-            o += np.take(d1, j)
-            o *= pos
-            o += np.take(d0, j)
-        return out.reshape(x.shape)
-
-    def _scalar(self, x: float, inverse: bool) -> float:
-        """One lookup in plain Python (the per-frame path: no array overhead)."""
-        if x != x:
-            what = "arc length s" if inverse else "curve parameter u"
-            raise ArcLengthError(f"{what} is NaN; give a finite value")
-        s_in, u_in, tu, ts, s0, u0, inv_ds, inv_du = self._lists
-        if inverse:
-            inner, start, coefs, inv = s_in, s0, tu, inv_ds
-            if self._length == 0.0:
-                return float(self._u_nodes[0])
-            x = 0.0 if x < 0.0 else (self._length if x > self._length else x)
+            t = np.minimum((flat - s0) * self._inv_ds[j], 1.0)
+            out = self._u_nodes[j] + t * (self._u_nodes[j + 1] - self._u_nodes[j])
         else:
-            inner, start, coefs, inv = u_in, u0, ts, inv_du
-            lo, hi = float(self._u_nodes[0]), float(self._u_nodes[-1])
-            x = lo if x < lo else (hi if x > hi else x)
-        j = bisect.bisect_right(inner, x)
-        t = (x - start[j]) * inv[j]  # a flat interval (inv = inf) is only hit at its end
-        t = 0.0 if t < 0.0 else (t if t <= 1.0 else 1.0)
-        d0, d1, d2, d3 = coefs
-        return d0[j] + t * (d1[j] + t * (d2[j] + t * d3[j]))
+            guess = _guess_u(self._tu, j, flat, s0, self._inv_ds[j])
+            tol = np.full(flat.shape, self._tol_abs)
+            out = invert_lengths(self._panel_speed, j, flat, self._u_nodes[j],
+                                 self._u_nodes[j + 1], s0, guess, tol)
+        return float(out[0]) if scalar else out.reshape(ss.shape)
 
     def speed(self, u: ArrayLike) -> F64:
         """|dP/du| at u (the curve's analytic derivative): ds/du for speed read-outs."""
@@ -400,6 +384,63 @@ class ArcLength:
         )
 
 
+# ---------------------------------------------------------------------- many curves
+
+
+class ArcLengthStack:
+    """Several curves' gauss tables side by side: s(u) and u(s) for (object, value) pairs.
+
+    `speed(panel_rows, u)` gives |P'| for the stacked panels (the engine evaluates every
+    object's derivative table at once); the panels, their guesses and tolerances are each
+    table's own, so an object's answer does not depend on the others in the stack.
+    """
+
+    def __init__(self, tables: Sequence[ArcLength],
+                 speed: Callable[[I64, I64, F64], F64]) -> None:
+        if any(t.method != "gauss" for t in tables):
+            raise ArcLengthError("ArcLengthStack stacks gauss tables only")
+        parts = [t.panels for t in tables]
+        self._u = RaggedTable([p[0][:-1] for p in parts])  # panel starts in u
+        self._s = RaggedTable([p[1][:-1] for p in parts])  # panel starts in s
+        self._u_end = np.concatenate([p[0][1:] for p in parts])
+        self._inv_ds = np.concatenate([p[2] for p in parts])
+        c0, c1, c2, c3 = (np.concatenate([p[3][c] for p in parts]) for c in range(4))
+        self._tu = (c0, c1, c2, c3)
+        self._tol = np.array([p[4] for p in parts])
+        self.length = np.array([float(p[1][-1]) for p in parts])
+        self.u0 = np.array([float(p[0][0]) for p in parts])
+        self.u1 = np.array([float(p[0][-1]) for p in parts])
+        self._owner = np.repeat(np.arange(len(parts), dtype=np.intp), self._u.n)
+        self._speed3 = speed
+
+    def _speed(self, rows: I64, u: F64) -> F64:
+        return self._speed3(self._owner[rows], rows, u)
+
+    def s(self, oi: I64, u: F64) -> F64:
+        """s(u) of object oi (u clamped to its domain)."""
+        uc = np.minimum(np.maximum(u, self.u0[oi]), self.u1[oi])
+        j = np.minimum(self._u.search(oi, uc, "right") - 1, self._u.n[oi] - 1)
+        rows = self._u.off[oi] + np.maximum(j, 0)
+        return self._s.values[rows] + partial_lengths(self._speed, rows, self._u.values[rows],
+                                                      uc)[0]
+
+    def u(self, oi: I64, s: F64) -> F64:
+        """The first u of object oi at distance s (s clamped to [0, L])."""
+        sc = np.minimum(np.maximum(s, 0.0), self.length[oi])
+        j = np.minimum(np.maximum(self._s.search(oi, sc, "left") - 1, 0), self._s.n[oi] - 1)
+        rows = self._s.off[oi] + j
+        s0 = self._s.values[rows]
+        guess = _guess_u(self._tu, rows, sc, s0, self._inv_ds[rows])
+        return invert_lengths(self._speed, rows, sc, self._u.values[rows], self._u_end[rows],
+                              s0, guess, self._tol[oi])
+
+    def panel_segment(self, breaks: RaggedTable) -> I64:
+        """Segment (local index in each object's breaks) holding each panel's start."""
+        starts = self._u.values
+        return np.minimum(breaks.search(self._owner, starts, "right") - 1,
+                          breaks.n[self._owner] - 2)
+
+
 # ---------------------------------------------------------------------- helpers
 
 
@@ -424,20 +465,6 @@ def _slopes_u(du: F64, ds: F64, sp_a: F64, sp_e: F64) -> tuple[F64, F64]:
         a = np.where(ds > 0.0, ds / np.maximum(du * sp_a, cap), 0.0)
         b = np.where(ds > 0.0, ds / np.maximum(du * sp_e, cap), 0.0)
     return a, b
-
-
-def _slopes_s(du: F64, ds: F64, sp_a: F64, sp_e: F64) -> tuple[F64, F64]:
-    """End slopes of s(u) in secant units: |P'|·Δu/Δs, limited to 3 (0 for flat intervals)."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        a = np.where(ds > 0.0, np.minimum(3.0, sp_a * du / np.where(ds > 0.0, ds, 1.0)), 0.0)
-        b = np.where(ds > 0.0, np.minimum(3.0, sp_e * du / np.where(ds > 0.0, ds, 1.0)), 0.0)
-    return a, b
-
-
-def _unit_hermite(alpha: F64, beta: F64, t: F64) -> F64:
-    """Normalised cubic y(t) with y(0) = 0, y(1) = 1, y'(0) = α, y'(1) = β; rows broadcast."""
-    al, be = alpha[:, None], beta[:, None]
-    return t * (al + t * ((3.0 - 2.0 * al - be) + t * (al + be - 2.0)))
 
 
 def _cubic_columns(start: F64, span: F64, alpha: F64, beta: F64) -> tuple[F64, F64, F64, F64]:

@@ -14,6 +14,8 @@ vector wherever the tangent is well away from `up`; where the tangent turns para
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,11 +26,13 @@ F64 = NDArray[np.float64]
 
 __all__ = [
     "check_unit_quaternions",
+    "fill_tangents",
     "frame_quat",
     "look_at_frame",
     "matrix_to_quat",
     "path_frame",
     "path_normals",
+    "rmf_normals",
     "slerp",
     "squad_controls",
     "squad_eval",
@@ -139,37 +143,65 @@ def _pull_towards(r: F64, target: F64, t: F64, w: F64) -> F64:
 def path_normals(points: F64, tangents: F64, up: F64) -> F64:
     """Normals along sampled paths: (O, G, 3) points/unit tangents, up (O, 3) → normals (O, G, 3).
 
-    Double-reflection RMF from sample to sample, pulled onto the up vector where the
-    tangent is far from it. Sequential over G, vectorised over objects.
+    `rmf_normals` per object (each object's table is its own, whatever it is stacked with).
     """
-    G = points.shape[1]
-    r = np.empty_like(points)
-    t0 = tangents[:, 0]
-    n0, s0 = up_normal(t0, up)
-    r0 = np.where((s0 > 1e-9)[:, None], n0, perpendicular(t0))
-    r[:, 0] = r0
-    for i in range(G - 1):
-        ri = r[:, i]
-        v1 = points[:, i + 1] - points[:, i]
-        c1 = np.sum(v1 * v1, axis=-1, keepdims=True)
-        ok1 = c1 > 1e-30
-        c1s = np.where(ok1, c1, 1.0)
-        rl = np.where(ok1, ri - (2.0 / c1s) * np.sum(v1 * ri, -1, keepdims=True) * v1, ri)
-        tl = np.where(ok1, tangents[:, i] - (2.0 / c1s) * np.sum(v1 * tangents[:, i], -1,
-                                                                 keepdims=True) * v1,
-                      tangents[:, i])
-        t1 = tangents[:, i + 1]
-        v2 = t1 - tl
-        c2 = np.sum(v2 * v2, axis=-1, keepdims=True)
-        ok2 = c2 > 1e-30
-        rn = np.where(ok2, rl - (2.0 / np.where(ok2, c2, 1.0)) * np.sum(v2 * rl, -1,
-                                                                        keepdims=True) * v2, rl)
-        rn = rn - np.sum(rn * t1, -1, keepdims=True) * t1
-        rn = _unit(rn)
-        target, s = up_normal(t1, up)
-        rn = _unit(_pull_towards(rn, target, t1, _pull_weight(s)))
-        r[:, i + 1] = rn
-    return r
+    return np.stack([rmf_normals(points[o], tangents[o], up[o]) for o in range(points.shape[0])])
+
+
+def _reflect(v: F64, axis: F64, c: F64) -> F64:
+    """Reflect rows of v in the planes normal to rows of axis (|axis|² = c; c ≈ 0: unchanged)."""
+    ok = c > 1e-30
+    k = np.where(ok, 2.0 / np.where(ok, c, 1.0), 0.0)
+    return v - (k * dot3(axis, v))[:, None] * axis
+
+
+def rmf_normals(points: F64, tangents: F64, up: F64) -> F64:
+    """Rotation-minimising normals (G, 3) along one sampled path (G, 3), pulled onto `up`.
+
+    Each sample has a reference normal (up projected off the tangent; any perpendicular
+    where the tangent is parallel to up) and the frame is stored as an angle φ from it.
+    The double-reflection step (Wang et al. 2008) carries sample i's reference to sample
+    i + 1 for all samples at once, which gives the angle δ_i by which the reference turns;
+    then φ_{i+1} = (1 − w_{i+1}) · wrap(φ_i + δ_i), w the pull towards up (0 near
+    vertical, 1 far from it) — a scalar recurrence, run as a tight float loop.
+    """
+    g = points.shape[0]
+    ref_up, sin_up = up_normal(tangents, up)
+    ref = np.where((sin_up > 1e-9)[:, None], ref_up, perpendicular(tangents))
+    side = cross3(tangents, ref)
+    if g < 2:
+        return ref
+    v1 = points[1:] - points[:-1]
+    c1 = dot3(v1, v1)
+    rl = _reflect(ref[:-1], v1, c1)
+    tl = _reflect(tangents[:-1], v1, c1)
+    v2 = tangents[1:] - tl
+    rn = _reflect(rl, v2, dot3(v2, v2))
+    delta = np.arctan2(dot3(rn, side[1:]), dot3(rn, ref[1:])).tolist()
+    keep = (1.0 - _pull_weight(sin_up[1:])).tolist()
+    phi = [0.0] * g
+    x = 0.0
+    pi, tau = math.pi, 2.0 * math.pi
+    for i in range(g - 1):
+        a = keep[i]
+        if a == 0.0:
+            x = 0.0
+        else:
+            x = a * ((x + delta[i] + pi) % tau - pi)
+        phi[i + 1] = x
+    ph = np.array(phi)
+    return _unit(np.cos(ph)[:, None] * ref + np.sin(ph)[:, None] * side)
+
+
+def fill_tangents(d: F64) -> F64:
+    """Unit tangents (G, 3) from derivatives; zero-length ones borrow the nearest valid one."""
+    ln = np.sqrt(dot3(d, d))
+    ok = ln > 1e-12
+    if not ok.any():
+        return np.tile([1.0, 0.0, 0.0], (d.shape[0], 1))
+    good = np.flatnonzero(ok)
+    near = good[np.minimum(np.searchsorted(good, np.arange(d.shape[0])), good.size - 1)]
+    return d[near] / ln[near][:, None]
 
 
 def path_frame(tangent: F64, normal_guess: F64, up: F64) -> F64:
@@ -186,11 +218,13 @@ def path_frame(tangent: F64, normal_guess: F64, up: F64) -> F64:
     if bad.any():
         n = np.where(bad, perpendicular(tangent), n)
     target, s = up_normal(tangent, up)
-    w = _pull_weight(s)
-    if np.all(w == 1.0):  # the common case: nowhere near vertical, the top is simply up
-        n = target
-    elif np.any(w > 0.0):
-        n = _unit(_pull_towards(n, target, tangent, w))
+    w = _pull_weight(s)[..., None]
+    # Far from vertical (w = 1) the top is simply up; per sample, so a sample's frame does
+    # not depend on the others evaluated with it.
+    part = (w > 0.0) & (w < 1.0)
+    if part.any():
+        n = np.where(part, _unit(_pull_towards(n, target, tangent, w[..., 0])), n)
+    n = np.where(w == 1.0, target, n)
     return frame_quat(tangent, n)
 
 

@@ -284,8 +284,10 @@ def angle_between(q0: ArrayLike, q1: ArrayLike) -> F64:
 
 
 def _dot(a: F64, b: F64) -> F64:
-    """Dot products along the last axis (one einsum: the per-frame path calls this a lot)."""
-    return np.einsum("...i,...i->...", a, b)
+    """Dot products of (…, 4) rows, summed in a fixed order (einsum's order depends on the
+    array's size, and a batched evaluation must round exactly like one object alone)."""
+    return (a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]) + (a[..., 2] * b[..., 2]
+                                                              + a[..., 3] * b[..., 3])
 
 
 def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:

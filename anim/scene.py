@@ -18,11 +18,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anim.engine import Engine
 from anim.errors import AnimError, SceneError
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
 from anim.timing import check_times
 from anim.track import ObjectTrack
-from anim.track_engine import Engine, PolyBackend
 
 F64 = NDArray[np.float64]
 
@@ -98,7 +98,8 @@ class Scene:
             raise SceneError(f"duration must be > 0, got {self.duration}")
         self.title = title
         self.path = path
-        self._engine_versions: list[int] = []
+        self._curves = [o.curve for o in self.objects]
+        self._versions = [o._built_version for o in self.objects]
         self.camera = camera if camera is not None else self._default_camera()
 
     @property
@@ -118,29 +119,26 @@ class Scene:
 
     @cached_property
     def _engine(self) -> Engine:
-        self._engine_versions = [o.curve.version for o in self.objects]
-        return Engine(self.objects, backend="poly")
+        """The batched engine over every object (built on first use)."""
+        return Engine(self.objects)
 
-    def _fresh_engine(self) -> Engine:
-        """The batched engine, rebuilt if any object's curve was changed in place."""
-        engine = self._engine
-        for o, v in zip(self.objects, self._engine_versions, strict=True):
-            if o.curve.version != v:
-                for obj in self.objects:
-                    obj.refresh()
-                self.__dict__.pop("_engine", None)
-                return self._engine
-        return engine
+    def _current_engine(self) -> Engine:
+        """The engine, after checking no object's curve was changed in place (tracks and
+        scenes are immutable: an edit builds a new scene)."""
+        if [c.version for c in self._curves] != self._versions:
+            for o in self.objects:
+                o.check_current()
+        return self._engine
 
     def evaluate(self, t: float) -> ScenePoses:
         """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,)."""
-        r = self._fresh_engine().evaluate(check_times(t, "t"))
+        r = self._current_engine().evaluate(check_times(t, "t"))
         return ScenePoses(self.names, r.position[0], r.quaternion[0], r.u[0], r.s[0],
                           r.speed[0], r.key_index[0])
 
     def evaluate_many(self, times: ArrayLike) -> ScenePoses:
         """Every object at T times: (T, O, 3), (T, O, 4), (T, O) …"""
-        r = self._fresh_engine().evaluate(check_times(times))
+        r = self._current_engine().evaluate(check_times(times))
         return ScenePoses(self.names, r.position, r.quaternion, r.u, r.s, r.speed, r.key_index)
 
     def frame_times(self, frames: range | None = None) -> F64:
@@ -163,9 +161,7 @@ class Scene:
 
     def bounds(self) -> tuple[F64, F64]:
         """(min (3,), max (3,)) over every curve and every control point."""
-        backend = self._engine.backend
-        assert isinstance(backend, PolyBackend)  # the scene's engine is always "poly"
-        lo, hi = backend.bounds()
+        lo, hi = self._engine.bounds()
         pts = [lo[None], hi[None]]
         for o in self.objects:
             pts.append(np.asarray(o.curve.control_polygon().points, dtype=np.float64)[:, :3])

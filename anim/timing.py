@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from anim import scene_schema
 from anim.errors import TrackError
+from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
 LOOP_MODES = scene_schema.LOOPS
@@ -79,35 +80,19 @@ def wrap_time(
     return tw, dtw
 
 
-def pad_rows(rows: Sequence[ArrayLike], fill: float = np.inf) -> F64:
-    """Stack 1-D arrays of different lengths into (O, Kmax), padding with `fill`."""
-    arrs = [np.asarray(r, dtype=np.float64) for r in rows]
-    kmax = max(a.shape[0] for a in arrs)
-    out = np.full((len(arrs), kmax, *arrs[0].shape[1:]), fill)
-    for i, a in enumerate(arrs):
-        out[i, : a.shape[0]] = a
-    return out
+def key_interval(keys: RaggedTable, oi: NDArray[np.intp], tw: F64
+                 ) -> tuple[NDArray[np.intp], F64, F64, NDArray[np.intp]]:
+    """Key interval k (t_k <= t < t_k+1, clipped to 0..N−2) of each (object oi, track time
+    tw) pair, its local fraction f in [0, 1], its length, and the flat index of key k.
 
-
-def key_interval(tw: F64, key_t: F64, n_keys: NDArray[np.int_]) -> tuple[NDArray[np.intp], F64]:
-    """Key interval k (t_k <= t < t_k+1, clipped to 0..N−2) and local fraction f in [0, 1].
-
-    `key_t` is (O, Kmax) padded with +inf; `tw` is (T, O).
+    `keys` holds every object's key times (anim.ragged): one binary search for all pairs,
+    O(log keys) each, whatever the number of objects or keys.
     """
-    nt, no = tw.shape
-    kmax = key_t.shape[1]
-    if nt * no * kmax <= 4_000_000:
-        cnt = np.sum(key_t[None, :, :] <= tw[:, :, None], axis=2)
-    else:
-        cnt = np.empty((nt, no), dtype=np.intp)
-        for o in range(no):
-            cnt[:, o] = np.searchsorted(key_t[o, : n_keys[o]], tw[:, o], side="right")
-    k = clip(cnt - 1, 0, n_keys[None, :] - 2).astype(np.intp)
-    cols = np.arange(no)[None, :]
-    ta = key_t[cols, k]
-    tb = key_t[cols, k + 1]
-    f = clip((tw - ta) / (tb - ta), 0.0, 1.0)
-    return k, f
+    k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2).astype(np.intp)
+    ki = keys.off[oi] + k
+    ta = keys.values[ki]
+    dt = keys.values[ki + 1] - ta
+    return k, clip((tw - ta) / dt, 0.0, 1.0), dt, ki
 
 
 def monotone_slopes(x: ArrayLike, y: ArrayLike) -> F64:

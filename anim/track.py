@@ -23,14 +23,16 @@ from anim.arclength import ArcLength
 from anim.curves import Curve, make_curve
 from anim.curves.cubic import default_tangents, phantom_extended
 from anim.easing import get_easing, get_easing_derivative
+from anim.engine import Engine, EngineResult, PathFrames
 from anim.errors import TrackError
+from anim.orientation import fill_tangents, rmf_normals
 from anim.quaternion import from_euler, squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
-from anim.track_engine import Engine, EngineResult
 
 F64 = NDArray[np.float64]
 EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
+FRAME_SAMPLES_PER_SEGMENT = 32  # path-frame samples per curve segment (O(keys) table)
 
 __all__ = ["ObjectTrack", "Pose", "Poses"]
 
@@ -109,7 +111,10 @@ def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
         opts: dict[str, Any] = {"degree": spec.degree}
         if any(k.weight is not None for k in keys):
             opts["weights"] = np.array([1.0 if k.weight is None else k.weight for k in keys])
-        if spec.knots is not None and len(spec.knots) == len(keys) + spec.degree + 1:
+        if spec.knots is not None:
+            if len(spec.knots) != len(keys) + spec.degree + 1:
+                raise TrackError(f"knots has {len(spec.knots)} entries; degree {spec.degree} "
+                                 f"with {len(keys)} keys needs {len(keys) + spec.degree + 1}")
             opts["knots"] = np.array(spec.knots)
         return opts
     return {}
@@ -226,36 +231,38 @@ class ObjectTrack:
             ku = np.append(ku, self.curve.domain[1])
         return ku
 
-    def refresh(self) -> bool:
-        """Rebuild what depends on the curve if it was changed in place (`curve.update`).
-
-        Returns True when something was rebuilt. Evaluation calls this, so a track never
-        serves positions of an older curve.
-        """
-        if self.curve.version == self._built_version:
-            return False
-        ku = self._key_parameters()
-        self.key_u = ku
-        self.key_slopes = monotone_slopes(self.timing_times, ku)
-        self.__dict__.pop("_engine", None)
-        self.__dict__.pop("length", None)
-        self._built_version = self.curve.version
-        return True
-
     @cached_property
     def arclength(self) -> ArcLength:
-        """The curve's arc-length table (anim.arclength), built on first use."""
+        """The curve's arc-length table (anim.arclength), built on first use; checked
+        against the curve's version so it never serves an edited curve."""
         return ArcLength(self.curve)
 
     @cached_property
-    def _engine(self) -> Engine:
-        """The one-object evaluator, built on first use (a Scene batches its own).
+    def path_frames(self) -> PathFrames:
+        """Rotation-minimising frame table along the curve, FRAME_SAMPLES_PER_SEGMENT samples
+        per segment (so it grows with the path, never a fixed count), built on first use."""
+        n = FRAME_SAMPLES_PER_SEGMENT
+        b = np.asarray(self.curve.breakpoints(), dtype=np.float64)
+        u = np.append((b[:-1, None] + np.diff(b)[:, None] * (np.arange(n) / n)).ravel(), b[-1])
+        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
+        up = np.asarray(self.up, dtype=np.float64)
+        nrm = rmf_normals(np.asarray(self.curve.evaluate(u), dtype=np.float64), tan,
+                          up / np.linalg.norm(up))
+        return PathFrames(n, nrm, tan)
 
-        Same polynomial back-end as Scene, so a track alone and inside a scene agree to
-        rounding; `anim.track_engine.DirectBackend` is the per-curve reference it is tested
-        against.
+    @cached_property
+    def _engine(self) -> Engine:
+        """This track alone in the batched engine (the same code a Scene runs)."""
+        return Engine([self])
+
+    def check_current(self) -> None:
+        """TrackError if the curve was changed in place since the track was built.
+
+        A track is immutable: an edit builds a new track from its spec (`with_options`).
         """
-        return Engine([self], backend="poly")
+        if self.curve.version != self._built_version:
+            raise TrackError(f"object {self.name!r}: its curve was changed in place; build a "
+                             "new track (with_options or ObjectTrack(spec)) instead")
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -307,7 +314,7 @@ class ObjectTrack:
     def evaluate_many(self, times: ArrayLike) -> Poses:
         """Poses at many clock times, vectorised (leading axis T)."""
         t = check_times(times)
-        self.refresh()
+        self.check_current()
         r = self._engine.evaluate(t)
         return Poses(t, r.position[:, 0], r.quaternion[:, 0], r.u[:, 0], r.s[:, 0],
                      r.speed[:, 0], r.key_index[:, 0])
@@ -351,8 +358,8 @@ class ObjectTrack:
             x = np.linspace(0.0, total, self._tick_count(count), dtype=np.float64)
         if mode == "parameter":
             return u0 + x
-        self.refresh()
-        return self._engine.backend.u_of_s(np.zeros(x.shape[0], dtype=np.intp), x)
+        self.check_current()
+        return self._engine.arc.u(np.zeros(x.shape[0], dtype=np.intp), x)
 
     def ticks(
         self, mode: str = "arclength", count: int | None = None, ds: float | None = None
@@ -384,7 +391,7 @@ class ObjectTrack:
 
     def _one_pass(self, times: F64) -> EngineResult:
         """Positions, u, s and speed over one pass (no loop wrap, no orientation)."""
-        self.refresh()
+        self.check_current()
         return self._engine.evaluate(check_times(times), orientation=False, wrap=False)
 
     def spacing(self, fps: float) -> F64:
@@ -400,9 +407,9 @@ class ObjectTrack:
 
     @cached_property
     def length(self) -> float:
-        """Path length L (from the track's own Gauss–Legendre table; equals arclength.length)."""
-        self.refresh()
-        return float(self._engine.length[0])
+        """Path length L (the track's ArcLength table, documented to 1e-10 of L)."""
+        self.check_current()
+        return float(self.arclength.length)
 
     def describe(self) -> str:
         return (f"{self.name}: {self.curve.describe()}, timing {self.timing}, ease {self.ease},"

@@ -19,7 +19,6 @@ import numpy as np
 from benchtools import best, fmt_time
 
 from anim.scene import Scene, load_scene, scene_path
-from anim.track_engine import Engine
 
 
 def per_frame(fn: Callable[[float], Any], times: np.ndarray, repeat: int) -> float:
@@ -43,12 +42,15 @@ def naive_loop(scene: Scene) -> Callable[[float], Any]:
 
 
 def direct_loop(scene: Scene) -> Callable[[float], Any]:
-    """Per-object reference evaluation through each Curve and ArcLength (no stacking)."""
-    engines = [Engine([o], backend="direct") for o in scene.objects]
+    """Per-object reference: each object's own Curve and ArcLength, one object at a time."""
+    objs = scene.objects
 
     def run(t: float) -> list[Any]:
-        tt = np.array([t])
-        return [e.evaluate(tt) for e in engines]
+        out = []
+        for o in objs:
+            u = o.evaluate(t).u
+            out.append((o.curve.evaluate(u), o.arclength.s(u)))
+        return out
 
     return run
 

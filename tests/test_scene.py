@@ -13,7 +13,6 @@ from hypothesis import strategies as st
 from anim.scene import DEFAULT_SCENE, Camera, Scene, load_scene, loads_scene, scene_path
 from anim.scene_schema import FAMILIES, TIMINGS
 from anim.track import ObjectTrack
-from anim.track_engine import Engine
 
 SCENES = sorted(Path(DEFAULT_SCENE).parent.glob("*.toml")) + sorted(
     Path(DEFAULT_SCENE).parent.glob("*.json"))
@@ -82,9 +81,10 @@ def test_crowd_batched_matches_the_per_curve_reference() -> None:
     assert len({o.family for o in sc.objects}) == 6 and len({o.timing for o in sc.objects}) == 5
     t = np.linspace(0, sc.duration, 13)
     r = sc.evaluate_many(t)
-    ref = Engine(sc.objects, backend="direct").evaluate(t)
-    assert np.abs(r.positions - ref.position).max() < 1e-7
-    assert np.abs(r.s - ref.s).max() < 1e-7
+    for o, obj in enumerate(sc.objects):
+        length = obj.arclength.length
+        assert np.abs(r.positions[:, o] - obj.curve.evaluate(r.u[:, o])).max() < 1e-12 * length
+        assert np.abs(r.s[:, o] - obj.arclength.s(r.u[:, o])).max() < 1e-11 * length
     one = sc.evaluate(3.3)
     assert one.positions.shape == (100, 3) and one.key_index.dtype.kind == "i"
     assert one.names[0] == "walker 000"
@@ -196,8 +196,10 @@ def test_scenes_readme_documents_every_field() -> None:
 def random_track(draw: st.DrawFn, i: int) -> ObjectTrack:
     n = draw(st.integers(4, 7))
     gaps = draw(st.lists(st.floats(0.2, 3.0), min_size=n - 1, max_size=n - 1))
-    times = np.concatenate([[draw(st.floats(-2.0, 2.0))], np.cumsum(gaps)])
-    times[1:] += times[0]
+    # the first key anywhere in [-2, 2] but the last one after t = 0 (a scene's duration is
+    # the last key time and must be > 0)
+    start = max(draw(st.floats(-2.0, 2.0)), 0.05 - float(np.sum(gaps)))
+    times = np.concatenate([[start], start + np.cumsum(gaps)])
     pts = np.array(draw(st.lists(st.tuples(*[st.floats(-5, 5)] * 3), min_size=n, max_size=n)))
     rots = None
     orientation = draw(st.sampled_from(["keys", "path", "look-at", "fixed"]))
@@ -220,12 +222,17 @@ def test_batched_engine_equals_each_track_alone_for_random_scenes(data: st.DataO
     sc = Scene(tracks)
     t = np.array(data.draw(st.lists(st.floats(-10, 30), min_size=1, max_size=6)))
     r = sc.evaluate_many(t)
-    for o, tr in enumerate(tracks):
+    for o, tr in enumerate(tracks):  # the same code on the same tables: bit for bit
         a = tr.evaluate_many(t)
-        assert np.abs(r.positions[:, o] - a.position).max() < 1e-9
-        assert np.abs(r.s[:, o] - a.s).max() < 1e-9
-        assert np.abs(r.u[:, o] - a.u).max() < 1e-9
-        assert np.abs(np.abs(np.sum(r.quaternions[:, o] * a.quaternion, axis=1)) - 1).max() < 1e-9
-        ref = Engine([tr], backend="direct").evaluate(t)
+        assert np.array_equal(r.positions[:, o], a.position)
+        assert np.array_equal(r.quaternions[:, o], a.quaternion)
+        assert np.array_equal(r.u[:, o], a.u)
+        assert np.array_equal(r.s[:, o], a.s)
+        assert np.array_equal(r.speed[:, o], a.speed)
+        assert np.array_equal(r.key_index[:, o], a.key_index)
+        length = tr.arclength.length
         scale = max(1.0, float(np.abs(a.position).max()))
-        assert np.abs(a.position - ref.position[:, 0]).max() < 1e-7 * scale
+        assert np.abs(a.position - tr.curve.evaluate(a.u)).max() < 1e-12 * scale
+        # s overshoots [0, L] under back/elastic easing; u (and the position) stay on the path
+        on_path = np.clip(a.s, 0.0, length)
+        assert np.abs(on_path - tr.arclength.s(a.u)).max() <= 1e-11 * max(length, 1e-300)

@@ -10,6 +10,7 @@ from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
 from anim.easing import get_easing, get_easing_derivative
 from anim.errors import TrackError
+from anim.ragged import RaggedTable
 from anim.timing import (
     EaseTable,
     check_times,
@@ -17,7 +18,6 @@ from anim.timing import (
     key_interval,
     loop_code,
     monotone_slopes,
-    pad_rows,
     wrap_time,
 )
 
@@ -64,24 +64,43 @@ def test_loop_code_rejects_unknown_modes() -> None:
 
 
 def test_key_interval_hits_keys_exactly_and_clips_at_ends() -> None:
-    key_t = pad_rows([[0.0, 10.0, 35.0, 50.0, 55.0, 60.0], [0.0, 1.0]])
-    n = np.array([6, 2])
+    keys = RaggedTable([[0.0, 10.0, 35.0, 50.0, 55.0, 60.0], [0.0, 1.0]])
     tw = np.array([[0.0, 0.0], [10.0, 0.5], [60.0, 1.0], [54.999, 1.0]])
-    k, f = key_interval(tw, key_t, n)
+    oi = np.tile([0, 1], 4)
+    k, f, dt, ki = key_interval(keys, oi, tw.ravel())
+    k, f = k.reshape(4, 2), f.reshape(4, 2)
     assert k[:, 0].tolist() == [0, 1, 4, 3]
     assert f[:, 0].tolist()[:3] == [0.0, 0.0, 1.0]
     assert k[:, 1].tolist() == [0, 0, 0, 0] and f[1, 1] == 0.5
+    assert dt.reshape(4, 2)[:, 0].tolist() == [10.0, 25.0, 5.0, 5.0]
+    assert np.array_equal(keys.values[ki], np.where(oi == 0, [0, 0, 10, 0, 55, 0, 50, 0], 0))
 
 
-def test_key_interval_large_input_path_matches_small() -> None:
-    rng = np.random.default_rng(3)
-    times = np.cumsum(rng.uniform(0.1, 1.0, 3000))
-    key_t = times[None, :]
-    tw = rng.uniform(times[0], times[-1], (2000, 1))
-    k, f = key_interval(tw, key_t, np.array([3000]))  # searchsorted branch (> 4e6 compares)
-    ref = np.searchsorted(times, tw[:, 0], side="right") - 1
-    assert np.array_equal(k[:, 0], np.clip(ref, 0, 2998))
-    assert np.all((f >= 0) & (f <= 1))
+@given(gaps=st.lists(st.floats(1e-3, 5.0), min_size=1, max_size=40),
+       others=st.lists(st.lists(st.floats(0.1, 3.0), min_size=1, max_size=8), max_size=4),
+       data=st.data())
+def test_key_interval_matches_searchsorted_on_and_between_keys(
+    gaps: list[float], others: list[list[float]], data: st.DataObject
+) -> None:
+    """Many objects in one table answer as each alone: exact key times, between, outside."""
+    rows = [np.cumsum([0.0, *g]) - 1.0 for g in [gaps, *others]]
+    keys = RaggedTable(rows)
+    times = rows[0]
+    picks = data.draw(st.lists(st.sampled_from(times.tolist()), min_size=1, max_size=20))
+    between = data.draw(st.lists(st.floats(float(times[0]) - 2, float(times[-1]) + 2),
+                                 max_size=20))
+    tw = np.array([*picks, *between, times[0], times[-1]])
+    oi = np.zeros(tw.shape[0], dtype=np.intp)
+    k, f, _, _ = key_interval(keys, oi, tw)
+    ref = np.clip(np.searchsorted(times, tw, side="right") - 1, 0, times.size - 2)
+    assert np.array_equal(k, ref)
+    on_key = np.isin(tw, times[:-1])
+    assert np.all(f[on_key] == 0.0)  # an exact key time starts its interval
+    assert np.all(f[tw >= times[-1]] == 1.0) and np.all((f >= 0) & (f <= 1))
+    # the same times asked of every object at once give object 0 the same answer
+    allo = np.repeat(np.arange(len(rows)), tw.shape[0])
+    k_all = key_interval(keys, allo, np.tile(tw, len(rows)))[0]
+    assert np.array_equal(k_all[: tw.shape[0]], k)
 
 
 increasing = st.lists(st.floats(0.01, 5.0), min_size=1, max_size=12).map(

@@ -14,7 +14,6 @@ from scipy.integrate import quad
 from anim.easing import ease
 from anim.errors import AnimError, TrackError
 from anim.track import ObjectTrack, auto_handles, default_tangents
-from anim.track_engine import Engine
 
 TIMES = np.array([0.0, 10.0, 35.0, 50.0, 55.0, 60.0])
 KEYS = np.array([[-12, 0, 0], [-6, 3, -6], [2, 5, -3], [8, 2, 2], [4, 1, 7], [-4, 0, 5]], float)
@@ -184,16 +183,21 @@ def test_speed_is_the_time_derivative_of_distance() -> None:
         assert tr.evaluate_many(t).speed == pytest.approx(ds, rel=1e-5), timing
 
 
-def test_poly_engine_matches_the_direct_curve_reference() -> None:
+def test_engine_is_the_curve_and_its_arclength_table() -> None:
+    """One path: positions are Curve.evaluate(u), s is ArcLength.s(u), u is ArcLength.u(s)."""
     for spline in ("catmull-rom", "bspline", "nurbs", "hermite", "bezier", "linear"):
         for timing in ("keys", "arclength"):
             tr = lecture(spline=spline, timing=timing)
             t = np.linspace(-5, 65, 71)
             a = tr.evaluate_many(t)
-            ref = Engine([tr], backend="direct").evaluate(t)
-            assert np.abs(a.position - ref.position[:, 0]).max() < 1e-8
-            assert np.abs(a.s - ref.s[:, 0]).max() < 1e-8
-            assert np.abs(a.speed - ref.speed[:, 0]).max() < 1e-7
+            length = tr.arclength.length
+            assert np.abs(a.position - tr.curve.evaluate(a.u)).max() < 1e-12 * length
+            assert np.abs(a.s - tr.arclength.s(a.u)).max() < 1e-11 * length
+            if timing == "arclength":
+                width = tr.curve.domain[1] - tr.curve.domain[0]
+                assert np.abs(a.u - tr.arclength.u(a.s)).max() < 1e-10 * width
+                moving = (t > 0) & (t < 60)
+                assert a.speed[moving] == pytest.approx(length / 60.0, rel=1e-12)
 
 
 def test_s_agrees_with_anim_arclength() -> None:
@@ -274,22 +278,21 @@ def test_bad_track_input_raises_track_error() -> None:
         tr.with_options(rate=0.0)
 
 
-def test_nothing_goes_stale_when_the_curve_is_updated_in_place() -> None:
+def test_a_curve_changed_in_place_is_refused_not_served_stale() -> None:
+    """Tracks are immutable (an edit builds a new track); changing the curve under a track
+    or scene makes every evaluation refuse, never answer from the old tables."""
     from anim.scene import Scene
 
     tr = lecture(timing="arclength")
     sc = Scene([tr])
-    before = tr.evaluate(20.0).position
-    moved = KEYS + np.array([0.0, 10.0, 0.0])
-    tr.curve.update(keys=moved)
-    p = tr.evaluate_many(TIMES)
-    assert not np.allclose(p.position[2], before)
-    assert np.abs(tr.evaluate_many([0.0, 60.0]).position - moved[[0, -1]]).max() < 1e-9
-    assert sc.evaluate(20.0).positions[0] == pytest.approx(tr.evaluate(20.0).position)
-    assert tr.length == pytest.approx(arc(tr, *tr.curve.domain), rel=1e-9)
-    tr.curve.update(keys=KEYS[:4])
-    with pytest.raises(TrackError, match="changed in place"):
-        tr.evaluate(1.0)
+    sc.evaluate(20.0)
+    tr.curve.update(keys=KEYS + np.array([0.0, 10.0, 0.0]))
+    for call in (lambda: tr.evaluate(1.0), lambda: sc.evaluate(1.0), lambda: tr.length,
+                 lambda: tr.spacing(30.0), lambda: tr.tick_parameters()):
+        with pytest.raises(TrackError, match="changed in place"):
+            call()
+    fresh = tr.with_options(spline="catmull-rom")  # built from the spec: the file's keys
+    assert np.abs(fresh.evaluate_many([0.0, 60.0]).position - KEYS[[0, -1]]).max() < 1e-9
 
 
 junk = st.one_of(st.none(), st.booleans(), st.integers(-5, 12), st.floats(allow_nan=True),

@@ -170,6 +170,11 @@ class Curve(ABC):
         c.flags.writeable = False
         return c
 
+    @property
+    def piecewise(self) -> Piecewise:
+        """The evaluation kernel (breaks + coefficient table); engines stack these."""
+        return self._pp
+
     # ------------------------------------------------------------- evaluation
     def _clamped(self, u: Any) -> tuple[NDArray[np.float64], tuple[int, ...]]:
         """Flatten u to float64 1-D, reject NaN, clamp into the domain."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -236,22 +236,101 @@ class Piecewise:
                     blk = buf[:, :n]
                     out[a2:b2] = (blk if finish is None else finish(blk)).T
             return out
-        tmp = np.empty(buf.shape[1])
         for a in range(0, m, ch):
             b = min(a + ch, m)
-            n = b - a
             idx, w = self.locate(u[a:b])
-            t = tmp[:n]
-            for d in range(tab.dh):
-                cd = tab.cols[d]
-                r = buf[d, :n]
-                cd[0].take(idx, out=r, mode="clip")  # not 'raise': that buffers `out`
-                for k in range(1, tab.order):
-                    r *= w
-                    cd[k].take(idx, out=t, mode="clip")
-                    r += t
-            blk = buf[:, :n]
-            out[a:b] = (blk if finish is None else finish(blk)).T
+            self._kernel(tab, idx, w, finish, buf, out[a:b])
+        return out
+
+    def _kernel(
+        self,
+        tab: _Table,
+        idx: NDArray[np.intp],
+        w: NDArray[np.float64],
+        finish: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None,
+        buf: NDArray[np.float64],
+        out: NDArray[np.float64],
+    ) -> None:
+        """Gather + Horner of one chunk of (segment, local w) pairs into out (n, D)."""
+        n = idx.shape[0]
+        t = np.empty(n)
+        for d in range(tab.dh):
+            cd = tab.cols[d]
+            r = buf[d, :n]
+            cd[0].take(idx, out=r, mode="clip")  # not 'raise': that buffers `out`
+            for k in range(1, tab.order):
+                r *= w
+                cd[k].take(idx, out=t, mode="clip")
+                r += t
+        blk = buf[:, :n]
+        out[:] = (blk if finish is None else finish(blk)).T
+
+    def _run_at(
+        self,
+        tab: _Table,
+        idx: NDArray[np.intp],
+        w: NDArray[np.float64],
+        finish: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None,
+    ) -> NDArray[np.float64]:
+        """`_run` for given segments and local w (1-D), in cache-sized chunks."""
+        m = idx.shape[0]
+        out = np.empty((m, self.dim))
+        ch = max(2048, _CHUNK_FLOATS // tab.dh)
+        buf = np.empty((tab.dh, min(ch, m)))
+        for a in range(0, m, ch):
+            b = min(a + ch, m)
+            self._kernel(tab, idx[a:b], w[a:b], finish, buf, out[a:b])
+        return out
+
+    def value_at(self, idx: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Points (M, D) at segments idx and local parameters w in [0, 1] (both 1-D)."""
+        return self._run_at(self._val, idx, w, self._divide if self.rational else None)
+
+    def deriv_at(self, idx: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """dP/du (M, D) at segments idx and local parameters w (quotient rule if rational)."""
+        return self._run_at(self._der, idx, w, self._quotient if self.rational else None)
+
+    @classmethod
+    def stack(cls, pieces: Sequence[Piecewise]) -> Piecewise:
+        """Every piece's segments in one table, for evaluating many curves at once.
+
+        Orders are padded with leading zero powers and, if any piece is rational, plain
+        pieces get the weight 1 (both exact in floating point, so a piece's values do not
+        change by being stacked). Use `value_at`/`deriv_at` with global segment indices
+        (piece offsets = cumulative segment counts); breaks are each piece's own, end to end.
+        """
+        order = max(p.order for p in pieces)
+        rational = any(p.rational for p in pieces)
+        dim = pieces[0].dim
+        if any(p.dim != dim for p in pieces):
+            raise ValueError("stacked pieces must share their dimension")
+        dh = dim + 1 if rational else dim
+        coefs, dcoefs = [], []
+        for p in pieces:
+            c = np.zeros((p.segments, order, dh))
+            c[:, order - p.order :, : p.coef.shape[2]] = p.coef
+            dc = np.zeros((p.segments, max(order - 1, 1), dh))
+            dc[:, dc.shape[1] - p.dcoef.shape[1] :, : p.dcoef.shape[2]] = p.dcoef
+            if rational and not p.rational:
+                c[:, order - 1, dim] = 1.0
+            coefs.append(c)
+            dcoefs.append(dc)
+        out = cls.__new__(cls)
+        out.coef = np.concatenate(coefs)
+        out.dcoef = np.concatenate(dcoefs)
+        out.rational = rational
+        out.segments = out.coef.shape[0]
+        out.order = order
+        out.dim = dim
+        out.h = np.concatenate([p.h for p in pieces])
+        out.inv_h = np.concatenate([p.inv_h for p in pieces])
+        out.breaks = np.concatenate([p.breaks[:-1] for p in pieces] + [pieces[-1].breaks[-1:]])
+        out._val = _Table(out.coef)
+        if rational:
+            pad = np.concatenate([np.zeros((out.segments, 1, dh)), out.dcoef], axis=1)
+            out._der = _Table(np.concatenate([out.coef, pad], axis=2))
+        else:
+            out._der = _Table(out.dcoef)
         return out
 
     def _divide(self, blk: NDArray[np.float64]) -> NDArray[np.float64]:

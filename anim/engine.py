@@ -1,0 +1,331 @@
+"""The batched evaluator behind ObjectTrack and Scene: many objects × many times at once.
+
+`Engine(tracks)` stacks the library's own built pieces of every track — the curve's
+`Piecewise` coefficient table (anim.curves), its `ArcLength` panels (anim.arclength), key
+times, key parameters, rotation keys and path-frame tables — into flat ragged arrays
+(memory O(total keys)), then evaluates clock times (T,) for all objects together:
+per sample a few binary searches (O(log keys)), one Horner pass, and the arc-length
+kernels, with a fixed number of numpy calls per scene (not per object).
+
+The engine needs only what `EngineTrack` lists, so it never imports anim.track.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from anim import orientation as orient
+from anim.arclength import ArcLength, ArcLengthStack
+from anim.curves import Curve
+from anim.curves.piecewise import Piecewise
+from anim.ragged import RaggedTable
+from anim.scene_schema import ORIENTATIONS
+from anim.timing import (
+    INTERVAL_TIMINGS,
+    TIMING_MODES,
+    EaseTable,
+    clip,
+    hermite_interval,
+    key_interval,
+    loop_code,
+    wrap_time,
+)
+
+F64 = NDArray[np.float64]
+I64 = NDArray[np.intp]
+EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
+
+__all__ = ["Engine", "EngineResult", "EngineTrack", "PathFrames"]
+
+ORIENT_CODES = {mode: i for i, mode in enumerate(ORIENTATIONS)}
+ARC_TIMINGS = ("arclength", "arclength-keys")
+
+
+@dataclass(frozen=True)
+class PathFrames:
+    """A track's rotation-minimising frame table: `per_segment` samples per curve segment
+    (equal steps of local w), normals and unit tangents ((S · per_segment) + 1, 3)."""
+
+    per_segment: int
+    normals: F64
+    tangents: F64
+
+
+class EngineTrack(Protocol):
+    """What the engine reads from a built track (anim.track.ObjectTrack provides it)."""
+
+    name: str
+    curve: Curve
+    timing_times: F64
+    key_u: F64
+    key_slopes: F64
+    rate: float
+    loop: str
+    timing: str
+    orientation: str
+    rotation: str
+    up: tuple[float, float, float]
+    look_at: tuple[float, float, float] | None
+    rotation_controls: tuple[F64, F64] | None
+    ease_funcs: EaseFns
+    interval_ease_funcs: list[EaseFns]
+
+    @property
+    def arclength(self) -> ArcLength: ...
+    @property
+    def path_frames(self) -> PathFrames: ...
+
+
+@dataclass(frozen=True)
+class EngineResult:
+    """Raw (T, O, …) arrays; ObjectTrack and Scene wrap them in their own pose types."""
+
+    position: F64  # (T, O, 3)
+    quaternion: F64  # (T, O, 4)
+    u: F64  # (T, O)
+    s: F64
+    speed: F64
+    key_index: I64
+
+
+class Engine:
+    """Static per-object tables (stacked once) + the vectorised evaluation of (T, O) samples."""
+
+    def __init__(self, tracks: Sequence[EngineTrack]) -> None:
+        if not tracks:
+            raise ValueError("Engine needs at least one track")
+        self.n = len(tracks)
+        self.names = tuple(t.name for t in tracks)
+        self._tracks = list(tracks)
+        self._build_curves(tracks)
+        self._build_timing(tracks)
+        self._build_rotations(tracks)
+        self._frames: tuple[I64, F64, F64, I64] | None = None
+
+    # ------------------------------------------------------------------ tables
+    def _build_curves(self, tracks: Sequence[EngineTrack]) -> None:
+        pieces = [t.curve.piecewise for t in tracks]
+        self.pp = Piecewise.stack(pieces)
+        self.seg_n = np.array([p.segments for p in pieces], dtype=np.intp)
+        self.seg_off = np.concatenate([[0], np.cumsum(self.seg_n)[:-1]]).astype(np.intp)
+        self.breaks = RaggedTable([p.breaks for p in pieces])
+        self.u0 = np.array([p.u0 for p in pieces])
+        self.u1 = np.array([p.u1 for p in pieces])
+        self.arc = ArcLengthStack([t.arclength for t in tracks], self._panel_speed)
+        self._panel_seg = self.seg_off[self.arc._owner] + self.arc.panel_segment(self.breaks)
+        self.length = self.arc.length
+
+    def _build_timing(self, tracks: Sequence[EngineTrack]) -> None:
+        self.keys = RaggedTable([t.timing_times for t in tracks])
+        owner = np.repeat(np.arange(self.n, dtype=np.intp), self.keys.n)
+        self.key_u = np.concatenate([t.key_u for t in tracks])
+        self.slopes = np.concatenate([t.key_slopes for t in tracks])
+        ku = clip(self.key_u, self.u0[owner], self.u1[owner])
+        self.key_s = self.arc.s(owner, ku)
+        self.t0, self.t1 = self.keys.lo, self.keys.hi
+        self.rate = np.array([t.rate for t in tracks], dtype=np.float64)
+        self.loop = np.array([loop_code(t.loop) for t in tracks], dtype=np.intp)
+        self.timing = np.array([TIMING_MODES.index(t.timing) for t in tracks], dtype=np.intp)
+        self.interval_based = np.isin(self.timing, [TIMING_MODES.index(m)
+                                                    for m in INTERVAL_TIMINGS])
+        self.arc_based = np.isin(self.timing, [TIMING_MODES.index(m) for m in ARC_TIMINGS])
+        self.cubic = self.timing == TIMING_MODES.index("keys-cubic")
+        # Per-object tables of the quantity each timing mode interpolates (u or s).
+        self.key_y = np.where(self.arc_based[owner], self.key_s, self.key_u)
+        self.y0 = np.where(self.arc_based, 0.0, self.u0)
+        self.y1 = np.where(self.arc_based, self.length, self.u1)
+        self.eases = EaseTable()
+        self.ease_glob = np.zeros(self.n, dtype=np.intp)
+        ints = []
+        for o, t in enumerate(tracks):
+            gkey, gf, gd = t.ease_funcs
+            self.ease_glob[o] = self.eases.add(gkey, gf, gd, gkey == ("linear", ()))
+            ids = [self.eases.add(k, f, d, k == ("linear", ())) for k, f, d in
+                   t.interval_ease_funcs]
+            ints.append([*ids, ids[0]])  # one entry per key (the last is never an interval)
+        self.ease_int = np.concatenate(ints).astype(np.intp)
+
+    def _build_rotations(self, tracks: Sequence[EngineTrack]) -> None:
+        self.orient = np.array([ORIENT_CODES[t.orientation] for t in tracks], dtype=np.intp)
+        up = np.array([t.up for t in tracks], dtype=np.float64)
+        self.up = up / np.linalg.norm(up, axis=1, keepdims=True)
+        self.look = np.array([t.look_at if t.look_at is not None else (0.0, 0.0, 0.0)
+                              for t in tracks], dtype=np.float64)
+        rq, ra = [], []
+        for t, n in zip(tracks, self.keys.n.tolist(), strict=True):
+            if t.rotation_controls is None:
+                ident = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+                rq.append(ident)
+                ra.append(ident)
+            else:
+                q, a = t.rotation_controls
+                rq.append(q)
+                ra.append(a if t.rotation == "squad" else q)  # squad with a = q is slerp
+        self.rq = np.concatenate(rq)
+        self.ra = np.concatenate(ra)
+        self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
+
+    def _path_tables(self) -> tuple[I64, F64, F64, I64]:
+        """Stacked frame tables of path-following objects (built on first use)."""
+        if self._frames is None:
+            per = np.zeros(self.n, dtype=np.intp)
+            off = np.zeros(self.n, dtype=np.intp)
+            nrm, tan = [np.zeros((1, 3))], [np.zeros((1, 3))]
+            at = 1
+            for o in np.flatnonzero(self.orient == ORIENT_CODES["path"]).tolist():
+                pf = self._tracks[o].path_frames
+                per[o], off[o] = pf.per_segment, at
+                nrm.append(pf.normals)
+                tan.append(pf.tangents)
+                at += pf.normals.shape[0]
+            self._frames = (per, np.concatenate(nrm), np.concatenate(tan), off)
+        return self._frames
+
+    # ------------------------------------------------------------------ curve kernels
+    def _panel_speed(self, obj: I64, rows: I64, u: F64) -> F64:
+        """|P'| at u (M, k) inside the stacked arc-length panels `rows` (M,)."""
+        g = np.broadcast_to(self._panel_seg[rows][:, None], u.shape).reshape(-1)
+        uf = u.reshape(-1)
+        w = (uf - self.pp.breaks[g]) * self.pp.inv_h[g]
+        d = self.pp.deriv_at(g, w)
+        return np.sqrt(orient.dot3(d, d)).reshape(u.shape)
+
+    def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
+        """Local segment, global segment and local w of clamped parameters u of objects oi."""
+        seg = clip(self.breaks.search(oi, u, "right") - 1, 0, self.seg_n[oi] - 1)
+        g = self.seg_off[oi] + seg
+        return seg, g, (u - self.pp.breaks[g]) * self.pp.inv_h[g]
+
+    def bounds(self) -> tuple[F64, F64]:
+        """Exact (min, max) of every curve: segment ends plus the roots of dP/dw per axis.
+
+        Polynomial pieces up to cubic get their interior extrema from the quadratic formula;
+        rational pieces (NURBS with weights) and higher orders fall back to 256 samples per
+        segment.
+        """
+        pp = self.pp
+        nseg = pp.segments
+        g = np.arange(nseg)
+        w = [np.zeros(nseg), np.ones(nseg)]
+        if not pp.rational and pp.order <= 4:
+            c = np.zeros((nseg, 4, 3))
+            c[:, 4 - pp.order :] = pp.coef[:, :, :3]
+            a, b, cc = 3 * c[:, 0], 2 * c[:, 1], c[:, 2]  # dP/dw = a w² + b w + cc
+            disc = b * b - 4 * a * cc
+            sq = np.sqrt(np.maximum(disc, 0.0))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r1 = np.where(np.abs(a) > 1e-300, (-b + sq) / (2 * a), -cc / b)
+                r2 = np.where(np.abs(a) > 1e-300, (-b - sq) / (2 * a), -cc / b)
+            for r in (r1, r2):
+                for ax in range(3):
+                    w.append(np.where((disc[:, ax] >= 0) & (r[:, ax] > 0) & (r[:, ax] < 1),
+                                      r[:, ax], 0.0))
+        else:
+            w.extend(np.full(nseg, x) for x in np.linspace(0.0, 1.0, 257)[1:-1])
+        ww = np.concatenate(w)
+        p = pp.value_at(np.tile(g, len(w)), np.nan_to_num(ww))
+        return p.min(axis=0), p.max(axis=0)
+
+    # ------------------------------------------------------------------ evaluation
+    def evaluate(self, times: F64, orientation: bool = True, wrap: bool = True) -> EngineResult:
+        """Evaluate clock times (T,) for every object → (T, O, …) arrays.
+
+        `orientation=False` skips the quaternions (identity) when only positions, u, s and
+        speed are wanted (frame dots, distance graphs): no frame tables are built for that.
+        `wrap=False` evaluates one pass as if every loop mode were `once`, so the end of the
+        pass is the last key's pose, not the wrapped start of the next period.
+        """
+        t = np.asarray(times, dtype=np.float64)
+        T, O = t.shape[0], self.n  # noqa: E741
+        loop = self.loop if wrap else np.zeros_like(self.loop)
+        tw2, dtw2 = wrap_time(t, self.t0, self.t1, self.rate, loop)
+        oi = np.tile(np.arange(O, dtype=np.intp), T)
+        tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
+        k, f, dt, ki = key_interval(self.keys, oi, tw)
+        ib = self.interval_based[oi]
+        span = (self.t1 - self.t0)[oi]
+        tau = clip((tw - self.t0[oi]) / span, 0.0, 1.0)
+        x = np.where(ib, f, tau)
+        ids = np.where(ib, self.ease_int[ki], self.ease_glob[oi])
+        g, dg = self.eases.apply(ids, x)
+        # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
+        # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
+        # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
+        ya = np.where(ib, self.key_y[ki], self.y0[oi])
+        yb = np.where(ib, self.key_y[ki + 1], self.y1[oi])
+        H = np.where(ib, dt, span)
+        dy = yb - ya
+        y = ya + dy * g
+        dydt = dy * dg / H * dtw
+        cc = np.flatnonzero(self.cubic[oi])
+        if cc.size:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
+            kc = ki[cc]
+            val, der = hermite_interval(self.key_u[kc], self.key_u[kc + 1], self.slopes[kc],
+                                        self.slopes[kc + 1], dt[cc], g[cc])
+            y[cc] = val
+            dydt[cc] = der * dg[cc] * dtw[cc]
+        arc = self.arc_based[oi]
+        ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
+        u = y.copy()
+        s = y.copy()
+        if ac.size:
+            u[ac] = self.arc.u(oi[ac], y[ac])
+        if nc.size:
+            u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
+            s[nc] = self.arc.s(oi[nc], u[nc])
+        seg, gseg, w = self.locate(oi, u)
+        p = self.pp.value_at(gseg, w)
+        d = self.pp.deriv_at(gseg, w)
+        speed = np.where(arc, np.abs(dydt), np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
+        h = np.where(ib, g, f)
+        if orientation:
+            q = self._orientation(oi, ki, h, seg, w, p, d)
+        else:
+            q = np.zeros((T * O, 4))
+            q[:, 3] = 1.0
+        return EngineResult(p.reshape(T, O, 3), q.reshape(T, O, 4), u.reshape(T, O),
+                            s.reshape(T, O), speed.reshape(T, O), k.reshape(T, O))
+
+    def _orientation(self, oi: I64, ki: I64, h: F64, seg: I64, w: F64, p: F64, d: F64) -> F64:
+        q = np.empty((oi.shape[0], 4))
+        om = self.orient[oi]
+        for mode in self.modes:
+            c = np.flatnonzero(om == mode) if len(self.modes) > 1 else slice(None)
+            if mode == ORIENT_CODES["keys"]:
+                i0 = ki[c]
+                q[c] = orient.squad_eval(self.rq[i0], self.rq[i0 + 1], self.ra[i0],
+                                         self.ra[i0 + 1], h[c])
+            elif mode == ORIENT_CODES["path"]:
+                q[c] = self._path_orientation(oi[c], seg[c], w[c], d[c])
+            elif mode == ORIENT_CODES["look-at"]:
+                fwd = self.look[oi[c]] - p[c]
+                ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
+                fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
+                q[c] = orient.look_at_frame(fwd, self.up[oi[c]])
+            else:
+                q[c] = (0.0, 0.0, 0.0, 1.0)
+        return q
+
+    def _path_orientation(self, oi: I64, seg: I64, w: F64, d: F64) -> F64:
+        """Frame-table normal at (segment, w), re-orthogonalised against the exact tangent."""
+        per, nrm_t, tan_t, off = self._path_tables()
+        n = per[oi]
+        x = w * n
+        j = clip(x.astype(np.intp), 0, n - 1)  # w >= 0: truncation is floor
+        fr = clip(x - j, 0.0, 1.0)[:, None]
+        i0 = off[oi] + seg * n + j
+        n0 = nrm_t[i0]
+        nrm = n0 + fr * (nrm_t[i0 + 1] - n0)
+        ln = np.sqrt(orient.dot3(d, d))[:, None]
+        ok = ln > 1e-12
+        tan = d / np.where(ok, ln, 1.0)
+        if not ok.all():
+            t0 = tan_t[i0]
+            tt = t0 + fr * (tan_t[i0 + 1] - t0)
+            tan = np.where(ok, tan, tt / np.sqrt(orient.dot3(tt, tt))[:, None])
+        return orient.path_frame(tan, nrm, self.up[oi])

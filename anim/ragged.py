@@ -1,0 +1,71 @@
+"""Ragged tables: one sorted 1-D table per object, concatenated, searched all at once.
+
+Key times, segment breaks and arc-length panels of many objects live in one flat array
+(memory O(total entries), never O(objects × longest table)). `RaggedTable.search` answers
+`np.searchsorted(table_o, x, side)` for many (object, value) pairs with one global binary
+search on shifted copies plus an exact correction on the unshifted values, so the answer is
+the same bit for bit whichever other objects share the table.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+F64 = NDArray[np.float64]
+I64 = NDArray[np.intp]
+
+__all__ = ["RaggedTable"]
+
+
+class RaggedTable:
+    """Sorted rows of different lengths: `values` flat, row o at off[o] : off[o] + n[o]."""
+
+    def __init__(self, rows: Sequence[ArrayLike]) -> None:
+        arrs = [np.asarray(r, dtype=np.float64).reshape(-1) for r in rows]
+        if not arrs or any(a.size == 0 for a in arrs):
+            raise ValueError("RaggedTable needs at least one non-empty row")
+        self.n = np.array([a.size for a in arrs], dtype=np.intp)
+        self.off = np.concatenate([[0], np.cumsum(self.n)[:-1]]).astype(np.intp)
+        self.values = np.concatenate(arrs)
+        self.lo = np.array([a[0] for a in arrs])
+        self.hi = np.array([a[-1] for a in arrs])
+        # Row o is shifted to start where row o − 1 ended, plus one, so shifted rows increase.
+        width = self.hi - self.lo
+        start = np.concatenate([[0.0], np.cumsum(width + 1.0)[:-1]])
+        self.shift = start - self.lo
+        self._shifted = self.values + np.repeat(self.shift, self.n)
+
+    def row(self, o: int) -> F64:
+        """Row o (a view)."""
+        a = int(self.off[o])
+        return self.values[a : a + int(self.n[o])]
+
+    def gather(self, oi: I64, j: I64) -> F64:
+        """values of row oi at local index j (no bounds check beyond the flat array)."""
+        return self.values[self.off[oi] + j]
+
+    def search(self, oi: I64, x: F64, side: str = "right") -> I64:
+        """Local np.searchsorted(row_oi, x, side) for each pair, exactly."""
+        lo, hi = self.lo[oi], self.hi[oi]
+        xs = np.minimum(np.maximum(x, lo), hi) + self.shift[oi]
+        off = self.off[oi]
+        n = self.n[oi]
+        j = np.searchsorted(self._shifted, xs, side=side) - off  # type: ignore[call-overload]
+        j = np.where(x < lo, 0, np.where(x > hi, n, np.minimum(np.maximum(j, 0), n)))
+        v = self.values
+        last = v.size - 1
+        while True:  # exact on the unshifted values; rounding moves a search a step or two
+            prev = v[np.maximum(off + j - 1, 0)]
+            here = v[np.minimum(off + j, last)]
+            if side == "right":
+                up = (j < n) & (here <= x)
+                down = (j > 0) & (prev > x)
+            else:
+                up = (j < n) & (here < x)
+                down = (j > 0) & (prev >= x)
+            if not (up.any() or down.any()):
+                return j.astype(np.intp)
+            j = j + up - down
