@@ -9,6 +9,7 @@ per object.
 from __future__ import annotations
 
 import importlib.resources
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -85,6 +86,7 @@ class Scene:
         camera: Camera | None = None,
         title: str = "untitled",
         path: Path | None = None,
+        source: str | None = None,
     ) -> None:
         if not objects:
             raise SceneError("a scene needs at least one object")
@@ -98,6 +100,8 @@ class Scene:
             raise SceneError(f"duration must be > 0, got {self.duration}")
         self.title = title
         self.path = path
+        # how messages name this scene: the file (or the name given to loads_scene)
+        self.source = source if source is not None else (str(path) if path else title)
         self._curves = [o.curve for o in self.objects]
         self._versions = [o._built_version for o in self.objects]
         self.camera = camera if camera is not None else self._default_camera()
@@ -147,15 +151,25 @@ class Scene:
         return np.asarray(fr, dtype=np.float64) / self.fps
 
     def with_options(self, **changes: Any) -> Scene:
-        """A rebuilt scene with the same option change applied to every object."""
-        return Scene([o.with_options(**changes) for o in self.objects], self.fps, self.duration,
-                     self.camera, self.title, self.path)
+        """A rebuilt scene with the same option change applied to every object.
+
+        A refusal (e.g. spline='bspline' on an object with 3 keys) is a SceneError naming
+        the file and the object, like every other scene error.
+        """
+        objects = []
+        for o in self.objects:
+            try:
+                objects.append(o.with_options(**changes))
+            except AnimError as exc:
+                raise object_error(self.source, o.name, exc) from None
+        return Scene(objects, self.fps, self.duration, self.camera, self.title, self.path,
+                     self.source)
 
     def replace(self, **fields: Any) -> Scene:
         """A copy with scene-level fields changed (fps, duration, camera, title, objects)."""
         args: dict[str, Any] = {"objects": self.objects, "fps": self.fps,
                                 "duration": self.duration, "camera": self.camera,
-                                "title": self.title, "path": self.path}
+                                "title": self.title, "path": self.path, "source": self.source}
         args.update(fields)
         return Scene(**args)
 
@@ -180,6 +194,15 @@ class Scene:
                 f"{self.fps:g} fps)")
 
 
+def object_error(where: str, name: str, exc: AnimError) -> SceneError:
+    """`where: object "name": problem` from an error raised while building one object."""
+    msg = str(exc)
+    for prefix in (f"object {name!r}: ", f'object "{name}": ', f": object {json.dumps(name)}: "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    return SceneError(f'{where}: object "{name}": {msg}')
+
+
 def build_scene(spec: SceneSpec, where: str) -> Scene:
     """Tracks from a checked spec; AnimError from curves/easing becomes SceneError."""
     objects = []
@@ -187,13 +210,9 @@ def build_scene(spec: SceneSpec, where: str) -> Scene:
         try:
             objects.append(ObjectTrack(o))
         except AnimError as exc:
-            msg = str(exc)
-            prefix = f"object {o.name!r}: "
-            if msg.startswith(prefix):
-                msg = msg[len(prefix):]
-            raise SceneError(f'{where}: object "{o.name}": {msg}') from None
+            raise object_error(where, o.name, exc) from None
     cam = Camera.from_spec(spec.camera) if spec.camera is not None else None
-    return Scene(objects, spec.fps, spec.duration, cam, spec.title, spec.path)
+    return Scene(objects, spec.fps, spec.duration, cam, spec.title, spec.path, where)
 
 
 def load_scene(path: str | Path) -> Scene:

@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from anim.errors import AnimError, SceneError
+from anim.curves import normalize_family
+from anim.errors import AnimError, CurveError, SceneError
 
 FAMILIES = ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs")
 TIMINGS = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric")
@@ -231,6 +232,8 @@ def check_option(name: str, value: Any, obj: str, error: type[AnimError]) -> Any
     Same rules and messages as in a scene file; returns the cleaned value.
     """
     ctx = _Ctx("", json.dumps(obj), None, error)
+    if name == "spline":
+        return _spline(ctx, value)
     if name in CHOICES:
         return _choice(ctx, value, name, CHOICES[name])
     if name == "alpha":
@@ -331,6 +334,16 @@ def _choice(ctx: _Ctx, v: Any, name: str, allowed: Sequence[str]) -> str:
     return v
 
 
+def _spline(ctx: _Ctx, v: Any) -> str:
+    """A family name in any spelling make_curve accepts ('catmullrom', 'B-spline', ...)."""
+    if isinstance(v, str):
+        try:
+            return normalize_family(v)
+        except CurveError:
+            pass
+    return _choice(ctx, v, "spline", FAMILIES)
+
+
 def _alpha(ctx: _Ctx, v: Any) -> float:
     """Catmull-Rom alpha: a name (uniform, centripetal, chordal) or a number in 0..1."""
     if isinstance(v, str):
@@ -427,7 +440,7 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
         raise octx.fail(f"an object must be a table, not {_kind(v)}")
     _check_fields(octx, v, OBJECT_FIELDS, "object")
     name = _string(octx, v["name"], "name") if "name" in v else f"object {index}"
-    spline = _choice(octx, v.get("spline", "catmull-rom"), "spline", FAMILIES)
+    spline = _spline(octx, v.get("spline", "catmull-rom"))
     alpha = _alpha(octx, v["alpha"]) if "alpha" in v else 0.0
     degree = _degree(octx, v["degree"]) if "degree" in v else 3
     knots = None

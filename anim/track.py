@@ -33,6 +33,7 @@ from anim.timing import check_times, monotone_slopes
 F64 = NDArray[np.float64]
 EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
 FRAME_SAMPLES_PER_SEGMENT = 32  # path-frame samples per curve segment (O(keys) table)
+NEAREST_SAMPLES_PER_SEGMENT = 64  # where a B-spline/NURBS key sits: its nearest curve point
 
 __all__ = ["ObjectTrack", "Pose", "Poses"]
 
@@ -118,6 +119,40 @@ def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
             opts["knots"] = np.array(spec.knots)
         return opts
     return {}
+
+
+def nearest_parameters(curve: Curve, greville: F64) -> F64:
+    """u of the curve point nearest each key, for curves that do not pass through their keys.
+
+    Key k is looked for between its neighbours' Greville abscissae (so a curve that comes
+    back near a key later does not steal it); the first and last keys take the domain ends,
+    so timing runs over the whole curve and the object never stands still at either end
+    (the Greville abscissae of an open B-spline lie outside its domain). Increasing.
+    """
+    u0, u1 = curve.domain
+    b = np.asarray(curve.breakpoints(), dtype=np.float64)
+    n = NEAREST_SAMPLES_PER_SEGMENT
+    u = np.append((b[:-1, None] + np.diff(b)[:, None] * (np.arange(n) / n)).ravel(), b[-1])
+    p = np.asarray(curve.evaluate(u), dtype=np.float64)
+    g = np.clip(greville, u0, u1)
+    lo = np.concatenate([[u0], g[:-2], [u1]])
+    hi = np.concatenate([[u0], g[2:], [u1]])
+    ia = np.searchsorted(u, lo, side="left")
+    ib = np.maximum(np.searchsorted(u, hi, side="right"), ia + 1)
+    idx = np.minimum(ia[:, None] + np.arange(int((ib - ia).max()))[None, :], (ib - 1)[:, None])
+    d = p[idx] - np.asarray(curve.keys, dtype=np.float64)[:, None, :]
+    best = idx[np.arange(idx.shape[0]), np.argmin(np.einsum("kwd,kwd->kw", d, d), axis=1)]
+    out = u[best]
+    out[0], out[-1] = u0, u1
+    # A key whose nearest point is the curve's own end (an open B-spline's second key) would
+    # share its parameter with the first key and freeze the object in between: keep every
+    # key at least a quarter of its window after the previous one (and before the next).
+    gap = 0.125 * (hi - lo)
+    for k in range(1, out.shape[0] - 1):
+        out[k] = max(out[k], out[k - 1] + gap[k])
+    for k in range(out.shape[0] - 2, 0, -1):
+        out[k] = min(out[k], out[k + 1] - gap[k])
+    return out
 
 
 def is_closed(spec: ObjectSpec) -> bool:
@@ -221,12 +256,16 @@ class ObjectTrack:
         ]
 
     def _key_parameters(self) -> F64:
-        """u of each timing node: the curve's key parameters (+ the domain end when closed)."""
+        """u of each timing node: where each key sits on the curve (+ the domain end when
+        closed). Interpolating families pass through key k at the curve's key parameter;
+        approximating ones (B-spline, NURBS) at the curve point nearest the key."""
         ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
         if ku.shape != self.key_times.shape:
             raise TrackError(f"object {self.name!r}: the {self.family} curve reports "
                              f"{ku.shape[0]} key parameters for {self.key_times.shape[0]} keys; "
                              "if it was changed in place, build a new track instead")
+        if not self.curve.interpolates:
+            ku = nearest_parameters(self.curve, ku)
         if self.closed:
             ku = np.append(ku, self.curve.domain[1])
         return ku

@@ -273,11 +273,37 @@ def test_repeated_keys_and_zero_length_spans() -> None:
         assert abs(a.length - (1 + math.sqrt(2))) <= 1e-14
         np.testing.assert_allclose(s[10:31], 1.0, atol=1e-15)  # u in [1, 3]: no distance
         assert np.all(np.diff(u) >= 0) and np.isfinite(u).all()
-        # distance 1 is the whole plateau; the lookup picks one end of it
-        assert a.u(1.0) in (pytest.approx(1.0), pytest.approx(3.0))
+        # distance 1 is the whole plateau u in [1, 3]: u(s) is the first u reaching s,
+        # from the scalar and the array path alike
+        assert a.u(1.0) == pytest.approx(1.0, abs=1e-12)
+        assert a.u(np.array([1.0]))[0] == pytest.approx(1.0, abs=1e-12)
         np.testing.assert_allclose(c.evaluate(a.u(1.0)), [1.0, 0.0], atol=1e-12)
         np.testing.assert_allclose(c.evaluate(a.u(0.5)), [0.5, 0.0], atol=1e-12)
         np.testing.assert_allclose(c.evaluate(a.u(1.0 + math.sqrt(2) / 2)), [1.5, 0.5], atol=1e-12)
+
+
+@given(
+    family=st.sampled_from(["linear", "hermite", "catmull-rom", "bezier"]),
+    keys=point_rows,
+    dup=st.integers(0, 4),
+    times=st.integers(1, 3),
+)
+def test_flat_stretch_answers_the_first_u_on_both_paths(
+    family: str, keys: np.ndarray, dup: int, times: int
+) -> None:
+    """Repeated key `dup`: scalar and array lookups agree everywhere; on the linear family
+    u = dup … dup + times stand still, and that distance is reached first at u = dup."""
+    keys = np.insert(keys, dup, np.repeat(keys[dup : dup + 1], times, axis=0), axis=0)
+    c = _curve(family, keys)
+    a = ArcLength(c)
+    grid = np.linspace(0.0, a.length, 17)
+    assert [a.u(float(x)) for x in grid] == a.u(grid).tolist()
+    s_key = a.s(float(dup))
+    assert a.u(s_key) == a.u(np.array([s_key]))[0]
+    if family == "linear":
+        assert a.s(float(dup + times)) == pytest.approx(s_key, abs=1e-12 * max(a.length, 1.0))
+        if dup == 0 or a.s(float(dup - 1)) < s_key - 1e-9 * a.length:
+            assert abs(a.u(s_key) - dup) <= 1e-9 * keys.shape[0]
 
 
 def test_zero_length_curve() -> None:

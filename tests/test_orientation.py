@@ -143,6 +143,13 @@ def test_look_at_points_the_nose_at_the_target() -> None:
     want = target - poses.position
     want /= np.linalg.norm(want, axis=1, keepdims=True)
     assert np.abs(rotate(poses.quaternion, X) - want).max() < 1e-12
+    # The top (+y) is `up` with its component along the nose removed, for either up.
+    for up in ((0.0, 1.0, 0.0), (0.0, -1.0, 0.0), (1.0, 0.0, 0.0)):
+        q = tr.with_options(up=up).evaluate_many(np.linspace(0, 3, 31)).quaternion
+        u = np.array(up)
+        top = u - (want @ u)[:, None] * want
+        top /= np.linalg.norm(top, axis=1, keepdims=True)
+        assert np.abs(rotate(q, np.array([0.0, 1.0, 0.0])) - top).max() < 1e-12, up
     # Straight above: still a valid unit frame, not NaN.
     q = look_at_frame(np.array([[0.0, 1.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
     assert np.isfinite(q).all() and np.linalg.norm(q) == pytest.approx(1.0)

@@ -72,6 +72,36 @@ def test_times_not_increasing_names_file_object_and_keys(tmp_path: Path) -> None
     assert msg == f'{where}: object "ship", key 3: time 12.0 is not after key 2 (35.0)'
 
 
+def test_equal_times_are_refused_naming_the_key(tmp_path: Path) -> None:
+    """Two keys at the same time are not 'increasing' either: the message keeps its index."""
+    msg = error_of(tmp_path, keys_toml([0.0, 10.0, 10.0, 20.0]))
+    where = tmp_path / "x.toml"
+    assert msg == f'{where}: object "ship", key 2: time 10.0 is not after key 1 (10.0)'
+
+
+def test_every_spelling_make_curve_accepts_is_accepted_in_files(tmp_path: Path) -> None:
+    for spelling, family in (("catmullrom", "catmull-rom"), ("Catmull-Rom", "catmull-rom"),
+                             ("B-spline", "bspline"), ("polyline", "linear")):
+        body = keys_toml([0.0, 1.0, 2.0, 3.0], f'spline = "{spelling}"\n')
+        assert load_scene(write(tmp_path, "s.toml", body)).objects[0].family == family
+        sc = load_scene(write(tmp_path, "s.toml", keys_toml([0.0, 1.0, 2.0, 3.0])))
+        assert sc.with_options(spline=spelling).objects[0].family == family
+    assert "did you mean 'bspline'" in error_of(tmp_path, keys_toml([0, 1, 2, 3],
+                                                                    'spline = "bsplin"\n'))
+
+
+def test_an_option_refusal_names_the_file_and_the_object(tmp_path: Path) -> None:
+    """`--spline bspline` on three keys: the scene's own context, not a bare curve error."""
+    path = write(tmp_path, "three_keys.toml", keys_toml([0.0, 1.0, 2.0]))
+    sc = load_scene(path)
+    with pytest.raises(SceneError) as info:
+        sc.with_options(spline="bspline")
+    assert str(info.value) == (f'{path}: object "ship": a cubic B-spline needs at least 4 '
+                               "keys, got 3")
+    with pytest.raises(SceneError, match=r'^three\.toml: object "ship": rate must be > 0'):
+        loads_scene(keys_toml([0.0, 1.0, 2.0]), "toml", "three.toml").with_options(rate=0.0)
+
+
 def test_toml_syntax_error_gives_line_and_column(tmp_path: Path) -> None:
     msg = error_of(tmp_path, 'title = "x"\nfps = 30\n[camera\neye = [0, 0, 1]\n')
     assert "TOML syntax error" in msg and "line 3" in msg and "column" in msg

@@ -53,12 +53,11 @@ def test_interpolating_families_hit_every_key_at_its_time(
 
 
 @pytest.mark.parametrize("spline", ["bspline", "nurbs"])
-def test_approximating_families_map_key_times_to_greville_abscissae(spline: str) -> None:
+def test_approximating_families_pass_each_key_time_at_its_key_parameter(spline: str) -> None:
     tr = lecture(spline=spline, timing="keys")
     p = tr.evaluate_many(TIMES)
-    g = np.clip(tr.curve.key_parameters(), *tr.curve.domain)
-    assert p.u == pytest.approx(g, abs=1e-12)
-    assert np.abs(p.position - tr.curve.evaluate(g)).max() < 1e-12
+    assert p.u == pytest.approx(tr.key_u, abs=1e-12)
+    assert np.abs(p.position - tr.curve.evaluate(tr.key_u)).max() < 1e-12
 
 
 def test_keys_timing_is_linear_in_time_between_keys() -> None:
@@ -246,6 +245,14 @@ def test_drawing_helpers() -> None:
     assert np.abs(upos - KEYS).max() < 1e-12
     ds_pos, _ = tr.ticks("arclength", ds=5.0)
     assert len(ds_pos) == int(tr.length // 5.0) + 1
+    ds_u = tr.tick_parameters("arclength", ds=5.0)  # every tick 5 further along the path
+    assert [arc(tr, a, b) for a, b in itertools.pairwise(ds_u)] == pytest.approx(
+        [5.0] * (len(ds_u) - 1), rel=1e-10)
+    assert ds_pos == pytest.approx(tr.curve.evaluate(ds_u))
+    for n in (2, 7, 40):  # a count of ticks is equal spacing in s too, ends included
+        un = tr.tick_parameters("arclength", count=n)
+        gaps_n = [arc(tr, a, b) for a, b in itertools.pairwise(un)]
+        assert gaps_n == pytest.approx([tr.length / (n - 1)] * (n - 1), rel=1e-10)
     sp = tr.spacing(30.0)
     assert sp.shape == (1801, 3)  # frames 0..1800 inclusive: first key to last key
     assert np.abs(sp[[0, 300, 1050, 1500, 1650, 1800]] - KEYS).max() < 1e-9
@@ -386,3 +393,34 @@ def test_one_pass_helpers_do_not_wrap_at_the_end_of_the_pass(mode: str) -> None:
     assert np.all(np.diff(s) >= -1e-12)
     dots = tr.spacing(30.0)
     np.testing.assert_allclose(dots[-1], tr.curve.evaluate(tr.curve.domain[1]), atol=1e-9)
+
+
+@pytest.mark.parametrize("spline", ["bspline", "nurbs"])
+def test_approximating_families_keep_moving_under_keys_timing(spline: str) -> None:
+    """No freeze at either end (issue 9.4): speed > 0 all through, and at each key time the
+    object is at the curve point nearest that key (searched between its neighbours)."""
+    tr = lecture(spline=spline, timing="keys")
+    t = np.linspace(0.0, 60.0, 601)[1:-1]
+    assert np.all(tr.evaluate_many(t).speed > 1e-3)
+    at_keys = tr.evaluate_many(TIMES).position
+    u = np.linspace(*tr.curve.domain, 20001)
+    dense = tr.curve.evaluate(u)
+    for k in range(1, 5):  # inner keys: the nearest point within the neighbours' span
+        near = (u >= tr.key_u[k - 1]) & (u <= tr.key_u[k + 1])
+        best = np.linalg.norm(dense[near] - KEYS[k], axis=1).min()
+        got = np.linalg.norm(at_keys[k] - KEYS[k])
+        assert got <= best + 1e-3 * tr.length or k in (1, 4), (k, got, best)
+    assert np.all(np.diff(tr.key_u) > 0)
+    assert tr.key_u[0] == tr.curve.domain[0] and tr.key_u[-1] == tr.curve.domain[1]
+
+
+def test_zero_length_path_under_arclength_timing_is_at_u0() -> None:
+    """Issue 9.9: a path that does not move has s = 0 everywhere and u = u0 (not the far end)."""
+    for spline in ("catmull-rom", "linear", "hermite", "bspline"):
+        tr = ObjectTrack.from_keys([0.0, 1.0, 2.0, 3.0], np.ones((4, 3)), spline=spline,
+                                   timing="arclength")
+        p = tr.evaluate_many(np.linspace(-1.0, 4.0, 11))
+        assert np.all(p.s <= 1e-15), spline  # a B-spline's "length" here is rounding noise
+        assert np.all(p.u[p.s == 0.0] == tr.curve.domain[0]) and p.s[0] == 0.0, spline
+        assert np.all(p.speed <= 1e-15) and np.isfinite(p.quaternion).all()
+
