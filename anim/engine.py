@@ -72,6 +72,14 @@ class EngineTrack(Protocol):
     up: tuple[float, float, float]
     look_at: tuple[float, float, float] | None
     rotation_controls: tuple[F64, F64] | None
+    rotation_times: F64
+    rotation_curve: Curve | None
+    rotation_step: bool
+    rotation_eased: bool
+    scale_times: F64 | None
+    scale_curve: Curve | None
+    scale_step: bool
+    span: tuple[float, float]
     ease_funcs: EaseFns
     interval_ease_funcs: list[EaseFns]
 
@@ -91,6 +99,31 @@ class EngineResult:
     s: F64
     speed: F64
     key_index: I64
+    scale: F64  # (T, O, 3), 1 where an object has no scale channel
+
+
+class _CurveChannels:
+    """Rotation or scale curves of the objects that have one, stacked (key k at u = k)."""
+
+    def __init__(self, times: Sequence[F64 | None], curves: Sequence[Curve | None],
+                 step: Sequence[bool]) -> None:
+        have = [c is not None for c in curves]
+        self.has = np.array(have, dtype=bool)
+        self.any = bool(self.has.any())
+        self.keys = RaggedTable([t if t is not None else [0.0, 1.0] for t in times])
+        self.step = np.array(step, dtype=bool)
+        pieces = [c.piecewise for c in curves if c is not None]
+        self.pp = Piecewise.stack(pieces) if pieces else None
+        counts = np.array([c.piecewise.segments if c is not None else 0 for c in curves])
+        self.seg_off = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+
+    def value(self, oi: I64, tw: F64) -> F64:
+        """Values (M, D) of objects oi (all with a curve) at track times tw: the interval's
+        Hermite/linear piece at its local time (0 or 1 for a hold)."""
+        assert self.pp is not None
+        k, f, _, _ = key_interval(self.keys, oi, tw)
+        w = np.where(self.step[oi], np.floor(f), f)
+        return self.pp.value_at(self.seg_off[oi] + k, w)
 
 
 class Engine:
@@ -105,6 +138,9 @@ class Engine:
         self._build_curves(tracks)
         self._build_timing(tracks)
         self._build_rotations(tracks)
+        self.scales = _CurveChannels([t.scale_times for t in tracks],
+                                     [t.scale_curve for t in tracks],
+                                     [t.scale_step for t in tracks])
         self._frames: tuple[I64, F64, F64, I64] | None = None
 
     # ------------------------------------------------------------------ tables
@@ -127,7 +163,9 @@ class Engine:
         self.slopes = np.concatenate([t.key_slopes for t in tracks])
         ku = clip(self.key_u, self.u0[owner], self.u1[owner])
         self.key_s = self.arc.s(owner, ku)
-        self.t0, self.t1 = self.keys.lo, self.keys.hi
+        self.t0, self.t1 = self.keys.lo, self.keys.hi  # the path's keys (whole-track timings)
+        self.span0 = np.array([t.span[0] for t in tracks])  # the object's period (loops)
+        self.span1 = np.array([t.span[1] for t in tracks])
         self.rate = np.array([t.rate for t in tracks], dtype=np.float64)
         self.loop = np.array([loop_code(t.loop) for t in tracks], dtype=np.intp)
         self.timing = np.array([TIMING_MODES.index(t.timing) for t in tracks], dtype=np.intp)
@@ -156,8 +194,13 @@ class Engine:
         self.up = up / np.linalg.norm(up, axis=1, keepdims=True)
         self.look = np.array([t.look_at if t.look_at is not None else (0.0, 0.0, 0.0)
                               for t in tracks], dtype=np.float64)
+        self.rkeys = RaggedTable([t.rotation_times for t in tracks])
+        self.rot_eased = np.array([t.rotation_eased for t in tracks], dtype=bool)
+        self.rot_curves = _CurveChannels([t.rotation_times for t in tracks],
+                                         [t.rotation_curve for t in tracks],
+                                         [t.rotation_step for t in tracks])
         rq, ra = [], []
-        for t, n in zip(tracks, self.keys.n.tolist(), strict=True):
+        for t, n in zip(tracks, self.rkeys.n.tolist(), strict=True):
             if t.rotation_controls is None:
                 ident = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
                 rq.append(ident)
@@ -201,20 +244,24 @@ class Engine:
         g = self.seg_off[oi] + seg
         return seg, g, (u - self.pp.breaks[g]) * self.pp.inv_h[g]
 
-    def bounds(self) -> tuple[F64, F64]:
-        """Exact (min, max) of every curve: segment ends plus the roots of dP/dw per axis.
+    def bounds(self, objects: I64 | None = None) -> tuple[F64, F64]:
+        """Exact (min, max) of every curve (or of `objects`' curves): segment ends plus the
+        roots of dP/dw per axis.
 
         Polynomial pieces up to cubic get their interior extrema from the quadratic formula;
         rational pieces (NURBS with weights) and higher orders fall back to 256 samples per
         segment.
         """
         pp = self.pp
-        nseg = pp.segments
-        g = np.arange(nseg)
+        g = np.arange(pp.segments)
+        if objects is not None:
+            owner = np.repeat(np.arange(self.n), self.seg_n)
+            g = g[np.isin(owner, objects)]
+        nseg = g.shape[0]
         w = [np.zeros(nseg), np.ones(nseg)]
         if not pp.rational and pp.order <= 4:
             c = np.zeros((nseg, 4, 3))
-            c[:, 4 - pp.order :] = pp.coef[:, :, :3]
+            c[:, 4 - pp.order :] = pp.coef[g, :, :3]
             a, b, cc = 3 * c[:, 0], 2 * c[:, 1], c[:, 2]  # dP/dw = a w² + b w + cc
             disc = b * b - 4 * a * cc
             sq = np.sqrt(np.maximum(disc, 0.0))
@@ -243,7 +290,7 @@ class Engine:
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
         loop = self.loop if wrap else np.zeros_like(self.loop)
-        tw2, dtw2 = wrap_time(t, self.t0, self.t1, self.rate, loop)
+        tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate, loop)
         oi = np.tile(np.arange(O, dtype=np.intp), T)
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
@@ -282,24 +329,28 @@ class Engine:
         p = self.pp.value_at(gseg, w)
         d = self.pp.deriv_at(gseg, w)
         speed = np.where(arc, np.abs(dydt), np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
-        h = np.where(ib, g, f)
         if orientation:
-            q = self._orientation(oi, ki, h, seg, w, p, d)
+            q = self._orientation(oi, tw, np.where(ib, g, -1.0), seg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
             q[:, 3] = 1.0
+        sc = np.ones((T * O, 3))
+        if self.scales.any:
+            c = np.flatnonzero(self.scales.has[oi])
+            sc[c] = self.scales.value(oi[c], tw[c])
         return EngineResult(p.reshape(T, O, 3), q.reshape(T, O, 4), u.reshape(T, O),
-                            s.reshape(T, O), speed.reshape(T, O), k.reshape(T, O))
+                            s.reshape(T, O), speed.reshape(T, O), k.reshape(T, O),
+                            sc.reshape(T, O, 3))
 
-    def _orientation(self, oi: I64, ki: I64, h: F64, seg: I64, w: F64, p: F64, d: F64) -> F64:
+    def _orientation(self, oi: I64, tw: F64, g: F64, seg: I64, w: F64, p: F64, d: F64) -> F64:
+        """Quaternions per sample; `g` is the path interval's eased fraction (−1 where the
+        timing is whole-track), which keys-form rotations follow."""
         q = np.empty((oi.shape[0], 4))
         om = self.orient[oi]
         for mode in self.modes:
             c = np.flatnonzero(om == mode) if len(self.modes) > 1 else slice(None)
             if mode == ORIENT_CODES["keys"]:
-                i0 = ki[c]
-                q[c] = orient.squad_eval(self.rq[i0], self.rq[i0 + 1], self.ra[i0],
-                                         self.ra[i0 + 1], h[c])
+                q[c] = self._key_rotations(oi[c], tw[c], g[c])
             elif mode == ORIENT_CODES["path"]:
                 q[c] = self._path_orientation(oi[c], seg[c], w[c], d[c])
             elif mode == ORIENT_CODES["look-at"]:
@@ -309,6 +360,18 @@ class Engine:
                 q[c] = orient.look_at_frame(fwd, self.up[oi[c]])
             else:
                 q[c] = (0.0, 0.0, 0.0, 1.0)
+        return q
+
+    def _key_rotations(self, oi: I64, tw: F64, g: F64) -> F64:
+        """Rotation keys on their own times: slerp/squad (keys form: through the eased key
+        interval, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
+        _, f, _, ki = key_interval(self.rkeys, oi, tw)
+        h = np.where(self.rot_eased[oi] & (g >= 0.0), g, f)
+        q = orient.squad_eval(self.rq[ki], self.rq[ki + 1], self.ra[ki], self.ra[ki + 1], h)
+        if self.rot_curves.any:
+            c = np.flatnonzero(self.rot_curves.has[oi])
+            v = self.rot_curves.value(oi[c], tw[c])
+            q[c] = v / np.sqrt(np.sum(v * v, axis=1))[:, None]
         return q
 
     def _path_orientation(self, oi: I64, seg: I64, w: F64, d: F64) -> F64:

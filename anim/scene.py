@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from anim.engine import Engine
 from anim.errors import AnimError, SceneError
+from anim.hierarchy import Hierarchy
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
 from anim.timing import check_times
 from anim.track import ObjectTrack
@@ -40,7 +41,14 @@ __all__ = [
 
 
 def scene_path(name: str) -> Path:
-    """Path of a bundled scene file (works from a checkout and from an installed wheel)."""
+    """Path of a bundled scene file (works from a checkout and from an installed wheel).
+
+    A checkout's own `scenes/` folder (beside `anim/`) comes first, so a worktree on the path
+    uses its own scenes even where an editable install maps `anim.scenes` elsewhere.
+    """
+    local = Path(__file__).resolve().parent.parent / "scenes" / name
+    if local.is_file():
+        return local
     res = importlib.resources.files("anim.scenes").joinpath(name)
     return Path(str(res))
 
@@ -73,6 +81,8 @@ class ScenePoses:
     s: F64
     speed: F64
     key_index: NDArray[np.intp]
+    scale: F64 | None = None  # (…, O, 3) world scale; 1 where nothing scales
+    matrices: F64 | None = None  # (…, O, 4, 4) world T·R·S when the scene has parents
 
 
 class Scene:
@@ -94,7 +104,7 @@ class Scene:
         self.fps = float(fps)
         if not self.fps > 0:
             raise SceneError(f"fps must be > 0, got {fps}")
-        last = max(float(o.timing_times[-1]) / o.rate for o in self.objects)
+        last = max(float(o.span[1]) / o.rate for o in self.objects)
         self.duration = float(duration) if duration is not None else last
         if not self.duration > 0:
             raise SceneError(f"duration must be > 0, got {self.duration}")
@@ -102,6 +112,7 @@ class Scene:
         self.path = path
         # how messages name this scene: the file (or the name given to loads_scene)
         self.source = source if source is not None else (str(path) if path else title)
+        self.hierarchy = _hierarchy(self.objects)
         self._curves = [o.curve for o in self.objects]
         self._versions = [o._built_version for o in self.objects]
         self.camera = camera if camera is not None else self._default_camera()
@@ -135,15 +146,44 @@ class Scene:
         return self._engine
 
     def evaluate(self, t: float) -> ScenePoses:
-        """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,)."""
-        r = self._current_engine().evaluate(check_times(t, "t"))
-        return ScenePoses(self.names, r.position[0], r.quaternion[0], r.u[0], r.s[0],
-                          r.speed[0], r.key_index[0])
+        """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,),
+        scale (O, 3); world space (parents applied) where objects have parents."""
+        p = self.evaluate_many(check_times(t, "t"))
+        mats = None if p.matrices is None else p.matrices[0]
+        assert p.scale is not None
+        return ScenePoses(self.names, p.positions[0], p.quaternions[0], p.u[0], p.s[0],
+                          p.speed[0], p.key_index[0], p.scale[0], mats)
 
-    def evaluate_many(self, times: ArrayLike) -> ScenePoses:
-        """Every object at T times: (T, O, 3), (T, O, 4), (T, O) …"""
-        r = self._current_engine().evaluate(check_times(times))
-        return ScenePoses(self.names, r.position, r.quaternion, r.u, r.s, r.speed, r.key_index)
+    def evaluate_many(self, times: ArrayLike, *, wrap: bool = True) -> ScenePoses:
+        """Every object at T times: (T, O, 3), (T, O, 4), (T, O) … (`wrap=False`: one pass
+        as if every loop mode were once)."""
+        t = check_times(times)
+        try:
+            r = self._current_engine().evaluate(t, wrap=wrap)
+        except MemoryError:
+            raise SceneError(f"{self.source}: {t.shape[0]} times × {len(self.objects)} objects "
+                             "do not fit in memory; evaluate fewer times at once") from None
+        pos, quat, sc, mats = r.position, r.quaternion, r.scale, None
+        if self.hierarchy.has_parents:
+            pos, quat, sc, mats = self.hierarchy.world(pos, quat, sc)
+        return ScenePoses(self.names, pos, quat, r.u, r.s, r.speed, r.key_index, sc, mats)
+
+    def path_points(self, name: str, samples: int = 512) -> F64:
+        """(M, 3) the object's path in world space, for drawing.
+
+        For an object without a parent this is its curve (`ObjectTrack.polyline`); under a
+        parent (animated or not) it is the object's traced world position at `samples`
+        times over one pass of it and its ancestors (first to last key of any of them).
+        """
+        o = self.names.index(self.object(name).name)
+        chain = self.hierarchy.chain(o)
+        if len(chain) == 1:
+            return self.objects[o].polyline()
+        objs = [self.objects[i] for i in chain]  # the object's and its ancestors' periods
+        t0 = min(x.span[0] / x.rate for x in objs)
+        t1 = max(x.span[1] / x.rate for x in objs)
+        t = np.linspace(t0, t1, max(int(samples), 2))
+        return self.evaluate_many(t, wrap=False).positions[:, o]
 
     def frame_times(self, frames: range | None = None) -> F64:
         """Clock times n / fps for frame numbers (default: all frames)."""
@@ -175,10 +215,14 @@ class Scene:
 
     def bounds(self) -> tuple[F64, F64]:
         """(min (3,), max (3,)) over every curve and every control point."""
-        lo, hi = self._engine.bounds()
+        roots = np.flatnonzero(self.hierarchy.parent < 0)
+        lo, hi = self._engine.bounds(roots)
         pts = [lo[None], hi[None]]
-        for o in self.objects:
-            pts.append(np.asarray(o.curve.control_polygon().points, dtype=np.float64)[:, :3])
+        for lev in self.hierarchy.levels:  # children: their world paths
+            pts += [self.path_points(self.names[int(o)]) for o in lev]
+        for o in roots.tolist():
+            poly = self.objects[o].curve.control_polygon().points
+            pts.append(np.asarray(poly, dtype=np.float64)[:, :3])
         allp = np.vstack(pts)
         return allp.min(axis=0), allp.max(axis=0)
 
@@ -192,6 +236,24 @@ class Scene:
     def __repr__(self) -> str:
         return (f"Scene({self.title!r}, {len(self.objects)} objects, {self.duration:g} s at "
                 f"{self.fps:g} fps)")
+
+
+def _hierarchy(objects: Sequence[ObjectTrack]) -> Hierarchy:
+    """Parent indices of the objects; SceneError for a missing parent or a loop."""
+    index = {o.name: i for i, o in enumerate(objects)}
+    parents = []
+    for o in objects:
+        if o.parent is not None and o.parent not in index:
+            raise SceneError(f'object "{o.name}": parent {o.parent!r} is not in the scene')
+        parents.append(-1 if o.parent is None else index[o.parent])
+    for i in range(len(parents)):
+        seen, at = {i}, parents[i]
+        while at >= 0:
+            if at in seen:
+                raise SceneError(f'object "{objects[i].name}": parent chain loops')
+            seen.add(at)
+            at = parents[at]
+    return Hierarchy(parents)
 
 
 def object_error(where: str, name: str, exc: AnimError) -> SceneError:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from anim.channel_spec import CHANNELS, ChannelSpec, parse_channel
 from anim.curves import normalize_family
 from anim.errors import AnimError, CurveError, SceneError
 
@@ -47,6 +48,7 @@ OBJECT_FIELDS = (
     "name", "spline", "alpha", "degree", "knots", "closed", "period", "timing", "ease",
     "orientation",
     "rotation", "euler_order", "up", "look_at", "loop", "rate", "color", "keys",
+    "parent", "translation", "scale",
 )
 KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "ease")
 # Object options that name one of a fixed set of choices.
@@ -126,6 +128,25 @@ class ObjectSpec:
     closed: bool = False
     period: float | None = None
     color: Vec3 = PALETTE[0]
+    # per-channel objects (anim.channel_spec); `keys` is then empty
+    parent: str | None = None
+    translation: ChannelSpec | None = None
+    rotation_channel: ChannelSpec | None = None
+    scale: ChannelSpec | None = None
+
+    @property
+    def channels(self) -> bool:
+        """True for an object given as channels instead of keys."""
+        return not self.keys
+
+    @property
+    def span(self) -> tuple[float, float]:
+        """(first, last) key time over the object's keys or channels (the loop period)."""
+        if self.keys:
+            t0 = self.keys[0].t
+            return t0, (t0 + self.period if self.closed and self.period else self.keys[-1].t)
+        chans = [c for c in (self.translation, self.rotation_channel, self.scale) if c]
+        return (min(float(c.times[0]) for c in chans), max(float(c.times[-1]) for c in chans))
 
 
 @dataclass(frozen=True)
@@ -457,7 +478,9 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
                                 f"knots[{i - 1}] = {knots[i - 1]}")
     timing = _choice(octx, v.get("timing", "keys"), "timing", TIMINGS)
     ease = parse_ease(octx, v["ease"]) if "ease" in v else EaseSpec()
-    rotation = _choice(octx, v.get("rotation", "slerp"), "rotation", ROTATIONS)
+    rot_table = isinstance(v.get("rotation"), Mapping)
+    rotation = "slerp" if rot_table else _choice(octx, v.get("rotation", "slerp"), "rotation",
+                                                  ROTATIONS)
     euler_order = _choice(octx, v.get("euler_order", "XYZ"), "euler_order", EULER_ORDERS)
     up = _vec3(octx, v["up"], "up") if "up" in v else (0.0, 1.0, 0.0)
     if math.hypot(*up) < 1e-12:
@@ -473,8 +496,34 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     period = _positive(octx, v["period"], "period") if "period" in v else None
     color = parse_color(octx, v["color"]) if "color" in v else PALETTE[index % len(PALETTE)]
 
+    parent = _string(octx, v["parent"], "parent") if "parent" in v else None
+    given = [c for c in CHANNELS if c in v and (c != "rotation" or rot_table)]
+    if given:
+        if "keys" in v:
+            raise octx.fail(f"give either keys or channels ({', '.join(given)}), not both")
+        chans = {c: parse_channel(octx, v[c], c) for c in given}
+        tr = chans.get("translation")
+        family = "linear" if tr is None or tr.interpolation in ("step", "linear") else (
+            "hermite" if tr.interpolation == "cubicspline" else tr.interpolation)
+        if "spline" in v:
+            raise octx.fail("spline comes from translation.interpolation on a channel object")
+        orientation = _choice(octx, v.get("orientation", "keys" if "rotation" in chans
+                                          else "fixed"), "orientation", ORIENTATIONS)
+        if orientation == "keys" and "rotation" not in chans:
+            raise octx.fail("orientation 'keys' needs a rotation channel")
+        if orientation == "look-at" and look_at is None:
+            raise octx.fail("orientation 'look-at' needs look_at = [x, y, z]")
+        if closed or period is not None:
+            raise octx.fail("closed paths are for keys; a channel object loops with loop = ...")
+        return ObjectSpec(
+            name=name, keys=(), spline=family, alpha=alpha, degree=degree, knots=knots,
+            timing=timing, ease=ease, orientation=orientation, rotation="slerp",
+            euler_order=euler_order, up=up, look_at=look_at, loop=loop, rate=rate, color=color,
+            parent=parent, translation=tr, rotation_channel=chans.get("rotation"),
+            scale=chans.get("scale"))
     if "keys" not in v:
-        raise octx.fail("missing 'keys' (a list of tables with t and p)")
+        raise octx.fail("missing 'keys' (a list of tables with t and p) or channels "
+                        "(translation, rotation, scale tables)")
     raw_keys = v["keys"]
     if not isinstance(raw_keys, list | tuple):
         raise octx.fail(f"keys must be a list of tables, not {_kind(raw_keys)}")
@@ -541,7 +590,7 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
         name=name, keys=keys, spline=spline, alpha=alpha, degree=degree, knots=knots,
         timing=timing, ease=ease, orientation=orientation, rotation=rotation,
         euler_order=euler_order, up=up, look_at=look_at, loop=loop, rate=rate, color=color,
-        closed=closed, period=period,
+        closed=closed, period=period, parent=parent,
     )
 
 
@@ -564,6 +613,30 @@ def parse_camera(ctx: _Ctx, v: Any) -> CameraSpec:
     if math.hypot(*up) < 1e-12:
         raise cctx.fail("camera.up must not be the zero vector")
     return CameraSpec(eye, target, up, fov)
+
+
+def check_parents(ctx: _Ctx, objects: Sequence[ObjectSpec]) -> None:
+    """Every parent names another object of the scene, and no chain of parents loops."""
+    parent = {o.name: o.parent for o in objects}
+    for o in objects:
+        octx = ctx.at(obj=json.dumps(o.name))
+        if o.parent is None:
+            continue
+        if o.parent not in parent:
+            raise octx.fail(f"parent {o.parent!r} is not an object of this scene"
+                            f"{_hint(o.parent, list(parent))}")
+        seen: set[str] = {o.name}
+        at: str | None = o.parent
+        while at is not None:
+            if at in seen:
+                raise octx.fail(f"parent chain loops back to {at!r}")
+            seen.add(at)
+            at = parent[at]
+
+
+def _hint(name: str, names: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def parse_scene(data: Mapping[str, Any], where: str, path: Path | None = None) -> SceneSpec:
@@ -590,8 +663,8 @@ def parse_scene(data: Mapping[str, Any], where: str, path: Path | None = None) -
     for i, n in enumerate(names):
         if n in names[:i]:
             raise ctx.at(obj=json.dumps(n)).fail("object names must be unique; this one repeats")
-    last = max((o.keys[0].t + o.period if o.closed and o.period else o.keys[-1].t) / o.rate
-               for o in objects)
+    check_parents(ctx, objects)
+    last = max(o.span[1] / o.rate for o in objects)
     if "duration" in data:
         duration = _positive(ctx, data["duration"], "duration")
     else:

@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from anim import scene_schema as schema
 from anim._validate import did_you_mean
 from anim.arclength import ArcLength
+from anim.channel_spec import ChannelSpec
 from anim.curves import Curve, make_curve
 from anim.curves.cubic import default_tangents, phantom_extended
 from anim.easing import get_easing, get_easing_derivative
@@ -48,6 +49,7 @@ class Pose:
     s: float
     speed: float
     key_index: int  # current key interval i: t_i <= t < t_i+1 (clipped to 0..N-2)
+    scale: F64 | None = None  # (3,) local scale (1, 1, 1 without a scale channel)
 
 
 @dataclass(frozen=True)
@@ -61,13 +63,15 @@ class Poses:
     s: F64
     speed: F64
     key_index: NDArray[np.intp]
+    scale: F64 | None = None  # (T, 3) local scale
 
     def __len__(self) -> int:
         return int(self.times.shape[0])
 
     def __getitem__(self, i: int) -> Pose:
+        sc = None if self.scale is None else self.scale[i].copy()
         return Pose(self.position[i].copy(), self.quaternion[i].copy(), float(self.u[i]),
-                    float(self.s[i]), float(self.speed[i]), int(self.key_index[i]))
+                    float(self.s[i]), float(self.speed[i]), int(self.key_index[i]), sc)
 
 
 def _ease_fns(spec: EaseSpec) -> EaseFns:
@@ -85,10 +89,19 @@ def auto_handles(p: F64) -> F64:
     return out
 
 
-def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
-    """make_curve options for the spec's family (fields for other families are ignored)."""
+def curve_options(spec: ObjectSpec, points: F64, times: F64 | None = None) -> dict[str, Any]:
+    """make_curve options for the spec's family (fields for other families are ignored).
+
+    A cubicspline translation channel under the Hermite family gives its own in/out
+    tangents (`times` are then the channel's key times).
+    """
     keys = spec.keys
     fam = spec.spline
+    tr = spec.translation
+    if tr is not None and fam == "hermite" and tr.interpolation == "cubicspline":
+        if tr.count > 1 and times is not None:
+            return cubic_tangents(tr, times)
+        return {}
     if fam == "catmull-rom":
         return {"alpha": spec.alpha, "closed": is_closed(spec)}
     if fam == "linear" and is_closed(spec):
@@ -112,10 +125,11 @@ def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
         opts: dict[str, Any] = {"degree": spec.degree}
         if any(k.weight is not None for k in keys):
             opts["weights"] = np.array([1.0 if k.weight is None else k.weight for k in keys])
+        n = points.shape[0]
         if spec.knots is not None:
-            if len(spec.knots) != len(keys) + spec.degree + 1:
+            if len(spec.knots) != n + spec.degree + 1:
                 raise TrackError(f"knots has {len(spec.knots)} entries; degree {spec.degree} "
-                                 f"with {len(keys)} keys needs {len(keys) + spec.degree + 1}")
+                                 f"with {n} keys needs {n + spec.degree + 1}")
             opts["knots"] = np.array(spec.knots)
         return opts
     return {}
@@ -161,7 +175,7 @@ def is_closed(spec: ObjectSpec) -> bool:
 
 
 def _rotations(spec: ObjectSpec) -> F64 | None:
-    if not all(k.q is not None or k.euler is not None for k in spec.keys):
+    if not spec.keys or not all(k.q is not None or k.euler is not None for k in spec.keys):
         return None
     out = np.empty((len(spec.keys), 4))
     for i, k in enumerate(spec.keys):
@@ -171,6 +185,54 @@ def _rotations(spec: ObjectSpec) -> F64 | None:
             assert k.euler is not None
             out[i] = np.asarray(from_euler(k.euler, order=spec.euler_order), dtype=np.float64)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def _step(x: F64) -> F64:
+    """The hold 'easing' of STEP channels: 0 inside an interval, 1 only at its end."""
+    return (np.asarray(x) >= 1.0).astype(np.float64)
+
+
+def _no_slope(x: F64) -> F64:
+    return np.zeros(np.shape(x))
+
+
+STEP_EASE: EaseFns = (("step", ()), _step, _no_slope)
+
+
+def _two_keys(times: F64, values: F64) -> tuple[F64, F64]:
+    """A one-key channel is a constant: the key twice, one second apart."""
+    if times.shape[0] > 1:
+        return times, values
+    return np.array([times[0], times[0] + 1.0]), np.repeat(values, 2, axis=0)
+
+
+def cubic_tangents(ch: ChannelSpec, times: F64) -> dict[str, F64]:
+    """glTF CUBICSPLINE tangents (per second) as Hermite options in units of u = key index:
+    segment k leaves v_k along b_k·t_d and arrives at v_k+1 along a_k+1·t_d (DESIGN.md)."""
+    assert ch.in_tangents is not None and ch.out_tangents is not None
+    dt = np.diff(times)
+    return {"tangents": ch.out_tangents * np.append(dt, dt[-1])[:, None],
+            "in_tangents": ch.in_tangents * np.insert(dt, 0, dt[0])[:, None]}
+
+
+def _channel_curve(ch: ChannelSpec) -> tuple[F64, Curve, bool]:
+    """(times, curve with key k at u = k, hold?) of a rotation/scale channel."""
+    t, v = _two_keys(ch.times, ch.values)
+    if ch.interpolation == "cubicspline" and ch.count > 1:
+        return t, make_curve("hermite", v, **cubic_tangents(ch, t)), False
+    return t, make_curve("linear", v), ch.interpolation == "step"
+
+
+def _path_arrays(spec: ObjectSpec) -> tuple[F64, F64]:
+    """Key times (N,) and positions (N, 3) of the path: the keys, or the translation channel
+    (absent: the origin over the object's span; one key: that key twice)."""
+    if spec.keys:
+        return (np.array([k.t for k in spec.keys], dtype=np.float64),
+                np.array([k.p for k in spec.keys], dtype=np.float64))
+    tr = spec.translation
+    if tr is None:
+        return np.array([spec.span[0], spec.span[0] + 1.0]), np.zeros((2, 3))
+    return _two_keys(tr.times, tr.values)
 
 
 def _quat4(q: F64) -> tuple[float, float, float, float]:
@@ -214,14 +276,28 @@ class ObjectTrack:
                                  f"{', '.join(allowed)}{did_you_mean(str(value), allowed)}")
         if not spec.rate > 0:
             raise TrackError(f"object {spec.name!r}: rate must be > 0, got {spec.rate}")
-        times = np.array([k.t for k in spec.keys], dtype=np.float64)
+        times, points = _path_arrays(spec)
         if times.shape[0] < 2 or not np.all(np.diff(times) > 0) or not np.isfinite(times).all():
             raise TrackError(f"object {spec.name!r}: needs at least 2 keys with increasing, "
                              "finite times")
         self.key_times = times
         self.key_times.flags.writeable = False
-        points = np.array([k.p for k in spec.keys], dtype=np.float64)
-        self.curve: Curve = make_curve(spec.spline, points, **curve_options(spec, points))
+        family = spec.spline if spec.translation is None or spec.translation.count > 1 else (
+            "linear")  # a one-key channel is a constant: two equal points
+        self.curve: Curve = make_curve(family, points, **curve_options(spec, points, times))
+        self._build_timing(spec, times)
+        self._build_rotation(spec)
+        self._build_scale(spec)
+        self.span = spec.span if spec.channels else (float(self.timing_times[0]),
+                                                     float(self.timing_times[-1]))
+        if not self.span[1] > self.span[0]:  # every channel constant: any period will do
+            self.span = (self.span[0], self.span[0] + 1.0)
+        self.parent = spec.parent
+        if spec.orientation == "look-at" and spec.look_at is None:
+            raise TrackError(f"object {spec.name!r}: orientation 'look-at' needs look_at")
+
+    def _build_timing(self, spec: ObjectSpec, times: F64) -> None:
+        """Closed-loop timing nodes, key parameters, monotone slopes and easings."""
         if spec.closed and spec.period is None:
             raise TrackError(f"object {spec.name!r}: a closed path needs period = seconds for "
                              "one full loop")
@@ -238,22 +314,48 @@ class ObjectTrack:
         self.key_u = self._key_parameters()
         self.key_slopes = monotone_slopes(self.timing_times, self.key_u)
         self._built_version = self.curve.version
-        rotations = _rotations(spec)
-        # Aligned keys and squad inner points, built once; a closed track wraps both (the
-        # closing key ±q_0 last, inner points from neighbours across the seam: C¹ there).
-        self.rotation_controls = (None if rotations is None
-                                  else squad_controls(rotations, closed=self.closed))
-        self.rotations = None if self.rotation_controls is None else self.rotation_controls[0]
-        if spec.orientation == "keys" and self.rotations is None:
-            raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
-                             "every key")
-        if spec.orientation == "look-at" and spec.look_at is None:
-            raise TrackError(f"object {spec.name!r}: orientation 'look-at' needs look_at")
-        self.ease_funcs = _ease_fns(spec.ease)
+        tr = spec.translation
+        stepping = tr is not None and tr.interpolation == "step" and self.family == "linear"
+        self.ease_funcs = STEP_EASE if stepping else _ease_fns(spec.ease)
         interval_keys = spec.keys if self.closed else spec.keys[:-1]
         self.interval_ease_funcs = [
             _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in interval_keys
-        ]
+        ] or [self.ease_funcs] * (self.timing_times.shape[0] - 1)
+
+    def _build_rotation(self, spec: ObjectSpec) -> None:
+        """Rotation keys: squad/slerp controls on their times, or a 4-D curve (step,
+        cubicspline) evaluated then normalised. Keys-form rotations share the key times."""
+        self.rotation_curve: Curve | None = None
+        self.rotation_step = False
+        self.rotation_times = self.timing_times
+        self.rotation_eased = not spec.channels  # keys form: the interval's easing applies
+        rc = spec.rotation_channel
+        if rc is not None and rc.interpolation in ("step", "cubicspline"):
+            self.rotation_times, self.rotation_curve, self.rotation_step = _channel_curve(rc)
+            self.rotation_controls: tuple[F64, F64] | None = None
+        else:
+            rotations: F64 | None
+            if rc is not None:
+                self.rotation_times, rotations = _two_keys(rc.times, rc.values)
+                self.rotation = rc.interpolation
+            else:
+                rotations = _rotations(spec)
+            # Aligned keys and squad inner points, built once; a closed track wraps both (the
+            # closing key ±q_0 last, inner points from neighbours across the seam: C¹ there).
+            self.rotation_controls = (None if rotations is None
+                                      else squad_controls(rotations, closed=self.closed))
+        self.rotations = None if self.rotation_controls is None else self.rotation_controls[0]
+        if spec.orientation == "keys" and self.rotations is None and self.rotation_curve is None:
+            raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
+                             "every key")
+
+    def _build_scale(self, spec: ObjectSpec) -> None:
+        """Scale channel as a 3-D curve on its own times (None: scale 1)."""
+        self.scale_times: F64 | None = None
+        self.scale_curve: Curve | None = None
+        self.scale_step = False
+        if spec.scale is not None:
+            self.scale_times, self.scale_curve, self.scale_step = _channel_curve(spec.scale)
 
     def _key_parameters(self) -> F64:
         """u of each timing node: where each key sits on the curve (+ the domain end when
@@ -356,7 +458,7 @@ class ObjectTrack:
         self.check_current()
         r = self._engine.evaluate(t)
         return Poses(t, r.position[:, 0], r.quaternion[:, 0], r.u[:, 0], r.s[:, 0],
-                     r.speed[:, 0], r.key_index[:, 0])
+                     r.speed[:, 0], r.key_index[:, 0], r.scale[:, 0])
 
     # ------------------------------------------------------------------ drawing helpers
     def polyline(self, samples_per_segment: int = 64) -> F64:

@@ -107,10 +107,15 @@ class LinearCurve(Curve):
 
 
 class HermiteCurve(Curve):
-    """Cubic Hermite through every key with tangents R (given, or finite differences)."""
+    """Cubic Hermite through every key with tangents R (given, or finite differences).
+
+    `in_tangents` (optional, same shape) gives each key a separate tangent for the segment
+    arriving at it, `tangents` then being the one leaving it (glTF CUBICSPLINE's a_k, b_k,
+    in units of u); the curve is C1 only where the two agree.
+    """
 
     family = "hermite"
-    OPTIONS: ClassVar[dict[str, Any]] = {"tangents": None}
+    OPTIONS: ClassVar[dict[str, Any]] = {"tangents": None, "in_tangents": None}
 
     def _build(self, keys: NDArray[np.float64], options: dict[str, Any]) -> Built:
         self._need(keys, 2, "a Hermite curve")
@@ -119,17 +124,21 @@ class HermiteCurve(Curve):
             r = default_tangents(keys)
         else:
             r = as_finite_array(given, "hermite tangents", error=CurveError, shape=keys.shape)
-        g = np.stack([keys[:-1], keys[1:], r[:-1], r[1:]], axis=1)
+        r_in = r
+        if options["in_tangents"] is not None:
+            r_in = as_finite_array(options["in_tangents"], "hermite in_tangents",
+                                   error=CurveError, shape=keys.shape)
+        g = np.stack([keys[:-1], keys[1:], r[:-1], r_in[1:]], axis=1)
         pp = cubic_table(M_HERMITE, g)
         # Draw the tangents as their equivalent Bézier handles P ± R/3.
         ctrl = np.empty((3 * (keys.shape[0] - 1) + 1, keys.shape[1]))
         ctrl[0::3] = keys
         ctrl[1::3] = keys[:-1] + r[:-1] / 3.0
-        ctrl[2::3] = keys[1:] - r[1:] / 3.0
+        ctrl[2::3] = keys[1:] - r_in[1:] / 3.0
         label = "Hermite" if given is not None else "Hermite (finite-difference tangents)"
-        return Built(
-            pp, _bezier_polygon(ctrl), _unit_key_parameters(keys.shape[0]), "C1", True, label
-        )
+        smooth = r_in is r or bool(np.array_equal(r_in[1:-1], r[1:-1]))
+        return Built(pp, _bezier_polygon(ctrl), _unit_key_parameters(keys.shape[0]),
+                     "C1" if smooth else "C0", True, label)
 
 
 def _centripetal_tangents(
