@@ -55,7 +55,8 @@ _MAX_TICKS = 10_000_000
 _TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
 _MAX_PENDING = 2_000_000  # safety net: never refine more panels than this in one round
 _NEWTON_MAX = 60  # safeguarded steps; bisection alone halves the bracket each time
-_NEWTON_SHARPEN = 1e-3  # Newton stops at |s(u) − s| <= this × the table's tolerance
+_NEWTON_SHARPEN = 1.0  # Newton stops at |s(u) − s| <= this × the table's tolerance (then
+# takes one more step)
 
 
 class _CurveLike(Protocol):
@@ -108,7 +109,10 @@ def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
         inside = ok & (step > la) & (step < ha)
         nxt = np.where(inside, step, 0.5 * (la + ha))
         lo[act], hi[act] = la, ha
-        u[act] = np.where(busy, nxt, ua)
+        # a converged entry still takes its (already computed) Newton step when that is a
+        # small correction inside the bracket: |f| <= tol becomes about tol² for free
+        small = inside & (np.abs(step - ua) <= 1e-6 * (pe[act] - pa[act]))
+        u[act] = np.where(busy, nxt, np.where(small, step, ua))
         act = act[busy & (ha > la)]
     return u
 

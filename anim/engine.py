@@ -194,7 +194,10 @@ class Engine:
         self.up = up / np.linalg.norm(up, axis=1, keepdims=True)
         self.look = np.array([t.look_at if t.look_at is not None else (0.0, 0.0, 0.0)
                               for t in tracks], dtype=np.float64)
-        self.rkeys = RaggedTable([t.rotation_times for t in tracks])
+        # keys-form rotations sit on the path's key times: their interval is the path's
+        self.rot_shared = all(t.rotation_times is t.timing_times for t in tracks)
+        self.rkeys = self.keys if self.rot_shared else RaggedTable([t.rotation_times
+                                                                     for t in tracks])
         self.rot_eased = np.array([t.rotation_eased for t in tracks], dtype=bool)
         self.rot_curves = _CurveChannels([t.rotation_times for t in tracks],
                                          [t.rotation_curve for t in tracks],
@@ -330,7 +333,7 @@ class Engine:
         d = self.pp.deriv_at(gseg, w)
         speed = np.where(arc, np.abs(dydt), np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
         if orientation:
-            q = self._orientation(oi, tw, np.where(ib, g, -1.0), seg, w, p, d)
+            q = self._orientation(oi, tw, np.where(ib, g, -1.0), (f, ki), seg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
             q[:, 3] = 1.0
@@ -342,15 +345,17 @@ class Engine:
                             s.reshape(T, O), speed.reshape(T, O), k.reshape(T, O),
                             sc.reshape(T, O, 3))
 
-    def _orientation(self, oi: I64, tw: F64, g: F64, seg: I64, w: F64, p: F64, d: F64) -> F64:
+    def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], seg: I64,
+                     w: F64, p: F64, d: F64) -> F64:
         """Quaternions per sample; `g` is the path interval's eased fraction (−1 where the
-        timing is whole-track), which keys-form rotations follow."""
+        timing is whole-track), which keys-form rotations follow; `path_iv` the path's
+        key interval (fraction, flat key index)."""
         q = np.empty((oi.shape[0], 4))
         om = self.orient[oi]
         for mode in self.modes:
             c = np.flatnonzero(om == mode) if len(self.modes) > 1 else slice(None)
             if mode == ORIENT_CODES["keys"]:
-                q[c] = self._key_rotations(oi[c], tw[c], g[c])
+                q[c] = self._key_rotations(oi[c], tw[c], g[c], path_iv[0][c], path_iv[1][c])
             elif mode == ORIENT_CODES["path"]:
                 q[c] = self._path_orientation(oi[c], seg[c], w[c], d[c])
             elif mode == ORIENT_CODES["look-at"]:
@@ -362,10 +367,11 @@ class Engine:
                 q[c] = (0.0, 0.0, 0.0, 1.0)
         return q
 
-    def _key_rotations(self, oi: I64, tw: F64, g: F64) -> F64:
+    def _key_rotations(self, oi: I64, tw: F64, g: F64, f: F64, ki: I64) -> F64:
         """Rotation keys on their own times: slerp/squad (keys form: through the eased key
         interval, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
-        _, f, _, ki = key_interval(self.rkeys, oi, tw)
+        if not self.rot_shared:
+            _, f, _, ki = key_interval(self.rkeys, oi, tw)
         h = np.where(self.rot_eased[oi] & (g >= 0.0), g, f)
         q = orient.squad_eval(self.rq[ki], self.rq[ki + 1], self.ra[ki], self.ra[ki + 1], h)
         if self.rot_curves.any:

@@ -33,6 +33,8 @@ def _gather_horner(
 
 # Sorted input with at least this many samples per segment is evaluated slice by slice.
 _RUN_MIN = 256
+# At most this many (segment, w) pairs are evaluated by one gather per power (fewer calls).
+_GATHER_MAX = 256
 # Floats per kernel chunk buffer (~128 KiB): keeps every Horner pass inside the L2 cache.
 _CHUNK_FLOATS = 1 << 16
 
@@ -45,6 +47,7 @@ class _Table:
         self.dh = coef.shape[2]
         self.cols = np.ascontiguousarray(coef.transpose(2, 1, 0))  # (Dh, order, S) for np.take
         self._coef = coef
+        self.coef = coef
         self._rows: list[list[list[float]]] | None = None
 
     @property
@@ -274,6 +277,9 @@ class Piecewise:
     ) -> NDArray[np.float64]:
         """`_run` for given segments and local w (1-D), in cache-sized chunks."""
         m = idx.shape[0]
+        if m <= _GATHER_MAX:  # few samples: one gather per power beats per-coordinate takes
+            blk = _gather_horner(tab.coef, idx, w).T
+            return np.ascontiguousarray((blk if finish is None else finish(blk)).T)
         out = np.empty((m, self.dim))
         ch = max(2048, _CHUNK_FLOATS // tab.dh)
         buf = np.empty((tab.dh, min(ch, m)))
