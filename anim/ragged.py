@@ -50,7 +50,7 @@ class RaggedTable:
     def search(self, oi: I64, x: F64, side: str = "right") -> I64:
         """Local np.searchsorted(row_oi, x, side) for each pair, exactly."""
         if self.n.shape[0] == 1:  # one row: no shifting needed
-            return np.searchsorted(self.values, x, side=side)  # type: ignore[call-overload,no-any-return]
+            return np.searchsorted(self.values, x, side=side)  # type: ignore[call-overload]
         lo, hi = self.lo[oi], self.hi[oi]
         xs = np.minimum(np.maximum(x, lo), hi) + self.shift[oi]
         off = self.off[oi]

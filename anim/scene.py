@@ -8,6 +8,7 @@ per object.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.resources
 import json
 from collections.abc import Sequence
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from anim.engine import Engine
+from anim.engine import Engine, EngineResult
 from anim.errors import AnimError, SceneError
 from anim.hierarchy import Hierarchy
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
@@ -54,6 +55,7 @@ def scene_path(name: str) -> Path:
 
 
 DEFAULT_SCENE: Path = scene_path("lecture.toml")
+SAMPLES_PER_PASS = 262_144  # (time, object) samples per engine pass: ~100 MB of temporaries
 
 
 @dataclass(frozen=True)
@@ -158,8 +160,13 @@ class Scene:
         """Every object at T times: (T, O, 3), (T, O, 4), (T, O) … (`wrap=False`: one pass
         as if every loop mode were once)."""
         t = check_times(times)
+        engine = self._current_engine()
+        step = max(1, SAMPLES_PER_PASS // len(self.objects))  # bounded working memory
         try:
-            r = self._current_engine().evaluate(t, wrap=wrap)
+            parts = [engine.evaluate(t[a : a + step], wrap=wrap) for a in range(0, t.size, step)]
+            r = parts[0] if len(parts) == 1 else EngineResult(
+                *(np.concatenate([getattr(p, f.name) for p in parts])
+                  for f in dataclasses.fields(EngineResult)))
         except MemoryError:
             raise SceneError(f"{self.source}: {t.shape[0]} times × {len(self.objects)} objects "
                              "do not fit in memory; evaluate fewer times at once") from None
@@ -278,10 +285,14 @@ def build_scene(spec: SceneSpec, where: str) -> Scene:
 
 
 def load_scene(path: str | Path) -> Scene:
-    """Read, check and build a scene file (.toml or .json); raises SceneError."""
-    data, where = read_file(path)
-    spec = parse_scene(data, where, Path(path))
-    return build_scene(spec, where)
+    """Read, check and build a scene file (.toml or .json); raises SceneError (also for a
+    scene too large for this machine's memory: one line, never a MemoryError traceback)."""
+    try:
+        data, where = read_file(path)
+        spec = parse_scene(data, where, Path(path))
+        return build_scene(spec, where)
+    except MemoryError:
+        raise SceneError(f"{path}: the scene does not fit in memory") from None
 
 
 def loads_scene(text: str, fmt: str = "toml", name: str = "<string>") -> Scene:

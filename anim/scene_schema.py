@@ -531,15 +531,6 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
         raise octx.fail(f"{len(raw_keys)} keys; at most {MAX_KEYS} per object")
     keys = tuple(parse_key(octx.at(key=i), k) for i, k in enumerate(raw_keys))
 
-    need = degree + 1 if spline == "nurbs" else MIN_KEYS[spline]
-    if len(keys) < need:
-        extra = f" of degree {degree}" if spline == "nurbs" else ""
-        raise octx.fail(f"{spline}{extra} needs at least {need} keys, got {len(keys)}")
-    for i in range(1, len(keys)):
-        if not keys[i].t > keys[i - 1].t:
-            raise octx.at(key=i).fail(
-                f"time {keys[i].t!r} is not after key {i - 1} ({keys[i - 1].t!r})")
-
     has_rot = [k.q is not None or k.euler is not None for k in keys]
     if any(has_rot) and not all(has_rot):
         missing = has_rot.index(False)
@@ -548,36 +539,13 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     default_orient = "keys" if all(has_rot) else "path"
     orientation = _choice(octx, v.get("orientation", default_orient), "orientation",
                           ORIENTATIONS)
-    if orientation == "keys" and not all(has_rot):
-        raise octx.fail("orientation 'keys' needs a rotation (q or euler) on every key; "
-                        "or use orientation = 'path'")
-    if orientation == "look-at" and look_at is None:
-        raise octx.fail("orientation 'look-at' needs look_at = [x, y, z]")
-
-    if closed:
-        if spline not in CLOSABLE:
-            raise octx.fail(f"closed paths are {' or '.join(CLOSABLE)}, not {spline!r}")
-        if len(keys) < 3:
-            raise octx.fail(f"a closed path needs at least 3 keys, got {len(keys)}")
-        span = keys[-1].t - keys[0].t
-        if period is None:
-            raise octx.fail(f"a closed path needs period = seconds for one full loop "
-                            f"(> {span!r}, the time from the first to the last key)")
-        if not period > span:
-            raise octx.fail(f"period {period!r} must be longer than the {span!r} s from the "
-                            "first to the last key (the closing segment needs time too)")
-    elif period is not None:
+    # fields that a file may not give for its family (a later family switch ignores them)
+    if closed and spline not in CLOSABLE:
+        raise octx.fail(f"closed paths are {' or '.join(CLOSABLE)}, not {spline!r}")
+    if period is not None and not closed:
         raise octx.fail("period only applies to closed paths (closed = true)")
-    if spline == "nurbs" and knots is not None and len(knots) != len(keys) + degree + 1:
-        raise octx.fail(f"knots has {len(knots)} entries; degree {degree} with {len(keys)} keys "
-                        f"needs {len(keys) + degree + 1}")
     if knots is not None and spline != "nurbs":
         raise octx.fail(f"knots only apply to spline 'nurbs', not {spline!r}")
-    if spline == "nurbs" and knots is not None:
-        p = degree
-        if not knots[-p - 1] > knots[p]:
-            raise octx.fail("knots leave an empty parameter domain "
-                            f"(knots[{p}] = knots[{len(knots) - p - 1}])")
     for i, k in enumerate(keys):
         kctx = octx.at(key=i)
         if k.weight is not None and spline != "nurbs":
@@ -586,12 +554,68 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
             raise kctx.fail(f"handles only apply to spline 'bezier', not {spline!r}")
         if k.tangent is not None and spline != "hermite":
             raise kctx.fail(f"tangent only applies to spline 'hermite', not {spline!r}")
-    return ObjectSpec(
+    spec = ObjectSpec(
         name=name, keys=keys, spline=spline, alpha=alpha, degree=degree, knots=knots,
         timing=timing, ease=ease, orientation=orientation, rotation=rotation,
         euler_order=euler_order, up=up, look_at=look_at, loop=loop, rate=rate, color=color,
         closed=closed, period=period, parent=parent,
     )
+    check_object(octx, spec)
+    return spec
+
+
+def code_context(name: str, error: type[AnimError]) -> _Ctx:
+    """Message context for an object built in code: 'object "name": …' as `error`."""
+    return _Ctx("", json.dumps(name), None, error)
+
+
+def check_object(ctx: _Ctx, spec: ObjectSpec) -> None:
+    """The one check of what makes an object spec buildable, wherever it came from (a file,
+    `ObjectTrack.from_keys`, `with_options`): choices, rate, enough keys for the family,
+    increasing times, rotations for 'keys', look_at for 'look-at', a closed loop's period,
+    a NURBS knot vector's length and domain. Channels are checked when parsed."""
+    for label in ("spline", "timing", "orientation", "rotation", "loop"):
+        value = getattr(spec, label)
+        if value not in CHOICES[label]:
+            raise ctx.fail(f"{label} {value!r} is not one of {', '.join(CHOICES[label])}"
+                           f"{_hint(str(value), CHOICES[label])}")
+    if not spec.rate > 0:
+        raise ctx.fail(f"rate must be > 0, got {spec.rate}")
+    keys, spline, degree = spec.keys, spec.spline, spec.degree
+    if spec.orientation == "look-at" and spec.look_at is None:
+        raise ctx.fail("orientation 'look-at' needs look_at = [x, y, z]")
+    if not keys:
+        return
+    need = degree + 1 if spline == "nurbs" else MIN_KEYS[spline]
+    if len(keys) < need:
+        extra = f" of degree {degree}" if spline == "nurbs" else ""
+        raise ctx.fail(f"{spline}{extra} needs at least {need} keys, got {len(keys)}")
+    for i in range(1, len(keys)):
+        if not keys[i].t > keys[i - 1].t:
+            raise ctx.at(key=i).fail(
+                f"time {keys[i].t!r} is not after key {i - 1} ({keys[i - 1].t!r})")
+    if spec.orientation == "keys" and not all(k.q is not None or k.euler is not None
+                                              for k in keys):
+        raise ctx.fail("orientation 'keys' needs a rotation (q or euler) on every key; "
+                       "or use orientation = 'path'")
+    if spec.closed and spline in CLOSABLE:
+        if len(keys) < 3:
+            raise ctx.fail(f"a closed path needs at least 3 keys, got {len(keys)}")
+        span = keys[-1].t - keys[0].t
+        if spec.period is None:
+            raise ctx.fail(f"a closed path needs period = seconds for one full loop "
+                           f"(> {span!r}, the time from the first to the last key)")
+        if not spec.period > span:
+            raise ctx.fail(f"period {spec.period!r} must be longer than the {span!r} s from "
+                           "the first to the last key (the closing segment needs time too)")
+    knots = spec.knots
+    if spline == "nurbs" and knots is not None:
+        if len(knots) != len(keys) + degree + 1:
+            raise ctx.fail(f"knots has {len(knots)} entries; degree {degree} with {len(keys)} "
+                           f"keys needs {len(keys) + degree + 1}")
+        if not knots[-degree - 1] > knots[degree]:
+            raise ctx.fail("knots leave an empty parameter domain "
+                           f"(knots[{degree}] = knots[{len(knots) - degree - 1}])")
 
 
 def parse_camera(ctx: _Ctx, v: Any) -> CameraSpec:

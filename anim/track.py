@@ -18,7 +18,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim import scene_schema as schema
-from anim._validate import did_you_mean
 from anim.arclength import ArcLength
 from anim.channel_spec import ChannelSpec
 from anim.curves import Curve, make_curve
@@ -269,17 +268,8 @@ class ObjectTrack:
         self.color = spec.color
         self.up = spec.up
         self.look_at = spec.look_at
-        for label in ("spline", "timing", "orientation", "rotation", "loop"):
-            value, allowed = getattr(spec, label), schema.CHOICES[label]
-            if value not in allowed:
-                raise TrackError(f"object {spec.name!r}: {label} {value!r} is not one of "
-                                 f"{', '.join(allowed)}{did_you_mean(str(value), allowed)}")
-        if not spec.rate > 0:
-            raise TrackError(f"object {spec.name!r}: rate must be > 0, got {spec.rate}")
+        schema.check_object(schema.code_context(spec.name, TrackError), spec)  # the one check
         times, points = _path_arrays(spec)
-        if times.shape[0] < 2 or not np.all(np.diff(times) > 0) or not np.isfinite(times).all():
-            raise TrackError(f"object {spec.name!r}: needs at least 2 keys with increasing, "
-                             "finite times")
         self.key_times = times
         self.key_times.flags.writeable = False
         family = spec.spline if spec.translation is None or spec.translation.count > 1 else (
@@ -293,20 +283,12 @@ class ObjectTrack:
         if not self.span[1] > self.span[0]:  # every channel constant: any period will do
             self.span = (self.span[0], self.span[0] + 1.0)
         self.parent = spec.parent
-        if spec.orientation == "look-at" and spec.look_at is None:
-            raise TrackError(f"object {spec.name!r}: orientation 'look-at' needs look_at")
 
     def _build_timing(self, spec: ObjectSpec, times: F64) -> None:
         """Closed-loop timing nodes, key parameters, monotone slopes and easings."""
-        if spec.closed and spec.period is None:
-            raise TrackError(f"object {spec.name!r}: a closed path needs period = seconds for "
-                             "one full loop")
         self.closed = is_closed(spec)
         if self.closed:
-            assert spec.period is not None
-            if not spec.period > times[-1] - times[0]:
-                raise TrackError(f"object {spec.name!r}: period {spec.period} must be longer "
-                                 f"than the {times[-1] - times[0]} s from first to last key")
+            assert spec.period is not None  # check_object made sure
             # The closing segment runs from the last key back to key 0 at t0 + period.
             self.timing_times = np.append(times, times[0] + spec.period)
         else:
@@ -346,8 +328,7 @@ class ObjectTrack:
                                       else squad_controls(rotations, closed=self.closed))
         self.rotations = None if self.rotation_controls is None else self.rotation_controls[0]
         if spec.orientation == "keys" and self.rotations is None and self.rotation_curve is None:
-            raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
-                             "every key")
+            raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation channel")
 
     def _build_scale(self, spec: ObjectSpec) -> None:
         """Scale channel as a 3-D curve on its own times (None: scale 1)."""

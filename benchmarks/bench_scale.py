@@ -94,7 +94,7 @@ def worker(case: dict[str, Any]) -> dict[str, Any]:
             from inbetween import cli  # type: ignore[import-not-found,no-redef]
 
         argv = [case["command"], case["file"], *case.get("args", [])]
-        devnull = open(os.devnull, "w")  # noqa: SIM115
+        devnull = open(os.devnull, "w")
         saved = sys.stdout
         a = time.perf_counter()
         try:

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from anim.errors import SceneError
 from anim.scene import DEFAULT_SCENE, Camera, Scene, load_scene, loads_scene, scene_path
 from anim.scene_schema import FAMILIES, TIMINGS
 from anim.track import ObjectTrack
@@ -236,3 +237,41 @@ def test_batched_engine_equals_each_track_alone_for_random_scenes(data: st.DataO
         # s overshoots [0, L] under back/elastic easing; u (and the position) stay on the path
         on_path = np.clip(a.s, 0.0, length)
         assert np.abs(on_path - tr.arclength.s(a.u)).max() <= 1e-11 * max(length, 1e-300)
+
+
+def test_too_large_for_memory_is_one_clear_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A MemoryError anywhere in loading or evaluating becomes one SceneError line."""
+    from anim import engine as engine_mod
+    from anim import track as track_mod
+
+    sc = scene("lecture.toml")
+    t = np.linspace(0.0, 60.0, 5)
+    before = sc.evaluate_many(t).positions
+
+    def boom(*_a: object, **_k: object) -> None:
+        raise MemoryError
+
+    monkeypatch.setattr(engine_mod.Engine, "evaluate", boom)
+    with pytest.raises(SceneError, match=r"lecture\.toml: 5 times × 1 objects do not fit in "
+                                         r"memory; evaluate fewer times at once$"):
+        sc.evaluate_many(t)
+    monkeypatch.undo()
+    monkeypatch.setattr(track_mod.ObjectTrack, "__init__", boom)
+    with pytest.raises(SceneError, match=r"lecture\.toml: the scene does not fit in memory$"):
+        load_scene(scene_path("lecture.toml"))
+    monkeypatch.undo()
+    assert np.array_equal(sc.evaluate_many(t).positions, before)
+
+
+def test_long_evaluations_run_in_bounded_passes(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Splitting the times into passes changes nothing (the engine is per sample)."""
+    import anim.scene as scene_mod
+
+    sc = scene("crowd.json")
+    t = np.linspace(-3.0, sc.duration + 3.0, 37)
+    whole = sc.evaluate_many(t)
+    monkeypatch.setattr(scene_mod, "SAMPLES_PER_PASS", 250)  # 2 times per pass
+    parts = sc.evaluate_many(t)
+    for name in ("positions", "quaternions", "u", "s", "speed", "key_index", "scale"):
+        assert np.array_equal(getattr(whole, name), getattr(parts, name)), name
+

@@ -96,8 +96,7 @@ def test_an_option_refusal_names_the_file_and_the_object(tmp_path: Path) -> None
     sc = load_scene(path)
     with pytest.raises(SceneError) as info:
         sc.with_options(spline="bspline")
-    assert str(info.value) == (f'{path}: object "ship": a cubic B-spline needs at least 4 '
-                               "keys, got 3")
+    assert str(info.value) == f'{path}: object "ship": bspline needs at least 4 keys, got 3'
     with pytest.raises(SceneError, match=r'^three\.toml: object "ship": rate must be > 0'):
         loads_scene(keys_toml([0.0, 1.0, 2.0]), "toml", "three.toml").with_options(rate=0.0)
 

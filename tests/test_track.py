@@ -272,8 +272,11 @@ def test_hermite_tangents_and_bezier_handles_from_keys() -> None:
 
 
 def test_bad_track_input_raises_track_error() -> None:
-    with pytest.raises(TrackError, match="increasing"):
+    # the same check and message as a scene file (one validator: scene_schema.check_object)
+    with pytest.raises(TrackError, match=r'^object "object", key 1: time 0\.0 is not after'):
         ObjectTrack.from_keys([0, 0], [[0, 0, 0], [1, 1, 1]])
+    with pytest.raises(TrackError, match="key 2: time nan is not after"):
+        ObjectTrack.from_keys([0, 1, np.nan], [[0, 0, 0], [1, 1, 1], [2, 2, 2]])
     with pytest.raises(TrackError, match=r"\(N, 3\)"):
         ObjectTrack.from_keys([0, 1], [[0, 0], [1, 1]])
     with pytest.raises(TrackError, match="zero"):
