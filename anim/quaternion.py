@@ -286,8 +286,7 @@ def angle_between(q0: ArrayLike, q1: ArrayLike) -> F64:
 def _dot(a: F64, b: F64) -> F64:
     """Dot products of (…, 4) rows, summed in a fixed order (einsum's order depends on the
     array's size, and a batched evaluation must round exactly like one object alone)."""
-    return (a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]) + (a[..., 2] * b[..., 2]
-                                                              + a[..., 3] * b[..., 3])
+    return np.add.reduce(a * b, axis=-1)  # 4 terms: always summed left to right
 
 
 def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:
