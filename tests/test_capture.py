@@ -22,8 +22,8 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 from PIL import Image
 
-from anim.errors import AnimError
 from viewer.capture import CaptureInterrupted, Progress, capture, check_frames
+from viewer.errors import ViewerError
 from viewer.writers import (
     CaptureError,
     GifSink,
@@ -124,7 +124,7 @@ def test_output_kind(tmp_path: Path, name: str, kind: str) -> None:
 def test_unknown_extension_is_one_clear_error(tmp_path: Path, name: str) -> None:
     with pytest.raises(CaptureError, match=r"unknown extension.*folder.*gif.*mp4"):
         output_kind(tmp_path / name)
-    assert issubclass(CaptureError, AnimError)
+    assert issubclass(CaptureError, ViewerError)
 
 
 def test_existing_folder_with_dot_is_png(tmp_path: Path) -> None:
@@ -283,8 +283,13 @@ def test_png_refuses_only_clashing_frames(tmp_path: Path) -> None:
     out = tmp_path / "seq"
     capture(FakeSource(), open_sink(out, range(0, 5), (W, H), 30.0), range(0, 5))
     before = (out / frame_filename(4)).read_bytes()
-    with pytest.raises(CaptureError, match=r"frame_00004\.png.*already exist"):
+    with pytest.raises(CaptureError, match=r"frame_00004\.png' already exists \(.*it\)$"):
         open_sink(out, range(4, 8), (W, H), 30.0)
+    with pytest.raises(CaptureError, match=r"frame_00003\.png' and 1 more frame already "
+                       r"exist \(.*them\)$"):
+        open_sink(out, range(3, 8), (W, H), 30.0)
+    with pytest.raises(CaptureError, match=r"frame_00002\.png' and 2 more frames already"):
+        open_sink(out, range(2, 8), (W, H), 30.0)
     assert (out / frame_filename(4)).read_bytes() == before
     assert not (out / frame_filename(5)).exists()
     # A disjoint range may go into the same folder (how a render farm splits a job).

@@ -1,4 +1,4 @@
-"""`inbetween view` options: parsing, refusals as AnimError / usage errors, --keys; and the
+"""`inbetween view` options: parsing, refusals as ViewerError / usage errors, --keys; and the
 parsers and stand-alone entry both CLIs share (viewer.cli_args)."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from anim.errors import AnimError
 from viewer import cli_args, render_cli, view_cli
+from viewer.errors import ViewerError
 from viewer.hotkeys import help_lines
 from viewer.writers import CaptureError
 
@@ -58,7 +59,7 @@ def test_bad_options_are_usage_errors_that_say_what_would_do(
 
 @pytest.mark.parametrize("speed", ["0", "-2", "nan", "inf"])
 def test_a_speed_that_cannot_play_is_an_anim_error(speed: str) -> None:
-    with pytest.raises(AnimError, match="--speed"):
+    with pytest.raises(ViewerError, match="--speed"):
         view_cli.run(parse("--speed", speed))
 
 
@@ -168,7 +169,7 @@ def test_argparse_shows_the_parsers_own_message_as_a_usage_error(
     [
         (view_cli.main, ["no-such-scene.toml"], r"^inbetween: .*no-such-scene\.toml"),
         (render_cli.main, ["--out", "x.gif", "--size", "0x5"],
-         r"^inbetween render: error: --size '0x5': size must be at least 1x1$"),
+         r"^inbetween render: error: --size '0x5': size must be 16x16 to 16384x16384$"),
     ],
 )  # fmt: skip
 def test_each_cli_run_on_its_own_prints_one_line_and_exits_2(
@@ -182,3 +183,17 @@ def test_each_cli_run_on_its_own_prints_one_line_and_exits_2(
     assert entry(argv) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and re.match(line, err[0]), err
+
+
+@pytest.mark.parametrize("size", ["8x8", "15x600", "16385x16"])
+def test_view_and_render_accept_the_same_sizes(
+    size: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """One range for both commands: 16x16 to 16384x16384 (render took 1x1 before)."""
+    with pytest.raises(SystemExit):
+        parse("--size", size)
+    view_err = capsys.readouterr().err
+    with pytest.raises(CaptureError) as render_err:
+        render_cli.parse_size(size)
+    assert "16x16 to 16384x16384" in view_err and "16x16 to 16384x16384" in str(render_err.value)
+    assert parse("--size", "16x16").size == render_cli.parse_size("16x16") == (16, 16)
