@@ -48,8 +48,10 @@ OBJECT_FIELDS = (
     "name", "spline", "alpha", "degree", "knots", "closed", "period", "timing", "ease",
     "orientation",
     "rotation", "euler_order", "up", "look_at", "loop", "rate", "color", "keys",
-    "parent", "translation", "scale",
 )
+# Object fields of the per-channel form and the hierarchy (anim.channel_spec); `rotation`
+# may then be a channel table too. Kept apart so OBJECT_FIELDS stays the keys form's list.
+CHANNEL_OBJECT_FIELDS = ("parent", "translation", "scale")
 KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "ease")
 # Object options that name one of a fixed set of choices.
 CHOICES: dict[str, tuple[str, ...]] = {
@@ -459,7 +461,7 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     octx = ctx.at(obj=label)
     if not isinstance(v, dict):
         raise octx.fail(f"an object must be a table, not {_kind(v)}")
-    _check_fields(octx, v, OBJECT_FIELDS, "object")
+    _check_fields(octx, v, OBJECT_FIELDS + CHANNEL_OBJECT_FIELDS, "object")
     name = _string(octx, v["name"], "name") if "name" in v else f"object {index}"
     spline = _spline(octx, v.get("spline", "catmull-rom"))
     alpha = _alpha(octx, v["alpha"]) if "alpha" in v else 0.0

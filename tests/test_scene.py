@@ -186,6 +186,7 @@ def test_scenes_readme_documents_every_field() -> None:
 
     text = (Path(DEFAULT_SCENE).parent / "README.md").read_text()
     for name in (*schema.SCENE_FIELDS, *schema.CAMERA_FIELDS, *schema.OBJECT_FIELDS,
+                 *schema.CHANNEL_OBJECT_FIELDS,
                  *schema.KEY_FIELDS, *schema.TIMINGS, *schema.ORIENTATIONS, *schema.LOOPS,
                  *schema.FAMILIES):
         assert f"`{name}`" in text, name
