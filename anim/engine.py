@@ -48,10 +48,12 @@ ARC_TIMINGS = ("arclength", "arclength-keys")
 
 @dataclass(frozen=True)
 class PathFrames:
-    """A track's rotation-minimising frame table: `per_segment` samples per curve segment
-    (equal steps of local w), normals and unit tangents ((S · per_segment) + 1, 3)."""
+    """A track's rotation-minimising frame table: segment i has counts[i] samples at equal
+    steps of its local w, starting at row starts[i]; one last row is the curve's end.
+    normals and unit tangents are (Σ counts + 1, 3)."""
 
-    per_segment: int
+    counts: I64
+    starts: I64
     normals: F64
     tangents: F64
 
@@ -141,7 +143,7 @@ class Engine:
         self.scales = _CurveChannels([t.scale_times for t in tracks],
                                      [t.scale_curve for t in tracks],
                                      [t.scale_step for t in tracks])
-        self._frames: tuple[I64, F64, F64, I64] | None = None
+        self._frames: tuple[I64, I64, F64, F64] | None = None
 
     # ------------------------------------------------------------------ tables
     def _build_curves(self, tracks: Sequence[EngineTrack]) -> None:
@@ -216,20 +218,22 @@ class Engine:
         self.ra = np.concatenate(ra)
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
 
-    def _path_tables(self) -> tuple[I64, F64, F64, I64]:
-        """Stacked frame tables of path-following objects (built on first use)."""
+    def _path_tables(self) -> tuple[I64, I64, F64, F64]:
+        """Stacked frame tables of path-following objects, per global segment: sample count,
+        first row; normals, tangents (built on first use)."""
         if self._frames is None:
-            per = np.zeros(self.n, dtype=np.intp)
-            off = np.zeros(self.n, dtype=np.intp)
-            nrm, tan = [np.zeros((1, 3))], [np.zeros((1, 3))]
-            at = 1
+            count = np.ones(self.pp.segments, dtype=np.intp)
+            start = np.zeros(self.pp.segments, dtype=np.intp)
+            nrm, tan = [np.zeros((2, 3))], [np.zeros((2, 3))]
+            at = 2
             for o in np.flatnonzero(self.orient == ORIENT_CODES["path"]).tolist():
                 pf = self._tracks[o].path_frames
-                per[o], off[o] = pf.per_segment, at
+                a, b = int(self.seg_off[o]), int(self.seg_off[o] + self.seg_n[o])
+                count[a:b], start[a:b] = pf.counts, pf.starts + at
                 nrm.append(pf.normals)
                 tan.append(pf.tangents)
                 at += pf.normals.shape[0]
-            self._frames = (per, np.concatenate(nrm), np.concatenate(tan), off)
+            self._frames = (count, start, np.concatenate(nrm), np.concatenate(tan))
         return self._frames
 
     # ------------------------------------------------------------------ curve kernels
@@ -328,12 +332,12 @@ class Engine:
         if nc.size:
             u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
             s[nc] = self.arc.s(oi[nc], u[nc])
-        seg, gseg, w = self.locate(oi, u)
+        _, gseg, w = self.locate(oi, u)
         p = self.pp.value_at(gseg, w)
         d = self.pp.deriv_at(gseg, w)
         speed = np.where(arc, np.abs(dydt), np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
         if orientation:
-            q = self._orientation(oi, tw, np.where(ib, g, -1.0), (f, ki), seg, w, p, d)
+            q = self._orientation(oi, tw, np.where(ib, g, -1.0), (f, ki), gseg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
             q[:, 3] = 1.0
@@ -345,7 +349,7 @@ class Engine:
                             s.reshape(T, O), speed.reshape(T, O), k.reshape(T, O),
                             sc.reshape(T, O, 3))
 
-    def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], seg: I64,
+    def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], gseg: I64,
                      w: F64, p: F64, d: F64) -> F64:
         """Quaternions per sample; `g` is the path interval's eased fraction (−1 where the
         timing is whole-track), which keys-form rotations follow; `path_iv` the path's
@@ -357,7 +361,7 @@ class Engine:
             if mode == ORIENT_CODES["keys"]:
                 q[c] = self._key_rotations(oi[c], tw[c], g[c], path_iv[0][c], path_iv[1][c])
             elif mode == ORIENT_CODES["path"]:
-                q[c] = self._path_orientation(oi[c], seg[c], w[c], d[c])
+                q[c] = self._path_orientation(oi[c], gseg[c], w[c], d[c])
             elif mode == ORIENT_CODES["look-at"]:
                 fwd = self.look[oi[c]] - p[c]
                 ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
@@ -380,14 +384,14 @@ class Engine:
             q[c] = v / np.sqrt(np.sum(v * v, axis=1))[:, None]
         return q
 
-    def _path_orientation(self, oi: I64, seg: I64, w: F64, d: F64) -> F64:
+    def _path_orientation(self, oi: I64, gseg: I64, w: F64, d: F64) -> F64:
         """Frame-table normal at (segment, w), re-orthogonalised against the exact tangent."""
-        per, nrm_t, tan_t, off = self._path_tables()
-        n = per[oi]
+        count, start, nrm_t, tan_t = self._path_tables()
+        n = count[gseg]
         x = w * n
         j = clip(x.astype(np.intp), 0, n - 1)  # w >= 0: truncation is floor
         fr = clip(x - j, 0.0, 1.0)[:, None]
-        i0 = off[oi] + seg * n + j
+        i0 = start[gseg] + j
         n0 = nrm_t[i0]
         nrm = n0 + fr * (nrm_t[i0 + 1] - n0)
         ln = np.sqrt(orient.dot3(d, d))[:, None]

@@ -32,6 +32,7 @@ __all__ = [
     "matrix_to_quat",
     "path_frame",
     "path_normals",
+    "rmf_needs_detail",
     "rmf_normals",
     "slerp",
     "squad_controls",
@@ -41,6 +42,9 @@ __all__ = [
 # Pull of the path frame towards the up vector, by |tangent × up|: none below LO, full above HI.
 UP_PULL_LO = 0.15
 UP_PULL_HI = 0.5
+# The pull is this many steps of (1 − w) per unit of u (the table density it was tuned at).
+PULL_STEPS_PER_UNIT = 32.0
+RMF_COARSE_TURN = 0.05  # radians of tangent turn per coarse table step before refining
 
 
 
@@ -155,19 +159,26 @@ def _reflect(v: F64, axis: F64, c: F64) -> F64:
     return v - (k * dot3(axis, v))[:, None] * axis
 
 
-def rmf_normals(points: F64, tangents: F64, up: F64) -> F64:
+def rmf_normals(points: F64, tangents: F64, up: F64, du: F64 | None = None) -> F64:
     """Rotation-minimising normals (G, 3) along one sampled path (G, 3), pulled onto `up`.
 
     Each sample has a reference normal (up projected off the tangent; any perpendicular
     where the tangent is parallel to up) and the frame is stored as an angle φ from it.
     The double-reflection step (Wang et al. 2008) carries sample i's reference to sample
     i + 1 for all samples at once, which gives the angle δ_i by which the reference turns;
-    then φ_{i+1} = (1 − w_{i+1}) · wrap(φ_i + δ_i), w the pull towards up (0 near
-    vertical, 1 far from it) — a scalar recurrence, run as a tight float loop.
+    then φ_{i+1} = (1 − w_{i+1})^(e/2) · wrap((1 − w_i)^(e/2) · φ_i + δ_i), w the pull
+    towards up (0 near vertical, 1 far from it) — a scalar recurrence, run as a tight float
+    loop. The exponent e = PULL_STEPS_PER_UNIT · Δu makes the pull a rate per unit of the
+    curve parameter (`du`: the parameter steps between samples), and splitting it around the
+    transport makes the frames converge at second order as the sampling is refined; without
+    `du` every step pulls once (e = 1).
     """
     g = points.shape[0]
     ref_up, sin_up = up_normal(tangents, up)
-    ref = np.where((sin_up > 1e-9)[:, None], ref_up, perpendicular(tangents))
+    ref = ref_up
+    along = np.flatnonzero(sin_up <= 1e-9)  # tangent parallel to up: any perpendicular
+    if along.size:
+        ref[along] = perpendicular(tangents[along])
     side = cross3(tangents, ref)
     if g < 2:
         return ref
@@ -178,7 +189,13 @@ def rmf_normals(points: F64, tangents: F64, up: F64) -> F64:
     v2 = tangents[1:] - tl
     rn = _reflect(rl, v2, dot3(v2, v2))
     delta = np.arctan2(dot3(rn, side[1:]), dot3(rn, ref[1:])).tolist()
-    keep = (1.0 - _pull_weight(sin_up[1:])).tolist()
+    keep_w = 1.0 - _pull_weight(sin_up)
+    steps = (np.ones(g - 1) if du is None else
+             PULL_STEPS_PER_UNIT * np.asarray(du, dtype=np.float64))
+    # Strang splitting: half the step's pull at its start, the transport, half at its end
+    # (second order in the sampling); w = 1 still resets to up exactly (0 ** x = 0).
+    before = (keep_w[:-1] ** (0.5 * steps)).tolist()
+    keep = (keep_w[1:] ** (0.5 * steps)).tolist()
     phi = [0.0] * g
     x = 0.0
     pi, tau = math.pi, 2.0 * math.pi
@@ -187,10 +204,20 @@ def rmf_normals(points: F64, tangents: F64, up: F64) -> F64:
         if a == 0.0:
             x = 0.0
         else:
-            x = a * ((x + delta[i] + pi) % tau - pi)
+            x = a * ((before[i] * x + delta[i] + pi) % tau - pi)
         phi[i + 1] = x
     ph = np.array(phi)
     return _unit(np.cos(ph)[:, None] * ref + np.sin(ph)[:, None] * side)
+
+
+def rmf_needs_detail(tangents: F64, up: F64) -> NDArray[np.bool_]:
+    """Per step between samples (G − 1,): True where the frame table needs fine sampling —
+    the pull towards up is partial (0 < w < 1) at either end, or the tangent turns by more
+    than RMF_COARSE_TURN radians (elsewhere the coarse table is exact or 4th-order)."""
+    w = _pull_weight(up_normal(tangents, up)[1])
+    partial = (w > 0.0) & (w < 1.0)
+    turn = np.arccos(np.clip(dot3(tangents[1:], tangents[:-1]), -1.0, 1.0))
+    return partial[1:] | partial[:-1] | (turn > RMF_COARSE_TURN)
 
 
 def fill_tangents(d: F64) -> F64:

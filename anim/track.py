@@ -25,7 +25,7 @@ from anim.curves.cubic import default_tangents, phantom_extended
 from anim.easing import get_easing, get_easing_derivative
 from anim.engine import Engine, EngineResult, PathFrames
 from anim.errors import TrackError
-from anim.orientation import fill_tangents, rmf_normals
+from anim.orientation import fill_tangents, rmf_needs_detail, rmf_normals
 from anim.quaternion import from_euler, squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
@@ -33,6 +33,8 @@ from anim.timing import check_times, monotone_slopes
 F64 = NDArray[np.float64]
 EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
 FRAME_SAMPLES_PER_SEGMENT = 32  # path-frame samples per curve segment (O(keys) table)
+FRAME_SAMPLES_FINE = 512  # per segment where the frame is pulled partly towards up
+FRAME_BUDGET = 2  # the whole table holds at most this many times the coarse samples (+4096)
 NEAREST_SAMPLES_PER_SEGMENT = 64  # where a B-spline/NURBS key sits: its nearest curve point
 
 __all__ = ["ObjectTrack", "Pose", "Poses"]
@@ -184,6 +186,15 @@ def _rotations(spec: ObjectSpec) -> F64 | None:
             assert k.euler is not None
             out[i] = np.asarray(from_euler(k.euler, order=spec.euler_order), dtype=np.float64)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def _segment_grid(b: F64, counts: NDArray[np.intp]) -> tuple[F64, NDArray[np.intp]]:
+    """counts[i] equal steps in each segment [b_i, b_i+1) plus the end: u and its segment."""
+    seg = np.repeat(np.arange(b.size - 1), counts)
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    j = np.arange(seg.size) - first[seg]
+    u = b[seg] + (b[seg + 1] - b[seg]) * (j / counts[seg])
+    return np.append(u, b[-1]), np.append(seg, b.size - 2)
 
 
 def _step(x: F64) -> F64:
@@ -361,16 +372,30 @@ class ObjectTrack:
 
     @cached_property
     def path_frames(self) -> PathFrames:
-        """Rotation-minimising frame table along the curve, FRAME_SAMPLES_PER_SEGMENT samples
-        per segment (so it grows with the path, never a fixed count), built on first use."""
-        n = FRAME_SAMPLES_PER_SEGMENT
+        """Rotation-minimising frame table along the curve, built on first use.
+
+        Sampled in proportion to the path: FRAME_SAMPLES_PER_SEGMENT per segment, and
+        FRAME_SAMPLES_FINE in the segments where the frame is partly pulled towards `up` or
+        the tangent turns fast (the only places the sampling shows), so the table is O(keys).
+        """
         b = np.asarray(self.curve.breakpoints(), dtype=np.float64)
-        u = np.append((b[:-1, None] + np.diff(b)[:, None] * (np.arange(n) / n)).ravel(), b[-1])
-        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
         up = np.asarray(self.up, dtype=np.float64)
-        nrm = rmf_normals(np.asarray(self.curve.evaluate(u), dtype=np.float64), tan,
-                          up / np.linalg.norm(up))
-        return PathFrames(n, nrm, tan)
+        up = up / np.linalg.norm(up)
+        coarse = np.full(b.size - 1, FRAME_SAMPLES_PER_SEGMENT, dtype=np.intp)
+        u, seg = _segment_grid(b, coarse)
+        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
+        fine = np.zeros(b.size - 1, dtype=bool)
+        np.logical_or.at(fine, seg[:-1], rmf_needs_detail(tan, up))
+        budget = FRAME_SAMPLES_PER_SEGMENT * FRAME_BUDGET * (b.size - 1) + 4096
+        n_fine = int(np.clip(budget // max(int(fine.sum()), 1), FRAME_SAMPLES_PER_SEGMENT,
+                             FRAME_SAMPLES_FINE))
+        counts = np.where(fine, n_fine, coarse)
+        u, _ = _segment_grid(b, counts)
+        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
+        nrm = rmf_normals(np.asarray(self.curve.evaluate(u), dtype=np.float64), tan, up,
+                          np.diff(u))
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+        return PathFrames(counts, starts, nrm, tan)
 
     @cached_property
     def _engine(self) -> Engine:

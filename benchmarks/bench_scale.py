@@ -88,10 +88,10 @@ def worker(case: dict[str, Any]) -> dict[str, Any]:
             runs.append((time.perf_counter() - a) / times.size)
         out["seconds"] = float(np.median(runs))
     elif kind == "cli":
-        try:
-            from anim import cli
-        except ImportError:  # the console script moved out of anim
-            from inbetween import cli  # type: ignore[import-not-found,no-redef]
+        try:  # the console script today; the old code kept it in anim
+            from inbetween import cli
+        except ImportError:
+            from anim import cli  # type: ignore[attr-defined,no-redef]
 
         argv = [case["command"], case["file"], *case.get("args", [])]
         devnull = open(os.devnull, "w")

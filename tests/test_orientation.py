@@ -198,3 +198,27 @@ def test_batched_key_orientation_is_anim_quaternion_and_scipy_slerp() -> None:
     assert angle_between(q[:, 2], ref_open).max() < 1e-9
     loop = Slerp(tt, Rotation.from_quat(np.vstack([keys, keys[:1]])))(t).as_quat()
     assert angle_between(q[:, 3], loop).max() < 1e-9
+
+
+def test_path_frames_converge_as_the_sampling_is_refined(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Path orientation is a sampled method: refining the frame table converges (second
+    order: the pull towards up is a rate per unit u, split around each transport step)."""
+    import anim.track as track_mod
+
+    times = [0.0, 10.0, 35.0, 50.0, 55.0, 60.0]
+    keys = [[-12, 0, 0], [-6, 3, -6], [2, 5, -3], [8, 2, 2], [4, 1, 7], [-4, 0, 5]]
+    t = np.linspace(0.0, 60.0, 601)
+    monkeypatch.setattr(track_mod, "FRAME_BUDGET", 10_000)
+
+    def frames(fine: int) -> np.ndarray:
+        monkeypatch.setattr(track_mod, "FRAME_SAMPLES_FINE", fine)
+        tr = ObjectTrack.from_keys(times, keys, orientation="path", up=(1.0, 0.0, 0.0))
+        return tr.evaluate_many(t).quaternion
+
+    ref = frames(2048)
+    errs = []
+    for fine in (64, 128, 256, 512):
+        q = frames(fine)
+        errs.append(float(np.abs(angle_between(q, ref)).max()))
+    assert all(b < a / 2.5 for a, b in zip(errs, errs[1:], strict=False)), errs
+    assert errs[3] < 1e-4  # the default fine sampling (512 per segment, within the budget)
