@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -220,5 +222,5 @@ def test_path_frames_converge_as_the_sampling_is_refined(monkeypatch: pytest.Mon
     for fine in (64, 128, 256, 512):
         q = frames(fine)
         errs.append(float(np.abs(angle_between(q, ref)).max()))
-    assert all(b < a / 2.5 for a, b in zip(errs, errs[1:], strict=False)), errs
+    assert all(b < a / 2.5 for a, b in itertools.pairwise(errs)), errs
     assert errs[3] < 1e-4  # the default fine sampling (512 per segment, within the budget)
