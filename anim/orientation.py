@@ -44,6 +44,7 @@ UP_PULL_LO = 0.15
 UP_PULL_HI = 0.5
 # The pull is this many steps of (1 − w) per unit of u (the table density it was tuned at).
 PULL_STEPS_PER_UNIT = 32.0
+RMF_CHUNK = 65_536  # frame-table samples per vectorised pass (bounded working memory)
 RMF_COARSE_TURN = 0.05  # radians of tangent turn per coarse table step before refining
 
 
@@ -174,14 +175,28 @@ def rmf_normals(points: F64, tangents: F64, up: F64, du: F64 | None = None) -> F
     `du` every step pulls once (e = 1).
     """
     g = points.shape[0]
-    ref_up, sin_up = up_normal(tangents, up)
-    ref = ref_up
+    steps = (np.ones(max(g - 1, 0)) if du is None else
+             PULL_STEPS_PER_UNIT * np.asarray(du, dtype=np.float64))
+    out = np.empty_like(points)
+    phi = 0.0
+    for a in range(0, max(g - 1, 1), RMF_CHUNK):  # chunks share one sample: memory O(chunk)
+        b = min(a + RMF_CHUNK, g - 1)
+        out[a : b + 1], phi = _rmf_chunk(points[a : b + 1], tangents[a : b + 1], up,
+                                         steps[a:b], phi)
+    return out
+
+
+def _rmf_chunk(points: F64, tangents: F64, up: F64, steps: F64, phi0: float
+               ) -> tuple[F64, float]:
+    """rmf_normals on consecutive samples, the first at angle phi0; returns the last angle."""
+    g = points.shape[0]
+    ref, sin_up = up_normal(tangents, up)
     along = np.flatnonzero(sin_up <= 1e-9)  # tangent parallel to up: any perpendicular
     if along.size:
         ref[along] = perpendicular(tangents[along])
     side = cross3(tangents, ref)
     if g < 2:
-        return ref
+        return _unit(math.cos(phi0) * ref + math.sin(phi0) * side), phi0
     v1 = points[1:] - points[:-1]
     c1 = dot3(v1, v1)
     rl = _reflect(ref[:-1], v1, c1)
@@ -190,14 +205,12 @@ def rmf_normals(points: F64, tangents: F64, up: F64, du: F64 | None = None) -> F
     rn = _reflect(rl, v2, dot3(v2, v2))
     delta = np.arctan2(dot3(rn, side[1:]), dot3(rn, ref[1:])).tolist()
     keep_w = 1.0 - _pull_weight(sin_up)
-    steps = (np.ones(g - 1) if du is None else
-             PULL_STEPS_PER_UNIT * np.asarray(du, dtype=np.float64))
     # Strang splitting: half the step's pull at its start, the transport, half at its end
     # (second order in the sampling); w = 1 still resets to up exactly (0 ** x = 0).
     before = (keep_w[:-1] ** (0.5 * steps)).tolist()
     keep = (keep_w[1:] ** (0.5 * steps)).tolist()
-    phi = [0.0] * g
-    x = 0.0
+    phi = [phi0] * g
+    x = phi0
     pi, tau = math.pi, 2.0 * math.pi
     for i in range(g - 1):
         a = keep[i]
@@ -207,7 +220,7 @@ def rmf_normals(points: F64, tangents: F64, up: F64, du: F64 | None = None) -> F
             x = a * ((before[i] * x + delta[i] + pi) % tau - pi)
         phi[i + 1] = x
     ph = np.array(phi)
-    return _unit(np.cos(ph)[:, None] * ref + np.sin(ph)[:, None] * side)
+    return _unit(np.cos(ph)[:, None] * ref + np.sin(ph)[:, None] * side), x
 
 
 def rmf_needs_detail(tangents: F64, up: F64) -> NDArray[np.bool_]:

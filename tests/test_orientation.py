@@ -224,3 +224,18 @@ def test_path_frames_converge_as_the_sampling_is_refined(monkeypatch: pytest.Mon
         errs.append(float(np.abs(angle_between(q, ref)).max()))
     assert all(b < a / 2.5 for a, b in itertools.pairwise(errs)), errs
     assert errs[3] < 1e-4  # the default fine sampling (512 per segment, within the budget)
+
+
+def test_frame_tables_are_the_same_whatever_the_chunk_size(monkeypatch: pytest.MonkeyPatch) -> None:
+    """rmf_normals works in bounded chunks; the chunking must not show in the result."""
+    import anim.orientation as orient_mod
+
+    th = np.linspace(0.0, 6.0 * np.pi, 500)
+    pts = np.stack([np.cos(th), 0.3 * th, np.sin(th)], axis=1)
+    tan = np.gradient(pts, axis=0)
+    tan /= np.linalg.norm(tan, axis=1, keepdims=True)
+    up = np.array([0.0, 1.0, 0.0])
+    du = np.full(499, 0.01)
+    whole = orient_mod.rmf_normals(pts, tan, up, du)
+    monkeypatch.setattr(orient_mod, "RMF_CHUNK", 7)
+    assert np.array_equal(orient_mod.rmf_normals(pts, tan, up, du), whole)
