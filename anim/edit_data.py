@@ -17,16 +17,12 @@ import numpy as np
 from anim.curves import Curve
 from anim.errors import AnimError
 from anim.scene import Scene, build_scene
-from anim.scene_schema import SceneSpec, parse_scene
+from anim.scene_schema import HANDLE_TYPES, SceneSpec, parse_scene
 
 SceneData = Mapping[str, Any]
 
-# Fields the editor writes that the scene schema does not know yet (stripped before parsing).
-EDITOR_KEY_FIELDS = ("handle_type",)
-HANDLE_TYPES = ("auto", "aligned", "free")
 
 __all__ = [
-    "EDITOR_KEY_FIELDS",
     "HANDLE_TYPES",
     "EditError",
     "SceneData",
@@ -128,37 +124,6 @@ def with_key(data: SceneData, obj: int, key: int, fields: Mapping[str, Any],
     return with_keys(data, obj, keys)
 
 
-def schema_view(data: SceneData) -> SceneData:
-    """`data` without the editor-only key fields (until the schema accepts them)."""
-    objs = data.get("objects")
-    if not isinstance(objs, Sequence) or not any(
-        isinstance(o, Mapping) and isinstance(o.get("keys"), Sequence)
-        and any(isinstance(k, Mapping) and f in k for k in o["keys"] for f in EDITOR_KEY_FIELDS)
-        for o in objs
-    ):
-        return data
-    out = dict(data)
-    out["objects"] = [_strip_object(o) for o in objs]
-    return out
-
-
-def _strip_object(o: Any) -> Any:
-    if not isinstance(o, Mapping) or not isinstance(o.get("keys"), Sequence):
-        return o
-    keys = [{f: v for f, v in k.items() if f not in EDITOR_KEY_FIELDS}
-            if isinstance(k, Mapping) else k for k in o["keys"]]
-    return {**o, "keys": keys}
-
-
-def _check_handle_types(data: SceneData) -> None:
-    for i, o in enumerate(data.get("objects") or ()):
-        for j, k in enumerate(o.get("keys") or () if isinstance(o, Mapping) else ()):
-            ht = k.get("handle_type") if isinstance(k, Mapping) else None
-            if ht is not None and ht not in HANDLE_TYPES:
-                raise EditError(f"object {object_label(data, i)}, key {j}: handle_type {ht!r} "
-                                f"is not one of {', '.join(HANDLE_TYPES)}")
-
-
 class _LastSpec:
     """The spec of the data validated last: an edit validates its result and the rebuild that
     follows reuses the spec instead of parsing the same (immutable) data twice."""
@@ -171,9 +136,8 @@ def validate(data: SceneData, where: str = "<edit>") -> SceneSpec:
     """Check edited data exactly as a file is checked; AnimError -> EditError."""
     if _LastSpec.data is data and _LastSpec.spec is not None:
         return _LastSpec.spec  # valid under any name: `where` only shapes error messages
-    _check_handle_types(data)
     try:
-        spec = parse_scene(schema_view(data), where)
+        spec = parse_scene(data, where)
     except AnimError as exc:
         raise EditError(str(exc)) from None
     _LastSpec.data, _LastSpec.spec = data, spec

@@ -52,7 +52,9 @@ OBJECT_FIELDS = (
 # Object fields of the per-channel form and the hierarchy (anim.channel_spec); `rotation`
 # may then be a channel table too. Kept apart so OBJECT_FIELDS stays the keys form's list.
 CHANNEL_OBJECT_FIELDS = ("parent", "translation", "scale")
-KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "ease")
+KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "handle_type", "ease")
+# How the curve editor treats a Bezier key's handles (the curve itself ignores it).
+HANDLE_TYPES = ("auto", "aligned", "free")
 # Object options that name one of a fixed set of choices.
 CHOICES: dict[str, tuple[str, ...]] = {
     "spline": FAMILIES, "timing": TIMINGS, "orientation": ORIENTATIONS, "rotation": ROTATIONS,
@@ -98,6 +100,7 @@ class KeySpec:
     weight: float | None = None
     handles: tuple[Vec3, Vec3] | None = None
     ease: EaseSpec | None = None
+    handle_type: str | None = None
 
 
 @dataclass(frozen=True)
@@ -451,7 +454,9 @@ def parse_key(ctx: _Ctx, v: Any) -> KeySpec:
             raise ctx.fail("handles must be two points [[in x, y, z], [out x, y, z]]")
         handles = (_vec3(ctx, h[0], "handles[0]"), _vec3(ctx, h[1], "handles[1]"))
     ease = parse_ease(ctx, v["ease"], "ease") if "ease" in v else None
-    return KeySpec(t, p, q, euler, tangent, weight, handles, ease)
+    handle_type = (_choice(ctx, v["handle_type"], "handle_type", HANDLE_TYPES)
+                   if "handle_type" in v else None)
+    return KeySpec(t, p, q, euler, tangent, weight, handles, ease, handle_type)
 
 
 def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
@@ -554,6 +559,8 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
             raise kctx.fail(f"weight only applies to spline 'nurbs', not {spline!r}")
         if k.handles is not None and spline != "bezier":
             raise kctx.fail(f"handles only apply to spline 'bezier', not {spline!r}")
+        if k.handle_type is not None and spline != "bezier":
+            raise kctx.fail(f"handle_type only applies to spline 'bezier', not {spline!r}")
         if k.tangent is not None and spline != "hermite":
             raise kctx.fail(f"tangent only applies to spline 'hermite', not {spline!r}")
     spec = ObjectSpec(

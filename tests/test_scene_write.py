@@ -114,6 +114,7 @@ up = [0.0, 0.0, 1.0]
 t = 0.0
 p = [0.0, 0.0, -3.0]
 handles = [[-1.0, 0.0, -3.0], [1.0, 0.0, -3.0]]
+handle_type = "aligned"
 
 [[objects.keys]]
 t = 2.0
@@ -406,7 +407,6 @@ def test_numpy_values_are_written_as_plain_numbers(tmp_path: Path) -> None:
     assert 'up = [0.0, 0.0, 1.0]' in text
 
 
-@pytest.mark.xfail(reason="needs schema field handle_type", strict=True, raises=SceneError)
 def test_free_handle_type_round_trips_through_the_schema(tmp_path: Path) -> None:
     path = write_fixture(tmp_path, "toml")
     f = SceneFile.load(path)
