@@ -46,7 +46,8 @@ __all__ = [
     "write_rows",
 ]
 
-COLUMNS = ("frame", "t", "object", "x", "y", "z", "qx", "qy", "qz", "qw", "u", "s", "speed")
+COLUMNS = ("frame", "t", "object", "x", "y", "z", "qx", "qy", "qz", "qw", "sx", "sy", "sz",
+           "u", "s", "speed")
 MAX_FPS = 1000.0
 _FRAMES = re.compile(r"^\s*(-?\d*)\s*:\s*(-?\d*)\s*$")
 log = logging.getLogger(__name__)
@@ -244,11 +245,13 @@ def _rows(scene: Any, frames: Sequence[int | None], times: NDArray[np.float64],
           pick: Sequence[int]) -> Iterator[list[Any]]:
     names = scene.names
     r = scene.evaluate_many(times)
+    scale = r.scale if r.scale is not None else np.ones_like(r.positions)
     for i, n in enumerate(frames):
         for o in pick:
-            p, q = r.positions[i, o], r.quaternions[i, o]
+            p, q, sc = r.positions[i, o], r.quaternions[i, o], scale[i, o]
             yield [n, float(times[i]), names[o], float(p[0]), float(p[1]), float(p[2]),
                    float(q[0]), float(q[1]), float(q[2]), float(q[3]),
+                   float(sc[0]), float(sc[1]), float(sc[2]),
                    float(r.u[i, o]), float(r.s[i, o]), float(r.speed[i, o])]
 
 
@@ -259,7 +262,7 @@ def _picked(scene: Any, objects: Sequence[str] | None) -> list[int]:
 
 def sample_rows(scene: Any, frames: range, fps: float, objects: Sequence[str] | None = None,
                 chunk: int = 2048) -> Iterator[list[Any]]:
-    """Rows frame,t,object,x,y,z,qx,qy,qz,qw,u,s,speed — evaluated in batches of frames."""
+    """Rows frame,t,object,x,y,z,qx,qy,qz,qw,sx,sy,sz,u,s,speed — evaluated in batches of frames."""
     pick = _picked(scene, objects)
     for start in range(frames.start, frames.stop, chunk):
         idx = range(start, min(start + chunk, frames.stop))

@@ -93,8 +93,32 @@ def test_sample_csv_columns_and_half_open_frames(capsys: pytest.CaptureFixture[s
     assert [float(x) for x in r300[3:6]] == pytest.approx([-6.0, 3.0, -6.0], abs=1e-12)
     sc = load_scene(DEFAULT_SCENE)
     ref = sc.evaluate(10.0)
-    assert [float(x) for x in r300[6:13]] == pytest.approx(
-        [*ref.quaternions[0], ref.u[0], ref.s[0], ref.speed[0]], rel=1e-15)
+    assert [float(x) for x in r300[6:16]] == pytest.approx(
+        [*ref.quaternions[0], 1.0, 1.0, 1.0, ref.u[0], ref.s[0], ref.speed[0]], rel=1e-15)
+
+
+SCALED = """
+fps = 10
+[[objects]]
+name = "box"
+[objects.scale]
+times = [0.0, 1.0]
+values = [[1.0, 1.0, 1.0], [3.0, 2.0, 1.0]]
+interpolation = "linear"
+"""
+
+
+def test_sample_scale_columns_follow_a_scale_channel(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    path = tmp_path / "scaled.toml"
+    path.write_text(SCALED)
+    code, out, err = run(["sample", str(path), "--at", "0,0.25,1,2", "--format", "json"], capsys)
+    assert code == 0 and err == ""
+    rows = json.loads(out)
+    got = np.array([[r["sx"], r["sy"], r["sz"]] for r in rows])
+    # LINEAR scale (glTF Appendix C): (1 - tau) v0 + tau v1, clamped after the last key.
+    want = [[1, 1, 1], [1.5, 1.25, 1], [3, 2, 1], [3, 2, 1]]
+    assert np.allclose(got, want, rtol=0, atol=1e-12)
 
 
 def test_sample_options_json_fps_and_objects(capsys: pytest.CaptureFixture[str]) -> None:
@@ -421,9 +445,9 @@ def test_sample_at_times_rows_equal_evaluate_many_with_no_frame_number(
     rows = list(csv.reader(io.StringIO(out)))[1:]
     assert [r[0] for r in rows] == [""] * 4 and [float(r[1]) for r in rows] == times
     ref = load_scene(DEFAULT_SCENE).evaluate_many(np.array(times))
-    got = np.array([[float(x) for x in r[3:13]] for r in rows])
-    want = np.hstack([ref.positions[:, 0], ref.quaternions[:, 0], ref.u[:, :1], ref.s[:, :1],
-                      ref.speed[:, :1]])
+    got = np.array([[float(x) for x in r[3:16]] for r in rows])
+    want = np.hstack([ref.positions[:, 0], ref.quaternions[:, 0], np.ones((4, 3)),
+                      ref.u[:, :1], ref.s[:, :1], ref.speed[:, :1]])
     assert np.array_equal(got, want)
 
 
