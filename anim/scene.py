@@ -8,7 +8,9 @@ per object.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.resources
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -18,11 +20,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anim.engine import Engine, EngineResult
 from anim.errors import AnimError, SceneError
+from anim.hierarchy import Hierarchy
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
 from anim.timing import check_times
 from anim.track import ObjectTrack
-from anim.track_engine import Engine, PolyBackend
 
 F64 = NDArray[np.float64]
 
@@ -39,12 +42,20 @@ __all__ = [
 
 
 def scene_path(name: str) -> Path:
-    """Path of a bundled scene file (works from a checkout and from an installed wheel)."""
+    """Path of a bundled scene file (works from a checkout and from an installed wheel).
+
+    A checkout's own `scenes/` folder (beside `anim/`) comes first, so a worktree on the path
+    uses its own scenes even where an editable install maps `anim.scenes` elsewhere.
+    """
+    local = Path(__file__).resolve().parent.parent / "scenes" / name
+    if local.is_file():
+        return local
     res = importlib.resources.files("anim.scenes").joinpath(name)
     return Path(str(res))
 
 
 DEFAULT_SCENE: Path = scene_path("lecture.toml")
+SAMPLES_PER_PASS = 262_144  # (time, object) samples per engine pass: ~100 MB of temporaries
 
 
 @dataclass(frozen=True)
@@ -72,6 +83,8 @@ class ScenePoses:
     s: F64
     speed: F64
     key_index: NDArray[np.intp]
+    scale: F64 | None = None  # (…, O, 3) world scale; 1 where nothing scales
+    matrices: F64 | None = None  # (…, O, 4, 4) world T·R·S when the scene has parents
 
 
 class Scene:
@@ -85,6 +98,7 @@ class Scene:
         camera: Camera | None = None,
         title: str = "untitled",
         path: Path | None = None,
+        source: str | None = None,
     ) -> None:
         if not objects:
             raise SceneError("a scene needs at least one object")
@@ -92,13 +106,17 @@ class Scene:
         self.fps = float(fps)
         if not self.fps > 0:
             raise SceneError(f"fps must be > 0, got {fps}")
-        last = max(float(o.timing_times[-1]) / o.rate for o in self.objects)
+        last = max(float(o.span[1]) / o.rate for o in self.objects)
         self.duration = float(duration) if duration is not None else last
         if not self.duration > 0:
             raise SceneError(f"duration must be > 0, got {self.duration}")
         self.title = title
         self.path = path
-        self._engine_versions: list[int] = []
+        # how messages name this scene: the file (or the name given to loads_scene)
+        self.source = source if source is not None else (str(path) if path else title)
+        self.hierarchy = _hierarchy(self.objects)
+        self._curves = [o.curve for o in self.objects]
+        self._versions = [o._built_version for o in self.objects]
         self.camera = camera if camera is not None else self._default_camera()
 
     @property
@@ -130,30 +148,61 @@ class Scene:
 
     @cached_property
     def _engine(self) -> Engine:
-        self._engine_versions = [o.curve.version for o in self.objects]
-        return Engine(self.objects, backend="poly")
+        """The batched engine over every object (built on first use)."""
+        return Engine(self.objects)
 
-    def _fresh_engine(self) -> Engine:
-        """The batched engine, rebuilt if any object's curve was changed in place."""
-        engine = self._engine
-        for o, v in zip(self.objects, self._engine_versions, strict=True):
-            if o.curve.version != v:
-                for obj in self.objects:
-                    obj.refresh()
-                self.__dict__.pop("_engine", None)
-                return self._engine
-        return engine
+    def _current_engine(self) -> Engine:
+        """The engine, after checking no object's curve was changed in place (tracks and
+        scenes are immutable: an edit builds a new scene)."""
+        if [c.version for c in self._curves] != self._versions:
+            for o in self.objects:
+                o.check_current()
+        return self._engine
 
     def evaluate(self, t: float) -> ScenePoses:
-        """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,)."""
-        r = self._fresh_engine().evaluate(check_times(t, "t"))
-        return ScenePoses(self.names, r.position[0], r.quaternion[0], r.u[0], r.s[0],
-                          r.speed[0], r.key_index[0])
+        """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,),
+        scale (O, 3); world space (parents applied) where objects have parents."""
+        p = self.evaluate_many(check_times(t, "t"))
+        mats = None if p.matrices is None else p.matrices[0]
+        assert p.scale is not None
+        return ScenePoses(self.names, p.positions[0], p.quaternions[0], p.u[0], p.s[0],
+                          p.speed[0], p.key_index[0], p.scale[0], mats)
 
-    def evaluate_many(self, times: ArrayLike) -> ScenePoses:
-        """Every object at T times: (T, O, 3), (T, O, 4), (T, O) …"""
-        r = self._fresh_engine().evaluate(check_times(times))
-        return ScenePoses(self.names, r.position, r.quaternion, r.u, r.s, r.speed, r.key_index)
+    def evaluate_many(self, times: ArrayLike, *, wrap: bool = True) -> ScenePoses:
+        """Every object at T times: (T, O, 3), (T, O, 4), (T, O) … (`wrap=False`: one pass
+        as if every loop mode were once)."""
+        t = check_times(times)
+        engine = self._current_engine()
+        step = max(1, SAMPLES_PER_PASS // len(self.objects))  # bounded working memory
+        try:
+            parts = [engine.evaluate(t[a : a + step], wrap=wrap) for a in range(0, t.size, step)]
+            r = parts[0] if len(parts) == 1 else EngineResult(
+                *(np.concatenate([getattr(p, f.name) for p in parts])
+                  for f in dataclasses.fields(EngineResult)))
+        except MemoryError:
+            raise SceneError(f"{self.source}: {t.shape[0]} times × {len(self.objects)} objects "
+                             "do not fit in memory; evaluate fewer times at once") from None
+        pos, quat, sc, mats = r.position, r.quaternion, r.scale, None
+        if self.hierarchy.has_parents:
+            pos, quat, sc, mats = self.hierarchy.world(pos, quat, sc)
+        return ScenePoses(self.names, pos, quat, r.u, r.s, r.speed, r.key_index, sc, mats)
+
+    def path_points(self, name: str, samples: int = 512) -> F64:
+        """(M, 3) the object's path in world space, for drawing.
+
+        For an object without a parent this is its curve (`ObjectTrack.polyline`); under a
+        parent (animated or not) it is the object's traced world position at `samples`
+        times over one pass of it and its ancestors (first to last key of any of them).
+        """
+        o = self.names.index(self.object(name).name)
+        chain = self.hierarchy.chain(o)
+        if len(chain) == 1:
+            return self.objects[o].polyline()
+        objs = [self.objects[i] for i in chain]  # the object's and its ancestors' periods
+        t0 = min(x.span[0] / x.rate for x in objs)
+        t1 = max(x.span[1] / x.rate for x in objs)
+        t = np.linspace(t0, t1, max(int(samples), 2))
+        return self.evaluate_many(t, wrap=False).positions[:, o]
 
     def frame_times(self, frames: range | None = None) -> F64:
         """Clock times n / fps for frame numbers (default: all frames)."""
@@ -161,26 +210,38 @@ class Scene:
         return np.asarray(fr, dtype=np.float64) / self.fps
 
     def with_options(self, **changes: Any) -> Scene:
-        """A rebuilt scene with the same option change applied to every object."""
-        return Scene([o.with_options(**changes) for o in self.objects], self.fps, self.duration,
-                     self.camera, self.title, self.path)
+        """A rebuilt scene with the same option change applied to every object.
+
+        A refusal (e.g. spline='bspline' on an object with 3 keys) is a SceneError naming
+        the file and the object, like every other scene error.
+        """
+        objects = []
+        for o in self.objects:
+            try:
+                objects.append(o.with_options(**changes))
+            except AnimError as exc:
+                raise object_error(self.source, o.name, exc) from None
+        return Scene(objects, self.fps, self.duration, self.camera, self.title, self.path,
+                     self.source)
 
     def replace(self, **fields: Any) -> Scene:
         """A copy with scene-level fields changed (fps, duration, camera, title, objects)."""
         args: dict[str, Any] = {"objects": self.objects, "fps": self.fps,
                                 "duration": self.duration, "camera": self.camera,
-                                "title": self.title, "path": self.path}
+                                "title": self.title, "path": self.path, "source": self.source}
         args.update(fields)
         return Scene(**args)
 
     def bounds(self) -> tuple[F64, F64]:
         """(min (3,), max (3,)) over every curve and every control point."""
-        backend = self._engine.backend
-        assert isinstance(backend, PolyBackend)  # the scene's engine is always "poly"
-        lo, hi = backend.bounds()
+        roots = np.flatnonzero(self.hierarchy.parent < 0)
+        lo, hi = self._engine.bounds(roots)
         pts = [lo[None], hi[None]]
-        for o in self.objects:
-            pts.append(np.asarray(o.curve.control_polygon().points, dtype=np.float64)[:, :3])
+        for lev in self.hierarchy.levels:  # children: their world paths
+            pts += [self.path_points(self.names[int(o)]) for o in lev]
+        for o in roots.tolist():
+            poly = self.objects[o].curve.control_polygon().points
+            pts.append(np.asarray(poly, dtype=np.float64)[:, :3])
         allp = np.vstack(pts)
         return allp.min(axis=0), allp.max(axis=0)
 
@@ -196,6 +257,33 @@ class Scene:
                 f"{self.fps:g} fps)")
 
 
+def _hierarchy(objects: Sequence[ObjectTrack]) -> Hierarchy:
+    """Parent indices of the objects; SceneError for a missing parent or a loop."""
+    index = {o.name: i for i, o in enumerate(objects)}
+    parents = []
+    for o in objects:
+        if o.parent is not None and o.parent not in index:
+            raise SceneError(f'object "{o.name}": parent {o.parent!r} is not in the scene')
+        parents.append(-1 if o.parent is None else index[o.parent])
+    for i in range(len(parents)):
+        seen, at = {i}, parents[i]
+        while at >= 0:
+            if at in seen:
+                raise SceneError(f'object "{objects[i].name}": parent chain loops')
+            seen.add(at)
+            at = parents[at]
+    return Hierarchy(parents)
+
+
+def object_error(where: str, name: str, exc: AnimError) -> SceneError:
+    """`where: object "name": problem` from an error raised while building one object."""
+    msg = str(exc)
+    for prefix in (f"object {name!r}: ", f'object "{name}": ', f": object {json.dumps(name)}: "):
+        if msg.startswith(prefix):
+            msg = msg[len(prefix):]
+    return SceneError(f'{where}: object "{name}": {msg}')
+
+
 def build_scene(spec: SceneSpec, where: str) -> Scene:
     """Tracks from a checked spec; AnimError from curves/easing becomes SceneError."""
     objects = []
@@ -203,20 +291,20 @@ def build_scene(spec: SceneSpec, where: str) -> Scene:
         try:
             objects.append(ObjectTrack(o))
         except AnimError as exc:
-            msg = str(exc)
-            prefix = f"object {o.name!r}: "
-            if msg.startswith(prefix):
-                msg = msg[len(prefix):]
-            raise SceneError(f'{where}: object "{o.name}": {msg}') from None
+            raise object_error(where, o.name, exc) from None
     cam = Camera.from_spec(spec.camera) if spec.camera is not None else None
-    return Scene(objects, spec.fps, spec.duration, cam, spec.title, spec.path)
+    return Scene(objects, spec.fps, spec.duration, cam, spec.title, spec.path, where)
 
 
 def load_scene(path: str | Path) -> Scene:
-    """Read, check and build a scene file (.toml or .json); raises SceneError."""
-    data, where = read_file(path)
-    spec = parse_scene(data, where, Path(path))
-    return build_scene(spec, where)
+    """Read, check and build a scene file (.toml or .json); raises SceneError (also for a
+    scene too large for this machine's memory: one line, never a MemoryError traceback)."""
+    try:
+        data, where = read_file(path)
+        spec = parse_scene(data, where, Path(path))
+        return build_scene(spec, where)
+    except MemoryError:
+        raise SceneError(f"{path}: the scene does not fit in memory") from None
 
 
 def loads_scene(text: str, fmt: str = "toml", name: str = "<string>") -> Scene:

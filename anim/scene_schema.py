@@ -19,7 +19,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from anim.errors import AnimError, SceneError
+from anim.channel_spec import CHANNELS, ChannelSpec, parse_channel
+from anim.curves import normalize_family
+from anim.errors import AnimError, CurveError, SceneError
 
 FAMILIES = ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs")
 TIMINGS = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric")
@@ -47,7 +49,12 @@ OBJECT_FIELDS = (
     "orientation",
     "rotation", "euler_order", "up", "look_at", "loop", "rate", "color", "keys",
 )
-KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "ease")
+# Object fields of the per-channel form and the hierarchy (anim.channel_spec); `rotation`
+# may then be a channel table too. Kept apart so OBJECT_FIELDS stays the keys form's list.
+CHANNEL_OBJECT_FIELDS = ("parent", "translation", "scale")
+KEY_FIELDS = ("t", "p", "q", "euler", "tangent", "weight", "handles", "handle_type", "ease")
+# How the curve editor treats a Bezier key's handles (the curve itself ignores it).
+HANDLE_TYPES = ("auto", "aligned", "free")
 # Object options that name one of a fixed set of choices.
 CHOICES: dict[str, tuple[str, ...]] = {
     "spline": FAMILIES, "timing": TIMINGS, "orientation": ORIENTATIONS, "rotation": ROTATIONS,
@@ -93,6 +100,7 @@ class KeySpec:
     weight: float | None = None
     handles: tuple[Vec3, Vec3] | None = None
     ease: EaseSpec | None = None
+    handle_type: str | None = None
 
 
 @dataclass(frozen=True)
@@ -125,6 +133,25 @@ class ObjectSpec:
     closed: bool = False
     period: float | None = None
     color: Vec3 = PALETTE[0]
+    # per-channel objects (anim.channel_spec); `keys` is then empty
+    parent: str | None = None
+    translation: ChannelSpec | None = None
+    rotation_channel: ChannelSpec | None = None
+    scale: ChannelSpec | None = None
+
+    @property
+    def channels(self) -> bool:
+        """True for an object given as channels instead of keys."""
+        return not self.keys
+
+    @property
+    def span(self) -> tuple[float, float]:
+        """(first, last) key time over the object's keys or channels (the loop period)."""
+        if self.keys:
+            t0 = self.keys[0].t
+            return t0, (t0 + self.period if self.closed and self.period else self.keys[-1].t)
+        chans = [c for c in (self.translation, self.rotation_channel, self.scale) if c]
+        return (min(float(c.times[0]) for c in chans), max(float(c.times[-1]) for c in chans))
 
 
 @dataclass(frozen=True)
@@ -231,6 +258,8 @@ def check_option(name: str, value: Any, obj: str, error: type[AnimError]) -> Any
     Same rules and messages as in a scene file; returns the cleaned value.
     """
     ctx = _Ctx("", json.dumps(obj), None, error)
+    if name == "spline":
+        return _spline(ctx, value)
     if name in CHOICES:
         return _choice(ctx, value, name, CHOICES[name])
     if name == "alpha":
@@ -331,6 +360,16 @@ def _choice(ctx: _Ctx, v: Any, name: str, allowed: Sequence[str]) -> str:
     return v
 
 
+def _spline(ctx: _Ctx, v: Any) -> str:
+    """A family name in any spelling make_curve accepts ('catmullrom', 'B-spline', ...)."""
+    if isinstance(v, str):
+        try:
+            return normalize_family(v)
+        except CurveError:
+            pass
+    return _choice(ctx, v, "spline", FAMILIES)
+
+
 def _alpha(ctx: _Ctx, v: Any) -> float:
     """Catmull-Rom alpha: a name (uniform, centripetal, chordal) or a number in 0..1."""
     if isinstance(v, str):
@@ -415,7 +454,9 @@ def parse_key(ctx: _Ctx, v: Any) -> KeySpec:
             raise ctx.fail("handles must be two points [[in x, y, z], [out x, y, z]]")
         handles = (_vec3(ctx, h[0], "handles[0]"), _vec3(ctx, h[1], "handles[1]"))
     ease = parse_ease(ctx, v["ease"], "ease") if "ease" in v else None
-    return KeySpec(t, p, q, euler, tangent, weight, handles, ease)
+    handle_type = (_choice(ctx, v["handle_type"], "handle_type", HANDLE_TYPES)
+                   if "handle_type" in v else None)
+    return KeySpec(t, p, q, euler, tangent, weight, handles, ease, handle_type)
 
 
 def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
@@ -425,9 +466,9 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     octx = ctx.at(obj=label)
     if not isinstance(v, dict):
         raise octx.fail(f"an object must be a table, not {_kind(v)}")
-    _check_fields(octx, v, OBJECT_FIELDS, "object")
+    _check_fields(octx, v, OBJECT_FIELDS + CHANNEL_OBJECT_FIELDS, "object")
     name = _string(octx, v["name"], "name") if "name" in v else f"object {index}"
-    spline = _choice(octx, v.get("spline", "catmull-rom"), "spline", FAMILIES)
+    spline = _spline(octx, v.get("spline", "catmull-rom"))
     alpha = _alpha(octx, v["alpha"]) if "alpha" in v else 0.0
     degree = _degree(octx, v["degree"]) if "degree" in v else 3
     knots = None
@@ -444,7 +485,9 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
                                 f"knots[{i - 1}] = {knots[i - 1]}")
     timing = _choice(octx, v.get("timing", "keys"), "timing", TIMINGS)
     ease = parse_ease(octx, v["ease"]) if "ease" in v else EaseSpec()
-    rotation = _choice(octx, v.get("rotation", "slerp"), "rotation", ROTATIONS)
+    rot_table = isinstance(v.get("rotation"), Mapping)
+    rotation = "slerp" if rot_table else _choice(octx, v.get("rotation", "slerp"), "rotation",
+                                                  ROTATIONS)
     euler_order = _choice(octx, v.get("euler_order", "XYZ"), "euler_order", EULER_ORDERS)
     up = _vec3(octx, v["up"], "up") if "up" in v else (0.0, 1.0, 0.0)
     if math.hypot(*up) < 1e-12:
@@ -460,23 +503,40 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     period = _positive(octx, v["period"], "period") if "period" in v else None
     color = parse_color(octx, v["color"]) if "color" in v else PALETTE[index % len(PALETTE)]
 
+    parent = _string(octx, v["parent"], "parent") if "parent" in v else None
+    given = [c for c in CHANNELS if c in v and (c != "rotation" or rot_table)]
+    if given:
+        if "keys" in v:
+            raise octx.fail(f"give either keys or channels ({', '.join(given)}), not both")
+        chans = {c: parse_channel(octx, v[c], c) for c in given}
+        tr = chans.get("translation")
+        family = "linear" if tr is None or tr.interpolation in ("step", "linear") else (
+            "hermite" if tr.interpolation == "cubicspline" else tr.interpolation)
+        if "spline" in v:
+            raise octx.fail("spline comes from translation.interpolation on a channel object")
+        orientation = _choice(octx, v.get("orientation", "keys" if "rotation" in chans
+                                          else "fixed"), "orientation", ORIENTATIONS)
+        if orientation == "keys" and "rotation" not in chans:
+            raise octx.fail("orientation 'keys' needs a rotation channel")
+        if orientation == "look-at" and look_at is None:
+            raise octx.fail("orientation 'look-at' needs look_at = [x, y, z]")
+        if closed or period is not None:
+            raise octx.fail("closed paths are for keys; a channel object loops with loop = ...")
+        return ObjectSpec(
+            name=name, keys=(), spline=family, alpha=alpha, degree=degree, knots=knots,
+            timing=timing, ease=ease, orientation=orientation, rotation="slerp",
+            euler_order=euler_order, up=up, look_at=look_at, loop=loop, rate=rate, color=color,
+            parent=parent, translation=tr, rotation_channel=chans.get("rotation"),
+            scale=chans.get("scale"))
     if "keys" not in v:
-        raise octx.fail("missing 'keys' (a list of tables with t and p)")
+        raise octx.fail("missing 'keys' (a list of tables with t and p) or channels "
+                        "(translation, rotation, scale tables)")
     raw_keys = v["keys"]
     if not isinstance(raw_keys, list | tuple):
         raise octx.fail(f"keys must be a list of tables, not {_kind(raw_keys)}")
     if len(raw_keys) > MAX_KEYS:
         raise octx.fail(f"{len(raw_keys)} keys; at most {MAX_KEYS} per object")
     keys = tuple(parse_key(octx.at(key=i), k) for i, k in enumerate(raw_keys))
-
-    need = degree + 1 if spline == "nurbs" else MIN_KEYS[spline]
-    if len(keys) < need:
-        extra = f" of degree {degree}" if spline == "nurbs" else ""
-        raise octx.fail(f"{spline}{extra} needs at least {need} keys, got {len(keys)}")
-    for i in range(1, len(keys)):
-        if not keys[i].t > keys[i - 1].t:
-            raise octx.at(key=i).fail(
-                f"time {keys[i].t!r} is not after key {i - 1} ({keys[i - 1].t!r})")
 
     has_rot = [k.q is not None or k.euler is not None for k in keys]
     if any(has_rot) and not all(has_rot):
@@ -486,50 +546,85 @@ def parse_object(ctx: _Ctx, v: Any, index: int) -> ObjectSpec:
     default_orient = "keys" if all(has_rot) else "path"
     orientation = _choice(octx, v.get("orientation", default_orient), "orientation",
                           ORIENTATIONS)
-    if orientation == "keys" and not all(has_rot):
-        raise octx.fail("orientation 'keys' needs a rotation (q or euler) on every key; "
-                        "or use orientation = 'path'")
-    if orientation == "look-at" and look_at is None:
-        raise octx.fail("orientation 'look-at' needs look_at = [x, y, z]")
-
-    if closed:
-        if spline not in CLOSABLE:
-            raise octx.fail(f"closed paths are {' or '.join(CLOSABLE)}, not {spline!r}")
-        if len(keys) < 3:
-            raise octx.fail(f"a closed path needs at least 3 keys, got {len(keys)}")
-        span = keys[-1].t - keys[0].t
-        if period is None:
-            raise octx.fail(f"a closed path needs period = seconds for one full loop "
-                            f"(> {span!r}, the time from the first to the last key)")
-        if not period > span:
-            raise octx.fail(f"period {period!r} must be longer than the {span!r} s from the "
-                            "first to the last key (the closing segment needs time too)")
-    elif period is not None:
+    # fields that a file may not give for its family (a later family switch ignores them)
+    if closed and spline not in CLOSABLE:
+        raise octx.fail(f"closed paths are {' or '.join(CLOSABLE)}, not {spline!r}")
+    if period is not None and not closed:
         raise octx.fail("period only applies to closed paths (closed = true)")
-    if spline == "nurbs" and knots is not None and len(knots) != len(keys) + degree + 1:
-        raise octx.fail(f"knots has {len(knots)} entries; degree {degree} with {len(keys)} keys "
-                        f"needs {len(keys) + degree + 1}")
     if knots is not None and spline != "nurbs":
         raise octx.fail(f"knots only apply to spline 'nurbs', not {spline!r}")
-    if spline == "nurbs" and knots is not None:
-        p = degree
-        if not knots[-p - 1] > knots[p]:
-            raise octx.fail("knots leave an empty parameter domain "
-                            f"(knots[{p}] = knots[{len(knots) - p - 1}])")
     for i, k in enumerate(keys):
         kctx = octx.at(key=i)
         if k.weight is not None and spline != "nurbs":
             raise kctx.fail(f"weight only applies to spline 'nurbs', not {spline!r}")
         if k.handles is not None and spline != "bezier":
             raise kctx.fail(f"handles only apply to spline 'bezier', not {spline!r}")
+        if k.handle_type is not None and spline != "bezier":
+            raise kctx.fail(f"handle_type only applies to spline 'bezier', not {spline!r}")
         if k.tangent is not None and spline != "hermite":
             raise kctx.fail(f"tangent only applies to spline 'hermite', not {spline!r}")
-    return ObjectSpec(
+    spec = ObjectSpec(
         name=name, keys=keys, spline=spline, alpha=alpha, degree=degree, knots=knots,
         timing=timing, ease=ease, orientation=orientation, rotation=rotation,
         euler_order=euler_order, up=up, look_at=look_at, loop=loop, rate=rate, color=color,
-        closed=closed, period=period,
+        closed=closed, period=period, parent=parent,
     )
+    check_object(octx, spec)
+    return spec
+
+
+def code_context(name: str, error: type[AnimError]) -> _Ctx:
+    """Message context for an object built in code: 'object "name": …' as `error`."""
+    return _Ctx("", json.dumps(name), None, error)
+
+
+def check_object(ctx: _Ctx, spec: ObjectSpec) -> None:
+    """The one check of what makes an object spec buildable, wherever it came from (a file,
+    `ObjectTrack.from_keys`, `with_options`): choices, rate, enough keys for the family,
+    increasing times, rotations for 'keys', look_at for 'look-at', a closed loop's period,
+    a NURBS knot vector's length and domain. Channels are checked when parsed."""
+    for label in ("spline", "timing", "orientation", "rotation", "loop"):
+        value = getattr(spec, label)
+        if value not in CHOICES[label]:
+            raise ctx.fail(f"{label} {value!r} is not one of {', '.join(CHOICES[label])}"
+                           f"{_hint(str(value), CHOICES[label])}")
+    if not spec.rate > 0:
+        raise ctx.fail(f"rate must be > 0, got {spec.rate}")
+    keys, spline, degree = spec.keys, spec.spline, spec.degree
+    if spec.orientation == "look-at" and spec.look_at is None:
+        raise ctx.fail("orientation 'look-at' needs look_at = [x, y, z]")
+    if not keys:
+        return
+    need = degree + 1 if spline == "nurbs" else MIN_KEYS[spline]
+    if len(keys) < need:
+        extra = f" of degree {degree}" if spline == "nurbs" else ""
+        raise ctx.fail(f"{spline}{extra} needs at least {need} keys, got {len(keys)}")
+    for i in range(1, len(keys)):
+        if not keys[i].t > keys[i - 1].t:
+            raise ctx.at(key=i).fail(
+                f"time {keys[i].t!r} is not after key {i - 1} ({keys[i - 1].t!r})")
+    if spec.orientation == "keys" and not all(k.q is not None or k.euler is not None
+                                              for k in keys):
+        raise ctx.fail("orientation 'keys' needs a rotation (q or euler) on every key; "
+                       "or use orientation = 'path'")
+    if spec.closed and spline in CLOSABLE:
+        if len(keys) < 3:
+            raise ctx.fail(f"a closed path needs at least 3 keys, got {len(keys)}")
+        span = keys[-1].t - keys[0].t
+        if spec.period is None:
+            raise ctx.fail(f"a closed path needs period = seconds for one full loop "
+                           f"(> {span!r}, the time from the first to the last key)")
+        if not spec.period > span:
+            raise ctx.fail(f"period {spec.period!r} must be longer than the {span!r} s from "
+                           "the first to the last key (the closing segment needs time too)")
+    knots = spec.knots
+    if spline == "nurbs" and knots is not None:
+        if len(knots) != len(keys) + degree + 1:
+            raise ctx.fail(f"knots has {len(knots)} entries; degree {degree} with {len(keys)} "
+                           f"keys needs {len(keys) + degree + 1}")
+        if not knots[-degree - 1] > knots[degree]:
+            raise ctx.fail("knots leave an empty parameter domain "
+                           f"(knots[{degree}] = knots[{len(knots) - degree - 1}])")
 
 
 def parse_camera(ctx: _Ctx, v: Any) -> CameraSpec:
@@ -551,6 +646,30 @@ def parse_camera(ctx: _Ctx, v: Any) -> CameraSpec:
     if math.hypot(*up) < 1e-12:
         raise cctx.fail("camera.up must not be the zero vector")
     return CameraSpec(eye, target, up, fov)
+
+
+def check_parents(ctx: _Ctx, objects: Sequence[ObjectSpec]) -> None:
+    """Every parent names another object of the scene, and no chain of parents loops."""
+    parent = {o.name: o.parent for o in objects}
+    for o in objects:
+        octx = ctx.at(obj=json.dumps(o.name))
+        if o.parent is None:
+            continue
+        if o.parent not in parent:
+            raise octx.fail(f"parent {o.parent!r} is not an object of this scene"
+                            f"{_hint(o.parent, list(parent))}")
+        seen: set[str] = {o.name}
+        at: str | None = o.parent
+        while at is not None:
+            if at in seen:
+                raise octx.fail(f"parent chain loops back to {at!r}")
+            seen.add(at)
+            at = parent[at]
+
+
+def _hint(name: str, names: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def parse_scene(data: Mapping[str, Any], where: str, path: Path | None = None) -> SceneSpec:
@@ -577,8 +696,8 @@ def parse_scene(data: Mapping[str, Any], where: str, path: Path | None = None) -
     for i, n in enumerate(names):
         if n in names[:i]:
             raise ctx.at(obj=json.dumps(n)).fail("object names must be unique; this one repeats")
-    last = max((o.keys[0].t + o.period if o.closed and o.period else o.keys[-1].t) / o.rate
-               for o in objects)
+    check_parents(ctx, objects)
+    last = max(o.span[1] / o.rate for o in objects)
     if "duration" in data:
         duration = _positive(ctx, data["duration"], "duration")
     else:
