@@ -227,11 +227,13 @@ def key_labels(scene: Any, path_points: F64) -> KeyLabels:
     keys = np.asarray(track.curve.keys, dtype=np.float64)[:LABEL_KEYS, :3]
     times = np.asarray(track.key_times, dtype=np.float64)[: len(keys)]
     diag = float(np.linalg.norm(np.ptp(keys, axis=0))) if len(keys) else 0.0
+    # which keys sit at one point: one distance table (the editor rebuilds this per move)
+    close = np.linalg.norm(keys[:, None, :] - keys[None, :, :], axis=2) <= 1e-9 * diag
     groups: list[list[int]] = []
     for k in range(len(times)):
-        same = [g for g in groups if np.linalg.norm(keys[g[0]] - keys[k]) <= 1e-9 * diag]
-        if same:
-            same[0].append(k)
+        same = next((g for g in groups if close[g[0], k]), None)
+        if same is not None:
+            same.append(k)
         else:
             groups.append([k])
     texts = [", ".join(f"P{k + 1}  {times[k]:g} s" for k in g) for g in groups]
