@@ -193,8 +193,9 @@ def _check_times(gf: GltfFile, times: F64, where: str) -> None:
     bad = np.flatnonzero(np.diff(times) <= 0)
     if bad.size:
         k = int(bad[0]) + 1
+        now, before = float(times[k]), float(times[k - 1])
         raise gf.fail(f"{where}: key times are not strictly increasing: key {k} at "
-                      f"{times[k]!r} s is not after key {k - 1} at {times[k - 1]!r} s")
+                      f"{now!r} s is not after key {k - 1} at {before!r} s")
 
 
 def _check_unit(gf: GltfFile, q: F64, where: str, step: float) -> None:
