@@ -25,7 +25,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,6 +33,9 @@ from anim.gltf_channels import Channel, ChannelHeader, Clip, clip_headers, pick_
 from anim.gltf_io import GltfFile, is_gltf_path, read_gltf_file
 from anim.gltf_mesh import NodeMesh, read_mesh
 from anim.gltf_nodes import NodeInfo, read_nodes
+
+if TYPE_CHECKING:
+    from anim.scene import Scene
 
 log = logging.getLogger(__name__)
 
@@ -114,8 +117,11 @@ def import_gltf(path: str | Path, animation: str | int | None = None,
 
 
 def load_gltf(path: str | Path, animation: str | int | None = None,
-              fps: float = DEFAULT_FPS) -> Any:
-    """The built `Scene` of one clip (parse_scene + build_scene on the imported data)."""
+              fps: float = DEFAULT_FPS) -> Scene:
+    """The built `Scene` of one clip (parse_scene + build_scene on the imported data).
+
+    Imported lazily: `anim.scene` may itself hand .gltf/.glb paths to this module.
+    """
     from anim.scene import build_scene
     from anim.scene_schema import parse_scene
 

@@ -30,7 +30,7 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pygltflib as gl
@@ -46,7 +46,9 @@ from anim.gltf_limits import (
     SAME_TIME,
     SEAM_GAP,
 )
-from anim.scene import Scene
+
+if TYPE_CHECKING:
+    from anim.scene import Scene
 
 F64 = NDArray[np.float64]
 F32 = NDArray[np.float32]
