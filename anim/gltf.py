@@ -182,8 +182,7 @@ def _title(gf: GltfFile, clip: Clip) -> str:
 
 def _duration(clip: Clip, fps: float) -> float:
     """The clip's length: the last key time over its channels (at least one frame)."""
-    ends = [float(ch.times[-1]) for ch in clip.channels]
-    return max([*ends, 1.0 / fps])
+    return max(clip.end, 1.0 / fps)
 
 
 # --------------------------------------------------------------------------- info

@@ -57,6 +57,7 @@ class Clip:
     name: str  # "" when the file gives none
     channels: tuple[Channel, ...]
     unsupported: tuple[ChannelHeader, ...]  # weights channels: not supported, listed
+    end: float  # the last key time over every channel, unsupported ones included
 
 
 def animation_label(anim: dict[str, Any], index: int) -> str:
@@ -161,8 +162,13 @@ def read_clip(gf: GltfFile, index: int, nodes: list[NodeInfo]) -> Clip:
     headers = clip_headers(gf, index, nodes)
     channels = tuple(_decode(gf, h) for h in headers if h.path != "weights")
     unsupported = tuple(h for h in headers if h.path == "weights")
+    ends = [float(ch.times[-1]) for ch in channels]
+    for h in unsupported:
+        times = read_accessor(gf, h.sampler["input"], f"{h.where}: input")[:, 0]
+        _check_times(gf, times, h.where)
+        ends.append(float(times[-1]))
     name = anim.get("name") if isinstance(anim.get("name"), str) else ""
-    return Clip(index, str(name), channels, unsupported)
+    return Clip(index, str(name), channels, unsupported, max(ends, default=0.0))
 
 
 def _decode(gf: GltfFile, h: ChannelHeader) -> Channel:

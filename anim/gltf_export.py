@@ -59,6 +59,7 @@ _LEFT, _RIGHT, _KEEL = (-0.4, 0.06, -0.42), (-0.4, 0.06, 0.42), (-0.3, -0.09, 0.
 _FIN = ((-0.02, 0.0, 0.0), (-0.42, 0.0, 0.0), (-0.45, 0.34, 0.0))
 DART_TRIANGLES = ((_NOSE, _LEFT, _TAIL), (_NOSE, _TAIL, _RIGHT), (_NOSE, _KEEL, _TAIL), _FIN)
 DART_FRACTION = 0.06  # dart length as a fraction of the scene's bounding-box diagonal
+PROBE_TIMES = 17  # times at which a track alone must agree with the scene to stand in
 CHECK_FRACTIONS = (0.25, 0.5, 0.75)  # where baking checks each interval's cubic (τ)
 
 __all__ = ["ExportChannel", "ExportResult", "export_scene", "scene_channels"]
@@ -81,13 +82,15 @@ class ExportChannel:
 @dataclass(frozen=True)
 class ExportResult:
     path: Path
+    names: tuple[str, ...]  # object (= node) names, by object index
     channels: tuple[ExportChannel, ...]
     static: dict[int, dict[str, F64]]  # object index → rest T/R/S written on the node
 
     def summary(self) -> list[str]:
         """One line per channel: object, path, exact or baked, interpolation, keys."""
-        return [f"{c.object_index} {c.path}: {'exact' if c.exact else 'baked'} "
-                f"{c.interpolation}, {c.times.shape[0]} keys" for c in self.channels]
+        return [f'"{self.names[c.object_index]}" {c.path}: '
+                f"{'exact' if c.exact else 'baked'} {c.interpolation}, "
+                f"{c.times.shape[0]} keys" for c in self.channels]
 
 
 def export_scene(scene: Scene, path: str | Path, *, overwrite: bool = False,
@@ -102,7 +105,7 @@ def export_scene(scene: Scene, path: str | Path, *, overwrite: bool = False,
     doc, blob = build_document(scene, channels, static)
     data = glb_bytes(doc, blob) if out.suffix.lower() == ".glb" else gltf_bytes(doc, blob)
     write_atomic(out, data, overwrite)
-    return ExportResult(out, tuple(channels), static)
+    return ExportResult(out, tuple(scene.names), tuple(channels), static)
 
 
 # --------------------------------------------------------------------------- channels
@@ -116,6 +119,8 @@ def scene_channels(scene: Scene, fps: float | None = None
         raise SceneError(f"export fps must be > 0, got {fps}")
     channels: list[ExportChannel] = []
     static: dict[int, dict[str, F64]] = {}
+    probe_t = np.linspace(0.0, scene.duration, PROBE_TIMES)
+    probe = _Probe(probe_t, scene.evaluate_many(probe_t))
     for oi, track in enumerate(scene.objects):
         exact = {"translation": exact_translation(track, oi),
                  "rotation": exact_rotation(scene, track, oi)}
@@ -124,7 +129,8 @@ def scene_channels(scene: Scene, fps: float | None = None
             ch = exact.get(path)
             if ch is None:
                 if baker is None:
-                    baker = _Baker(_object_sampler(scene, oi), bake_times(scene, track, rate))
+                    baker = _Baker(_object_sampler(scene, oi, probe),
+                                   bake_times(scene, track, rate))
                 ch = baker.channel(oi, path)
             if ch is None:
                 continue
@@ -138,10 +144,10 @@ def scene_channels(scene: Scene, fps: float | None = None
 Sampler = Callable[[F64], dict[str, F64]]
 
 
-def _object_sampler(scene: Scene, oi: int) -> Sampler:
+def _object_sampler(scene: Scene, oi: int, probe: Any) -> Sampler:
     """times (T,) → {"translation": (T, 3), "rotation": (T, 4)[, "scale": (T, 3)]} of one
-    object in world space: the track alone when it has no parent (far cheaper than the
-    whole scene), else the scene's evaluation."""
+    object in world space: from the track alone where that agrees with the scene at the
+    probe times (far cheaper than evaluating the whole scene), else from the scene."""
     track = scene.objects[oi]
 
     def from_track(times: F64) -> dict[str, F64]:
@@ -149,13 +155,31 @@ def _object_sampler(scene: Scene, oi: int) -> Sampler:
         return _pose_fields(p.position, p.quaternion, getattr(p, "scale", None))
 
     def from_scene(times: F64) -> dict[str, F64]:
-        p = scene.evaluate_many(times)
-        scale = getattr(p, "scale", None)
-        return _pose_fields(p.positions[:, oi], p.quaternions[:, oi],
-                            None if scale is None else np.asarray(scale)[:, oi])
+        return _scene_fields(scene.evaluate_many(times), oi)
 
-    alone = getattr(track, "parent", None) is None and hasattr(track, "evaluate_many")
-    return from_track if alone else from_scene
+    if not hasattr(track, "evaluate_many") or getattr(track, "parent", None) is not None:
+        return from_scene
+    alone = from_track(probe.times)
+    for path, want in _scene_fields(probe.poses, oi).items():
+        got = alone.get(path)
+        if got is None or got.shape != want.shape or not np.allclose(got, want, atol=1e-12):
+            return from_scene
+    return from_track
+
+
+@dataclass(frozen=True)
+class _Probe:
+    """The whole scene evaluated once at a few times, to check per-track shortcuts."""
+
+    times: F64
+    poses: Any
+
+
+def _scene_fields(p: Any, oi: int) -> dict[str, F64]:
+    """One object's fields out of ScenePoses with a leading time axis."""
+    scale = getattr(p, "scale", None)
+    return _pose_fields(p.positions[:, oi], p.quaternions[:, oi],
+                        None if scale is None else np.asarray(scale)[:, oi])
 
 
 def _pose_fields(position: Any, quaternion: Any, scale: Any) -> dict[str, F64]:

@@ -166,6 +166,7 @@ def test_key_timed_linear_eased_tracks_export_exactly(tmp_path: Path, family: st
     tr, rot = by_path["translation"], by_path["rotation"]
     assert tr.exact and tr.interpolation == mode and tr.times.shape == (4,)
     assert rot.exact and rot.interpolation == "LINEAR" and rot.times.shape == (4,)
+    assert result.summary()[0] == f'"{family}" translation: exact {mode}, 4 keys'
     np.testing.assert_allclose(tr.values, [[0, 0, 0], [2, 1, 0], [3, -1, 1], [5, 0, 2]],
                                atol=1e-12)
     # exact: anywhere in between, not only near frames

@@ -146,6 +146,7 @@ def test_simple_morph_weights_are_reported_not_supported() -> None:
     assert any("morph weights not supported" in n for n in imp.notes)
     obj = objects(imp.data)["node0"]
     assert "weights" not in obj and len(obj["translation"]["times"]) == 1  # drawn at rest
+    assert imp.data["duration"] == 4.0  # the clip still lasts as long as its weights keys
     lines = info_lines(DATA / "SimpleMorph" / "glTF" / "SimpleMorph.gltf")
     assert any("weights" in ln and "not supported" in ln for ln in lines)
 
