@@ -24,7 +24,7 @@ from benchtools import best, fmt_time
 
 from anim.errors import AnimError
 from anim.gltf import import_gltf, load_gltf
-from anim.gltf_export import glb_bytes
+from anim.gltf_document import glb_bytes
 
 
 def write_clip(folder: Path, keys: int) -> tuple[Path, str]:
