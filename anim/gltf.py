@@ -45,10 +45,16 @@ SCENE_INTERPOLATION = {
 }
 IDENTITY = {"rotation": (0.0, 0.0, 0.0, 1.0), "scale": (1.0, 1.0, 1.0)}
 DEFAULT_FPS = 30.0
+# Required extensions: compressed buffer views hide the animation data itself; compressed
+# meshes only lose the mesh; quantised attributes are ordinary normalized accessors.
+UNREADABLE_EXTENSIONS = ("EXT_meshopt_compression", "KHR_meshopt_compression")
+MESH_ONLY_EXTENSIONS = ("KHR_draco_mesh_compression",)
+HARMLESS_EXTENSIONS = ("KHR_mesh_quantization", "KHR_materials_unlit", "KHR_texture_transform")
 
 __all__ = [
     "ClipInfo",
     "GltfImport",
+    "build_gltf",
     "gltf_info",
     "import_gltf",
     "info_lines",
@@ -84,13 +90,14 @@ def import_gltf(path: str | Path, animation: str | int | None = None,
                 fps: float = DEFAULT_FPS) -> GltfImport:
     """Scene data for one clip of a .gltf/.glb (`animation`: name or index, default first)."""
     gf = read_gltf_file(path)
+    notes = extension_notes(gf)
     nodes = read_nodes(gf)
     clip = read_clip(gf, pick_animation(gf, animation), nodes)
     by_node: dict[int, dict[str, Channel]] = {}
     for ch in clip.channels:
         by_node.setdefault(ch.node, {})[ch.path] = ch
-    notes = [f'node "{h.node_name}": morph weights not supported (drawn at rest)'
-             for h in clip.unsupported]
+    notes += [f'node "{h.node_name}": morph weights not supported (drawn at rest)'
+              for h in clip.unsupported]
     animated = set(by_node) | {h.node for h in clip.unsupported if h.node is not None}
     included = _with_ancestors(animated, nodes)
     meshes: dict[str, NodeMesh] = {}
@@ -99,35 +106,51 @@ def import_gltf(path: str | Path, animation: str | int | None = None,
         mesh = read_mesh(gf, node.mesh) if node.mesh is not None else None
         if mesh is not None:
             meshes[node.name] = mesh
-            if mesh.morph_targets and node.index not in by_node:
-                log.info("%s: node %r has morph targets; drawn at rest", gf.where, node.name)
         if isinstance(gf.items("nodes")[node.index].get("skin"), int):
             notes.append(f'node "{node.name}": skinning not supported (drawn rigid)')
         objects.append(_object(node, nodes, by_node.get(node.index, {}), mesh))
     for note in notes:
         log.warning("%s: %s", gf.where, note)
-    data = {
-        "title": _title(gf, clip),
-        "fps": float(fps),
-        "duration": _duration(clip, fps),
-        "objects": objects,
-    }
+    data = {"title": _title(gf, clip), "fps": float(fps), "duration": _duration(clip, fps),
+            "objects": objects}
     return GltfImport(data, meshes, {n.name: n.index for n in included}, clip.index,
                       clip.name, tuple(notes))
 
 
 def load_gltf(path: str | Path, animation: str | int | None = None,
               fps: float = DEFAULT_FPS) -> Scene:
-    """The built `Scene` of one clip (parse_scene + build_scene on the imported data).
+    """The built `Scene` of one clip (import_gltf, then build_gltf)."""
+    return build_gltf(import_gltf(path, animation, fps), path)
 
-    Imported lazily: `anim.scene` may itself hand .gltf/.glb paths to this module.
+
+def build_gltf(imported: GltfImport, path: str | Path) -> Scene:
+    """The `Scene` of imported scene data, through the ordinary parse_scene + build_scene.
+
+    Keep the `GltfImport` for its meshes and notes (a viewer draws both). Imported lazily:
+    `anim.scene` may itself hand .gltf/.glb paths to this module.
     """
     from anim.scene import build_scene
     from anim.scene_schema import parse_scene
 
-    imported = import_gltf(path, animation, fps)
     spec = parse_scene(imported.data, str(path), Path(path))
     return build_scene(spec, str(path))
+
+
+def extension_notes(gf: GltfFile) -> list[str]:
+    """Notes on required extensions; those that hide animation data are refused outright."""
+    required = gf.doc.get("extensionsRequired", [])
+    if not isinstance(required, list):
+        raise gf.fail("extensionsRequired must be an array of names")
+    notes = []
+    for name in required:
+        if name in UNREADABLE_EXTENSIONS:
+            raise gf.fail(f"requires extension {name!r}, which inbetween cannot read "
+                          "(compressed buffer data); decompress the file first")
+        if name in MESH_ONLY_EXTENSIONS:
+            notes.append(f"extension {name!r}: compressed meshes not supported (drawn as darts)")
+        elif name not in HARMLESS_EXTENSIONS:
+            notes.append(f"extension {name!r} is required but not supported (ignored)")
+    return notes
 
 
 def _with_ancestors(animated: set[int], nodes: list[NodeInfo]) -> list[NodeInfo]:

@@ -3,7 +3,7 @@
 For the viewer: each node with a mesh gets its triangles (n, 3, 3) in the node's local frame
 (positions as stored; drawing applies the node's animated world transform) and the base
 colour factor of each triangle's material (n, 4). Triangle strips and fans are unrolled;
-points and lines are skipped (they have no faces to shade).
+points, lines and Draco-compressed primitives are skipped (nothing to shade or read).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from anim.gltf_io import GltfFile
 F64 = NDArray[np.float64]
 TRIANGLES, STRIP, FAN = 4, 5, 6
 WHITE = (1.0, 1.0, 1.0, 1.0)
+COMPRESSED = "KHR_draco_mesh_compression"  # its attributes have no readable data: skipped
 
 __all__ = ["NodeMesh", "read_mesh"]
 
@@ -79,8 +80,9 @@ def base_color(gf: GltfFile, material: Any) -> tuple[float, float, float, float]
 def _primitive_triangles(gf: GltfFile, prim: dict[str, Any], label: str) -> F64:
     mode = prim.get("mode", TRIANGLES)
     attrs = prim.get("attributes", {})
+    compressed = COMPRESSED in (prim.get("extensions") or {})
     if mode not in (TRIANGLES, STRIP, FAN) or not isinstance(attrs, dict) \
-            or "POSITION" not in attrs:
+            or "POSITION" not in attrs or compressed:
         return np.zeros((0, 3, 3))
     pos = read_accessor(gf, attrs["POSITION"], f"{label}.attributes.POSITION")
     if pos.shape[1] != 3:

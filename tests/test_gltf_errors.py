@@ -190,3 +190,17 @@ def test_relative_buffers_in_subfolders_and_percent_encoding_work(tmp_path: Path
     doc["buffers"][0]["uri"] = "my%20data/clip.bin"
     path.write_text(json.dumps(doc))
     assert len(import_gltf(path).data["objects"]) == 1
+
+
+def test_compressed_buffer_extensions_are_refused(tmp_path: Path) -> None:
+    b = simple_clip()
+    b.doc["extensionsUsed"] = b.doc["extensionsRequired"] = ["EXT_meshopt_compression"]
+    refused(b.write(tmp_path / "mo.gltf", "embedded"),
+            "requires extension 'EXT_meshopt_compression', which inbetween cannot read")
+
+
+def test_draco_meshes_are_skipped_with_a_note(tmp_path: Path) -> None:
+    b = simple_clip()
+    b.doc["extensionsUsed"] = b.doc["extensionsRequired"] = ["KHR_draco_mesh_compression"]
+    imp = import_gltf(b.write(tmp_path / "d.gltf", "embedded"))
+    assert any("compressed meshes not supported" in n for n in imp.notes)

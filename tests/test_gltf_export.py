@@ -224,3 +224,16 @@ def test_baking_rate_follows_fps(tmp_path: Path) -> None:
     slow = export_scene(scene, tmp_path / "a.glb", fps=10).channels[0].times.shape[0]
     fast = export_scene(scene, tmp_path / "b.glb", fps=60).channels[0].times.shape[0]
     assert fast > slow >= 10 * scene.duration
+
+
+def test_a_failed_write_leaves_nothing_behind(tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    scene = load_scene(scene_path("bouncing_ball.toml"))
+
+    def full_disk(*_: object) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "link", full_disk)
+    with pytest.raises(SceneError, match="cannot write: No space left on device"):
+        export_scene(scene, tmp_path / "x.glb")
+    assert list(tmp_path.iterdir()) == []
