@@ -121,3 +121,22 @@ def test_the_oracle_reproduces_the_stored_keys() -> None:
                             v = v / np.linalg.norm(v)
                         np.testing.assert_allclose(got, v, atol=1e-12)
     assert len(doc["animations"]) == len(CLIPS)
+
+
+@needs_engine
+@pytest.mark.parametrize("clip", CLIPS)
+def test_imported_clips_export_and_come_back_within_the_bound(tmp_path: Path, clip: str) -> None:
+    """glTF → scene → glTF: STEP jumps, slerp and cubic channels all survive the bake."""
+    scene = load_gltf(INTERP, clip)
+    out = export_scene(scene, tmp_path / "again.glb").path
+    back = import_gltf(out).data["objects"]
+    times = np.concatenate([scene.frame_times(), scene.frame_times() + 0.37 / scene.fps])
+    poses = scene.evaluate_many(times)
+    for oi, name in enumerate(scene.names):
+        obj = next(o for o in back if o["name"] == name)
+        for ti, t in enumerate(times):
+            m = world_matrix([obj], name, float(t))
+            np.testing.assert_allclose(m[:3, 3], poses.positions[ti, oi], atol=1e-3)
+            q = quat_of(m)
+            want = poses.quaternions[ti, oi]
+            assert min(np.abs(q - want).max(), np.abs(q + want).max()) < 1e-3, (name, t)

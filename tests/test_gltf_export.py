@@ -5,8 +5,8 @@ channels, against the scene's own evaluation — at frame times (equal to float3
 and between frames (within 1e-3, the issue's bound).
 
 The validator is the npm package `gltf-validator`, found in $GLTF_VALIDATOR_DIR or
-~/.cache/inbetween/npm (installed there with `npm install --prefix DIR gltf-validator` when
-npm is available); without node/npm these tests skip and say so.
+~/.cache/inbetween/npm (installed there with `npm install --prefix DIR gltf-validator@...`
+when npm is available); without node/npm these tests skip and say so.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ validator.validateBytes(new Uint8Array(fs.readFileSync(file)),
   .then((r) => console.log(JSON.stringify(r.issues)))
   .catch((e) => { console.error(String(e)); process.exit(3); });
 """
+VALIDATOR_PACKAGE = "gltf-validator@2.0.0-dev.3.10"  # the Khronos release this was checked with
 SCENES = ("lecture.toml", "bouncing_ball.toml", "catmull_rom_cusp.toml", "slerp_vs_squad.toml",
           "nurbs_circle.toml")
 FRAME_TOL = 2e-5  # float32 storage of values up to ~100 units
@@ -60,7 +61,7 @@ def validate(tmp_path_factory: pytest.TempPathFactory) -> Any:
         npm = shutil.which("npm")
         if npm is None:
             pytest.skip(f"gltf-validator is not in {folder} and npm is not installed")
-        done = subprocess.run([npm, "install", "--prefix", str(folder), "gltf-validator"],
+        done = subprocess.run([npm, "install", "--prefix", str(folder), VALIDATOR_PACKAGE],
                               capture_output=True, text=True, timeout=300, check=False)
         if done.returncode != 0 or not package.is_dir():
             pytest.skip(f"npm could not install gltf-validator: {done.stderr.strip()[-300:]}")
