@@ -42,7 +42,7 @@ class ExportChannel:
 
     object_index: int
     path: str  # translation | rotation | scale
-    interpolation: str  # LINEAR | CUBICSPLINE
+    interpolation: str  # LINEAR | STEP | CUBICSPLINE
     times: F64
     values: F64
     in_tangents: F64 | None = None

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import base64
 import struct
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pygltflib as gl
@@ -16,9 +17,6 @@ from numpy.typing import NDArray
 
 from anim.gltf_bake import ExportChannel
 from anim.gltf_io import CHUNK_BIN, CHUNK_JSON, GLB_HEADER, GLB_MAGIC
-
-if TYPE_CHECKING:
-    from anim.scene import Scene
 
 F64 = NDArray[np.float64]
 F32 = NDArray[np.float32]
@@ -29,7 +27,8 @@ _FIN = ((-0.02, 0.0, 0.0), (-0.42, 0.0, 0.0), (-0.45, 0.34, 0.0))
 DART_TRIANGLES = ((_NOSE, _LEFT, _TAIL), (_NOSE, _TAIL, _RIGHT), (_NOSE, _KEEL, _TAIL), _FIN)
 DART_FRACTION = 0.06  # dart length as a fraction of the scene's bounding-box diagonal
 
-__all__ = ["build_document", "dart_geometry", "glb_bytes", "gltf_bytes"]
+__all__ = ["ExportNode", "build_document", "dart_geometry", "dart_size", "glb_bytes",
+           "gltf_bytes"]
 
 
 class _Buffer:
@@ -69,36 +68,48 @@ def dart_geometry(size: float) -> tuple[F64, F64]:
     return (tri * size).reshape(-1, 3), np.repeat(n, 3, axis=0)
 
 
-def build_document(scene: Scene, channels: list[ExportChannel],
-                   static: dict[int, dict[str, F64]]) -> tuple[gl.GLTF2, bytes]:
+@dataclass(frozen=True)
+class ExportNode:
+    """One exported object: node name, dart colour (linear RGB 0..1)."""
+
+    name: str
+    color: tuple[float, float, float]
+
+
+def dart_size(lo: F64, hi: F64) -> float:
+    """Dart length for a scene spanning the box lo..hi (a fraction of its diagonal)."""
+    return max(float(np.linalg.norm(np.asarray(hi) - np.asarray(lo))) * DART_FRACTION, 1e-3)
+
+
+def build_document(nodes: Sequence[ExportNode], title: str, size: float,
+                   channels: Sequence[ExportChannel], static: dict[int, dict[str, F64]]
+                   ) -> tuple[gl.GLTF2, bytes]:
     """The glTF document (pygltflib) and its single binary buffer."""
     doc = gl.GLTF2(asset=gl.Asset(version="2.0", generator="inbetween"), scene=0)
     buf = _Buffer(doc)
-    lo, hi = scene.bounds()
-    size = max(float(np.linalg.norm(hi - lo)) * DART_FRACTION, 1e-3)
     pos, nrm = dart_geometry(size)
     pos_acc = buf.add(pos, gl.VEC3, gl.ARRAY_BUFFER, bounds=True)
     nrm_acc = buf.add(nrm, gl.VEC3, gl.ARRAY_BUFFER)
-    for oi, track in enumerate(scene.objects):
-        color = [float(c) for c in track.color] + [1.0]
+    for oi, node in enumerate(nodes):
+        color = [float(c) for c in node.color] + [1.0]
         doc.materials.append(gl.Material(
-            name=track.name, doubleSided=True,
+            name=node.name, doubleSided=True,
             pbrMetallicRoughness=gl.PbrMetallicRoughness(
                 baseColorFactor=color, metallicFactor=0.0, roughnessFactor=0.7)))
-        doc.meshes.append(gl.Mesh(name=f"{track.name} dart", primitives=[gl.Primitive(
+        doc.meshes.append(gl.Mesh(name=f"{node.name} dart", primitives=[gl.Primitive(
             attributes=gl.Attributes(POSITION=pos_acc, NORMAL=nrm_acc), material=oi)]))
         rest = static.get(oi, {})
-        doc.nodes.append(gl.Node(name=track.name, mesh=oi, **{
+        doc.nodes.append(gl.Node(name=node.name, mesh=oi, **{
             k: [float(x) for x in v] for k, v in rest.items()}))
-    doc.scenes.append(gl.Scene(name=scene.title, nodes=list(range(len(scene.objects)))))
+    doc.scenes.append(gl.Scene(name=title, nodes=list(range(len(nodes)))))
     if channels:
-        doc.animations.append(_animation(scene, channels, buf))
+        doc.animations.append(_animation(title, channels, buf))
     doc.buffers.append(gl.Buffer(byteLength=buf.length))
     return doc, buf.blob()
 
 
-def _animation(scene: Scene, channels: list[ExportChannel], buf: _Buffer) -> gl.Animation:
-    anim = gl.Animation(name=scene.title)
+def _animation(title: str, channels: Sequence[ExportChannel], buf: _Buffer) -> gl.Animation:
+    anim = gl.Animation(name=title)
     inputs: dict[bytes, int] = {}  # baked channels share one time accessor
     for ch in channels:
         key = ch.times.astype("<f4").tobytes()

@@ -4,11 +4,14 @@ A track with `keys` timing, linear easing, `once` loop, an open path and no pare
 exactly: family `linear` → LINEAR on the key positions; Hermite / Catmull-Rom / Bézier →
 CUBICSPLINE (each segment is a cubic in τ = (t − t_k)/t_d; tangents per second = dP/du ÷ t_d,
 read from the curve's own coefficient table, left and right of every key); slerp key
-rotations → LINEAR. Anything else returns None and is baked (anim.gltf_bake).
+rotations → LINEAR. A per-channel object in scene data (translation / rotation / scale
+tables with step, linear, slerp or cubicspline keys) maps to its own channels exactly.
+Anything else returns None and is baked (anim.gltf_bake).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -22,7 +25,7 @@ if TYPE_CHECKING:
 F64 = NDArray[np.float64]
 EXACT_FAMILIES = ("linear", "hermite", "catmull-rom", "bezier")
 
-__all__ = ["exact_rotation", "exact_translation"]
+__all__ = ["exact_from_data", "exact_rotation", "exact_translation"]
 
 
 def _is_linear_keys(track: Any) -> bool:
@@ -79,3 +82,36 @@ def exact_rotation(scene: Scene, track: Any, oi: int) -> ExportChannel | None:
     times = np.asarray(track.key_times, dtype=np.float64) / track.rate
     q = np.asarray(scene.evaluate_many(times).quaternions[:, oi], dtype=np.float64)
     return ExportChannel(oi, "rotation", "LINEAR", times, align_quaternions(q), exact=True)
+
+
+# Scene-data channel interpolation → glTF sampler interpolation (the same math, 1:1).
+CHANNEL_MODES = {"linear": "LINEAR", "slerp": "LINEAR", "step": "STEP",
+                 "cubicspline": "CUBICSPLINE"}
+# Object fields that change how a channel's own keys play (or where it sits): when any is
+# given with a non-neutral value, the object is baked instead.
+NEUTRAL_FIELDS = {"loop": "once", "rate": 1.0}
+RETIMING_FIELDS = ("keys", "parent", "timing", "ease", "closed", "period")
+
+
+def exact_from_data(obj: Mapping[str, Any], oi: int) -> dict[str, ExportChannel] | None:
+    """Exact glTF channels of a per-channel scene-data object (e.g. one `anim.gltf` made),
+    or None when its motion is more than its channels (keys form, a parent, loop, rate,
+    easing, a spline-family channel): then it is baked."""
+    if any(f in obj for f in RETIMING_FIELDS) or any(
+            f in obj and obj[f] != v for f, v in NEUTRAL_FIELDS.items()):
+        return None
+    out: dict[str, ExportChannel] = {}
+    for path in ("translation", "rotation", "scale"):
+        ch = obj.get(path)
+        if ch is None:
+            continue
+        mode = CHANNEL_MODES.get(ch.get("interpolation", "linear"))
+        times = np.asarray(ch.get("times"), dtype=np.float64).reshape(-1)
+        if mode is None or times.size == 0 or times[0] < 0:
+            return None
+        values = np.asarray(ch["values"], dtype=np.float64)
+        tangents = [np.asarray(ch[k], dtype=np.float64) if mode == "CUBICSPLINE" else None
+                    for k in ("in_tangents", "out_tangents")]
+        out[path] = ExportChannel(oi, path, mode, times, values, tangents[0], tangents[1],
+                                  exact=True)
+    return out

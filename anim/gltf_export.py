@@ -17,6 +17,9 @@ right → out-tangent, so a kink at a key stays sharp): playback between samples
 second-order one-sided differences inside each sample interval (step `DERIVATIVE_STEP`,
 error ~1e-8).
 
+`export_data` writes per-channel scene data (what anim.gltf imports) without building a
+Scene, every channel exact: glTF → scene data → glTF is lossless.
+
 Modules: anim.gltf_exact (the exact mappings), anim.gltf_bake (sampling and refinement),
 anim.gltf_document (nodes, dart mesh, buffer, .gltf/.glb bytes); this one decides per channel
 and writes. The file is written atomically (temporary file + rename) and never over an existing file
@@ -27,25 +30,27 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from anim.errors import SceneError
 from anim.gltf_bake import Baker, ExportChannel, Probe, bake_times, object_sampler
-from anim.gltf_document import build_document, glb_bytes, gltf_bytes
-from anim.gltf_exact import exact_rotation, exact_translation
+from anim.gltf_document import ExportNode, build_document, dart_size, glb_bytes, gltf_bytes
+from anim.gltf_exact import exact_from_data, exact_rotation, exact_translation
 from anim.gltf_io import GLTF_SUFFIXES
+from anim.scene_schema import PALETTE, check_option
 
 if TYPE_CHECKING:
     from anim.scene import Scene
 
 F64 = NDArray[np.float64]
 
-__all__ = ["ExportChannel", "ExportResult", "export_scene", "scene_channels"]
+__all__ = ["ExportChannel", "ExportResult", "export_data", "export_scene", "scene_channels"]
 
 
 @dataclass(frozen=True)
@@ -63,36 +68,109 @@ class ExportResult:
 
 
 def export_scene(scene: Scene, path: str | Path, *, overwrite: bool = False,
-                 fps: float | None = None) -> ExportResult:
-    """Write `scene` to `path` (.gltf or .glb); `fps` sets the baking rate (default scene's)."""
+                 fps: float | None = None, data: Mapping[str, Any] | None = None
+                 ) -> ExportResult:
+    """Write `scene` to `path` (.gltf or .glb); `fps` sets the baking rate (default scene's).
+
+    `data`: the scene data the scene was built from, unchanged (e.g. `import_gltf(...).data`);
+    its per-channel objects then export as their own channels, exactly, instead of baked.
+    """
+    out = _destination(path, overwrite)
+    channels, static = scene_channels(scene, fps, data)
+    nodes = [ExportNode(o.name, _rgb(o.color)) for o in scene.objects]
+    lo, hi = scene.bounds()
+    _write(out, build_document(nodes, scene.title, dart_size(lo, hi), channels, static),
+           overwrite)
+    return ExportResult(out, tuple(scene.names), tuple(channels), static)
+
+
+def export_data(data: Mapping[str, Any], path: str | Path, *, overwrite: bool = False
+                ) -> ExportResult:
+    """Write per-channel scene data straight to glTF, every channel exact (no Scene built).
+
+    Every object must be channels only (no keys, parent, loop, rate or easing), as
+    `anim.gltf.import_gltf` makes them: glTF → scene data → glTF is lossless.
+    """
+    out = _destination(path, overwrite)
+    objs = data.get("objects")
+    if not isinstance(objs, list | tuple) or not objs:
+        raise SceneError(f"{out}: scene data needs a non-empty 'objects' list")
+    nodes: list[ExportNode] = []
+    channels: list[ExportChannel] = []
+    static: dict[int, dict[str, F64]] = {}
+    for oi, obj in enumerate(objs):
+        name = str(obj.get("name", f"object {oi}"))
+        exact = exact_from_data(obj, oi)
+        if exact is None:
+            raise SceneError(f'{out}: object "{name}" is more than its channels (keys, parent, '
+                             "loop, rate or easing): export the built scene instead")
+        _collect(exact.values(), channels, static)
+        try:
+            color = check_option("color", obj["color"], name, SceneError) if "color" in obj \
+                else PALETTE[oi % len(PALETTE)]
+        except SceneError as exc:
+            raise SceneError(f"{out}: {exc}") from None
+        nodes.append(ExportNode(name, _rgb(color)))
+    if len({n.name for n in nodes}) != len(nodes):
+        raise SceneError(f"{out}: object names must be unique")
+    title = str(data.get("title", out.stem))
+    _write(out, build_document(nodes, title, _data_dart_size(channels), channels, static),
+           overwrite)
+    return ExportResult(out, tuple(n.name for n in nodes), tuple(channels), static)
+
+
+def _destination(path: str | Path, overwrite: bool) -> Path:
     out = Path(path)
     if out.suffix.lower() not in GLTF_SUFFIXES:
         raise SceneError(f"{out}: export needs a .gltf or .glb file name")
     if out.exists() and not overwrite:
         raise SceneError(f"{out}: already exists; pass overwrite (--force) to replace it")
-    channels, static = scene_channels(scene, fps)
-    doc, blob = build_document(scene, channels, static)
-    data = glb_bytes(doc, blob) if out.suffix.lower() == ".glb" else gltf_bytes(doc, blob)
-    write_atomic(out, data, overwrite)
-    return ExportResult(out, tuple(scene.names), tuple(channels), static)
+    return out
+
+
+def _write(out: Path, document: tuple[Any, bytes], overwrite: bool) -> None:
+    doc, blob = document
+    raw = glb_bytes(doc, blob) if out.suffix.lower() == ".glb" else gltf_bytes(doc, blob)
+    write_atomic(out, raw, overwrite)
+
+
+def _rgb(color: Any) -> tuple[float, float, float]:
+    r, g, b = (float(c) for c in color)
+    return (r, g, b)
+
+
+def _data_dart_size(channels: list[ExportChannel]) -> float:
+    points = [c.values for c in channels if c.path == "translation"]
+    if not points:
+        return dart_size(np.zeros(3), np.ones(3))
+    allp = np.vstack(points)
+    return dart_size(allp.min(axis=0), allp.max(axis=0))
 
 
 # --------------------------------------------------------------------------- channels
 
 
-def scene_channels(scene: Scene, fps: float | None = None
+def scene_channels(scene: Scene, fps: float | None = None,
+                   data: Mapping[str, Any] | None = None
                    ) -> tuple[list[ExportChannel], dict[int, dict[str, F64]]]:
     """Exact or baked channels for every object, and the constant parts as rest values."""
     rate = float(fps) if fps is not None else scene.fps
     if not rate > 0:
         raise SceneError(f"export fps must be > 0, got {fps}")
+    by_name = {o.get("name"): o for o in (data or {}).get("objects", [])}
     channels: list[ExportChannel] = []
     static: dict[int, dict[str, F64]] = {}
     probe = Probe.of(scene)
     for oi, track in enumerate(scene.objects):
+        given = by_name.get(track.name)
+        from_data = exact_from_data(given, oi) if given is not None else None
+        if from_data is not None:
+            _collect(from_data.values(), channels, static)
+            continue
         exact = {"translation": exact_translation(track, oi),
                  "rotation": exact_rotation(scene, track, oi)}
         baker: Baker | None = None
+        found: list[ExportChannel] = []
         for path in ("translation", "rotation", "scale"):
             ch = exact.get(path)
             if ch is None:
@@ -100,13 +178,20 @@ def scene_channels(scene: Scene, fps: float | None = None
                     baker = Baker(object_sampler(scene, oi, probe),
                                   bake_times(scene, track, rate))
                 ch = baker.channel(oi, path)
-            if ch is None:
-                continue
-            if ch.times.shape[0] == 1:
-                static.setdefault(oi, {})[path] = ch.values[0]
-            else:
-                channels.append(ch)
+            if ch is not None:
+                found.append(ch)
+        _collect(found, channels, static)
     return channels, static
+
+
+def _collect(found: Iterable[ExportChannel], channels: list[ExportChannel],
+             static: dict[int, dict[str, F64]]) -> None:
+    """One-key channels become the node's rest value; the others are animated."""
+    for ch in found:
+        if ch.times.shape[0] == 1:
+            static.setdefault(ch.object_index, {})[ch.path] = ch.values[0]
+        else:
+            channels.append(ch)
 
 
 def write_atomic(path: Path, data: bytes, overwrite: bool) -> None:

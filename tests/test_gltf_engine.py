@@ -140,3 +140,12 @@ def test_imported_clips_export_and_come_back_within_the_bound(tmp_path: Path, cl
             q = quat_of(m)
             want = poses.quaternions[ti, oi]
             assert min(np.abs(q - want).max(), np.abs(q + want).max()) < 1e-3, (name, t)
+
+
+@needs_engine
+def test_exporting_an_imported_scene_with_its_data_is_exact(tmp_path: Path) -> None:
+    imp = import_gltf(INTERP, "Step Translation")
+    scene = load_gltf(INTERP, "Step Translation")
+    result = export_scene(scene, tmp_path / "x.glb", data=imp.data)
+    assert result.channels and all(c.exact for c in result.channels)
+    assert [c.interpolation for c in result.channels] == ["STEP"]

@@ -238,3 +238,47 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path: Path,
     with pytest.raises(SceneError, match="cannot write: No space left on device"):
         export_scene(scene, tmp_path / "x.glb")
     assert list(tmp_path.iterdir()) == []
+
+
+INTERP = Path(__file__).parent / "data" / "gltf" / "InterpolationTest" / "glTF-Binary" / \
+    "InterpolationTest.glb"
+CLIPS = ("Step Scale", "Linear Scale", "CubicSpline Scale", "Step Rotation",
+         "CubicSpline Rotation", "Linear Rotation", "Step Translation",
+         "CubicSpline Translation", "Linear Translation")
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_gltf_to_scene_data_to_gltf_is_lossless(tmp_path: Path, clip: str) -> None:
+    from anim.gltf_export import export_data
+
+    data = import_gltf(INTERP, clip).data
+    out = export_data(data, tmp_path / "again.gltf").path
+    back = {o["name"]: o for o in import_gltf(out).data["objects"]}
+    for obj in data["objects"]:
+        for path in ("translation", "rotation", "scale"):
+            if path not in obj:
+                assert path not in back[obj["name"]]
+                continue
+            a, b = obj[path], back[obj["name"]][path]
+            assert a["interpolation"] == b["interpolation"], (clip, path)
+            for key in ("times", "values", "in_tangents", "out_tangents"):
+                if key in a:
+                    np.testing.assert_array_equal(a[key], b[key], err_msg=f"{clip} {key}")
+
+
+@pytest.mark.parametrize("clip", ["Step Rotation", "CubicSpline Translation"])
+def test_lossless_exports_pass_the_validator(tmp_path: Path, validate: Any, clip: str) -> None:
+    from anim.gltf_export import export_data
+
+    out = export_data(import_gltf(INTERP, clip).data, tmp_path / "v.glb").path
+    issues = validate(out)
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+
+
+def test_data_with_parents_must_be_baked_from_a_scene(tmp_path: Path) -> None:
+    from anim.gltf_export import export_data
+
+    box = Path(__file__).parent / "data" / "gltf" / "BoxAnimated" / "glTF" / "BoxAnimated.gltf"
+    with pytest.raises(SceneError, match='object "node1" is more than its channels'):
+        export_data(import_gltf(box).data, tmp_path / "b.glb")
+    assert list(tmp_path.iterdir()) == []
