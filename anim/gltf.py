@@ -43,7 +43,6 @@ SCENE_INTERPOLATION = {
     ("translation", "LINEAR"): "linear", ("scale", "LINEAR"): "linear",
     ("rotation", "LINEAR"): "slerp",
 }
-IDENTITY = {"rotation": (0.0, 0.0, 0.0, 1.0), "scale": (1.0, 1.0, 1.0)}
 DEFAULT_FPS = 30.0
 # Required extensions: compressed buffer views hide the animation data itself; compressed
 # meshes only lose the mesh; quantised attributes are ordinary normalized accessors.
@@ -180,12 +179,19 @@ def _object(node: NodeInfo, nodes: list[NodeInfo], channels: dict[str, Channel],
     for path in ("translation", "rotation", "scale"):
         if path in channels:
             obj[path] = channel_data(channels[path])
-        elif path == "translation" or not np.allclose(rest[path], IDENTITY[path], atol=0.0):
+        elif path == "translation" or not _is_identity(path, rest[path]):
             obj[path] = {"times": np.zeros(1), "values": rest[path][None, :].copy(),
                          "interpolation": "step"}
     if mesh is not None:
         obj["color"] = list(mesh.base_color[:3])
     return obj
+
+
+def _is_identity(path: str, value: np.ndarray) -> bool:
+    """Identity rotation (either sign: −w is the same rotation) or unit scale."""
+    if path == "rotation":
+        return bool(np.all(value[:3] == 0.0) and abs(value[3]) == 1.0)
+    return bool(np.all(value == 1.0))
 
 
 def channel_data(ch: Channel) -> dict[str, Any]:
