@@ -99,6 +99,19 @@ def import_gltf(path: str | Path, animation: str | int | None = None,
               for h in clip.unsupported]
     animated = set(by_node) | {h.node for h in clip.unsupported if h.node is not None}
     included = _with_ancestors(animated, nodes)
+    objects, meshes = _objects(gf, included, nodes, by_node, notes)
+    for note in notes:
+        log.warning("%s: %s", gf.where, note)
+    data = {"title": _title(gf, clip), "fps": float(fps), "duration": _duration(clip, fps),
+            "objects": objects}
+    return GltfImport(data, meshes, {n.name: n.index for n in included}, clip.index,
+                      clip.name, tuple(notes))
+
+
+def _objects(gf: GltfFile, included: list[NodeInfo], nodes: list[NodeInfo],
+             by_node: dict[int, dict[str, Channel]], notes: list[str]
+             ) -> tuple[list[dict[str, Any]], dict[str, NodeMesh]]:
+    """Scene-data objects and rigid meshes of the included nodes (skins noted in `notes`)."""
     meshes: dict[str, NodeMesh] = {}
     objects = []
     for node in included:
@@ -108,12 +121,7 @@ def import_gltf(path: str | Path, animation: str | int | None = None,
         if isinstance(gf.items("nodes")[node.index].get("skin"), int):
             notes.append(f'node "{node.name}": skinning not supported (drawn rigid)')
         objects.append(_object(node, nodes, by_node.get(node.index, {}), mesh))
-    for note in notes:
-        log.warning("%s: %s", gf.where, note)
-    data = {"title": _title(gf, clip), "fps": float(fps), "duration": _duration(clip, fps),
-            "objects": objects}
-    return GltfImport(data, meshes, {n.name: n.index for n in included}, clip.index,
-                      clip.name, tuple(notes))
+    return objects, meshes
 
 
 def load_gltf(path: str | Path, animation: str | int | None = None,
