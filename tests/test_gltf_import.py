@@ -199,3 +199,28 @@ def test_matrix_nodes_are_decomposed_into_rest_trs(tmp_path: Path) -> None:
 
 def test_is_gltf_path() -> None:
     assert is_gltf_path("a/b.GLB") and is_gltf_path("x.gltf") and not is_gltf_path("x.toml")
+
+
+@pytest.mark.parametrize("mode, want", [
+    (4, [(0, 1, 2), (3, 4, 5)]),  # triangles
+    # strip, glTF 2.0 §3.7.2.1: triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2})
+    (5, [(0, 1, 2), (1, 3, 2), (2, 3, 4), (3, 5, 4)]),
+    (6, [(0, 1, 2), (0, 2, 3), (0, 3, 4), (0, 4, 5)]),  # fan around vertex 0
+])
+def test_mesh_primitives_become_triangle_soups(tmp_path: Path, mode: int,
+                                               want: list[tuple[int, int, int]]) -> None:
+    from gltf_build import UBYTE, GltfBuilder
+
+    b = GltfBuilder()
+    verts = np.array([[i, i * i, -i] for i in range(6)], dtype=np.float64)
+    b.doc["meshes"] = [{"primitives": [{"attributes": {"POSITION": b.accessor(verts)},
+                                        "indices": b.accessor(np.arange(6)[:, None], UBYTE),
+                                        "mode": mode, "material": 0}]}]
+    b.doc["materials"] = [{"pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.4, 0.6, 1]}}]
+    b.node(name="M", mesh=0)
+    b.channel(0, "translation", [0.0, 1.0], [[0, 0, 0], [1, 0, 0]])
+    imp = import_gltf(b.write(tmp_path / "m.glb", "glb"))
+    mesh = imp.meshes["M"]
+    np.testing.assert_array_equal(mesh.triangles, verts[np.array(want)])
+    np.testing.assert_allclose(mesh.colors, [[0.2, 0.4, 0.6, 1]] * len(want), atol=1e-7)
+    np.testing.assert_allclose(imp.data["objects"][0]["color"], [0.2, 0.4, 0.6])
