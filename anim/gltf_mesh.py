@@ -106,6 +106,6 @@ def _triangle_corners(idx: NDArray[np.int64], mode: int) -> NDArray[np.int64]:
     k = np.arange(max(idx.size - 2, 0))
     if mode == FAN:
         return np.stack([np.full_like(k, idx[0]), idx[k + 1], idx[k + 2]], axis=1)
-    # glTF 2.0 §3.7.2.1: strip triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}), keeping winding
+    # glTF 2.0 spec, primitive topology: strip triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2})
     odd = k % 2
     return np.stack([idx[k], idx[k + 1 + odd], idx[k + 2 - odd]], axis=1)

@@ -203,7 +203,7 @@ def test_is_gltf_path() -> None:
 
 @pytest.mark.parametrize("mode, want", [
     (4, [(0, 1, 2), (3, 4, 5)]),  # triangles
-    # strip, glTF 2.0 §3.7.2.1: triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2})
+    # strip, glTF 2.0 spec (primitive topology): triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2})
     (5, [(0, 1, 2), (1, 3, 2), (2, 3, 4), (3, 5, 4)]),
     (6, [(0, 1, 2), (0, 2, 3), (0, 3, 4), (0, 4, 5)]),  # fan around vertex 0
 ])
