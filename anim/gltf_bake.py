@@ -9,7 +9,7 @@ misses the object by more than `BAKE_TOLERANCE` at τ = ¼, ½ or ¾.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -32,8 +32,8 @@ F64 = NDArray[np.float64]
 PROBE_TIMES = 17  # times at which a track alone must agree with the scene to stand in
 CHECK_FRACTIONS = (0.25, 0.5, 0.75)  # where baking checks each interval's cubic (τ)
 
-__all__ = ["Baker", "ExportChannel", "Probe", "align_quaternions", "bake_times", "f32_times",
-           "object_sampler"]
+__all__ = ["Baker", "ExportChannel", "Probe", "align_quaternions", "bake_times",
+           "data_key_times", "f32_times", "object_sampler"]
 
 
 @dataclass(frozen=True)
@@ -117,12 +117,14 @@ def align_quaternions(q: F64) -> F64:
     return q * signs[:, None]
 
 
-def bake_times(scene: Scene, track: Any, fps: float) -> F64:
+def bake_times(scene: Scene, track: Any, fps: float, extra: F64 | None = None) -> F64:
     """Every frame n / fps in [0, duration], the end, and every key time of the track (and
-    its loop repeats) inside that range with a sample `SEAM_GAP` before it, as
-    float32-representable, strictly increasing times."""
+    its loop repeats, and the `extra` times given) inside that range with a sample
+    `SEAM_GAP` before it, as float32-representable, strictly increasing times."""
     frames = np.arange(int(np.floor(scene.duration * fps + 1e-9)) + 1) / fps
     b = _breakpoints(track, scene.duration)
+    if extra is not None:
+        b = np.concatenate([b, np.asarray(extra, dtype=np.float64).reshape(-1)])
     # A sample just before each key too: where a loop wraps, the value jumps there, and the
     # pair (left limit, right value) keeps the jump out of the frame interval.
     before = b - np.maximum(SEAM_GAP, np.abs(b) * FLOAT32_GAP)
@@ -249,3 +251,21 @@ def _misses(v: F64, left: F64, right: F64, td: F64, frac: float, want: F64,
 
 
 
+
+
+def data_key_times(objects: Mapping[str, Mapping[str, Any]], name: str) -> F64:
+    """Key times of an object's channels and of its parents' (scene data, by name): where
+    its world motion may jump or kink."""
+    out: list[F64] = []
+    seen: set[str] = set()
+    obj = objects.get(name)
+    while obj is not None and name not in seen:
+        seen.add(name)
+        for path in ("translation", "rotation", "scale"):
+            ch = obj.get(path)
+            if isinstance(ch, Mapping) and "times" in ch:
+                out.append(np.asarray(ch["times"], dtype=np.float64).reshape(-1))
+        parent = obj.get("parent")
+        name = parent if isinstance(parent, str) else ""
+        obj = objects.get(name) if name else None
+    return np.concatenate(out) if out else np.zeros(0)

@@ -39,7 +39,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anim.errors import SceneError
-from anim.gltf_bake import Baker, ExportChannel, Probe, bake_times, object_sampler
+from anim.gltf_bake import (
+    Baker,
+    ExportChannel,
+    Probe,
+    bake_times,
+    data_key_times,
+    object_sampler,
+)
 from anim.gltf_document import ExportNode, build_document, dart_size, glb_bytes, gltf_bytes
 from anim.gltf_exact import exact_from_data, exact_rotation, exact_translation
 from anim.gltf_io import GLTF_SUFFIXES
@@ -175,8 +182,9 @@ def scene_channels(scene: Scene, fps: float | None = None,
             ch = exact.get(path)
             if ch is None:
                 if baker is None:  # built once per object, only when something is baked
+                    keys = data_key_times(by_name, track.name) if by_name else None
                     baker = Baker(object_sampler(scene, oi, probe),
-                                  bake_times(scene, track, rate))
+                                  bake_times(scene, track, rate, keys))
                 ch = baker.channel(oi, path)
             if ch is not None:
                 found.append(ch)

@@ -149,3 +149,18 @@ def test_exporting_an_imported_scene_with_its_data_is_exact(tmp_path: Path) -> N
     result = export_scene(scene, tmp_path / "x.glb", data=imp.data)
     assert result.channels and all(c.exact for c in result.channels)
     assert [c.interpolation for c in result.channels] == ["STEP"]
+
+
+@needs_engine
+def test_exporting_a_hierarchy_bakes_world_poses_within_the_bound(tmp_path: Path) -> None:
+    box = DATA / "BoxAnimated" / "glTF-Binary" / "BoxAnimated.glb"
+    imp = import_gltf(box)
+    scene = load_gltf(box)
+    out = export_scene(scene, tmp_path / "box.glb", data=imp.data).path
+    back = import_gltf(out).data["objects"]
+    times = np.linspace(-0.5, scene.duration + 0.5, 301)
+    poses = scene.evaluate_many(times)
+    for oi, name in enumerate(scene.names):
+        for ti, t in enumerate(times):
+            m = world_matrix(back, name, float(t))
+            np.testing.assert_allclose(m[:3, 3], poses.positions[ti, oi], atol=1e-3)
