@@ -15,7 +15,7 @@ Mapping (DESIGN.md "Channels and glTF", glTF 2.0 §3.11 and Appendix C):
 - a node with a mesh takes its base colour factor as the object's `color`.
 
 Meshes are not scene data: `GltfImport.meshes` maps object name → `NodeMesh` (a flat triangle
-soup in the node's local frame plus base colours) for a viewer that draws them rigidly.
+soup in the node's local frame plus base colours) for the drawing side, which draws them rigidly.
 Morph-target weights and skins are not supported: they are listed in `GltfImport.notes` and
 such nodes are drawn at rest.
 """
@@ -133,7 +133,7 @@ def load_gltf(path: str | Path, animation: str | int | None = None,
 def build_gltf(imported: GltfImport, path: str | Path) -> Scene:
     """The `Scene` of imported scene data, through the ordinary parse_scene + build_scene.
 
-    Keep the `GltfImport` for its meshes and notes (a viewer draws both). Imported lazily:
+    Keep the `GltfImport` for its meshes and notes (the window draws both). Imported lazily:
     `anim.scene` may itself hand .gltf/.glb paths to this module.
     """
     from anim.scene import build_scene

@@ -237,7 +237,7 @@ def _misses(v: F64, left: F64, right: F64, td: F64, frac: float, want: F64,
             rotation: bool) -> NDArray[np.bool_]:
     """Per interval: does the glTF cubic at τ = frac miss `want` by > BAKE_TOLERANCE?
 
-    An error estimate for baking only (playback of the exported file is the viewer's job):
+    An error estimate for baking only (playback of the exported file is the player's job):
     the Appendix C Hermite basis with tangents × t_d, normalised for rotations.
     """
     t2, t3 = frac * frac, frac ** 3

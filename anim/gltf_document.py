@@ -20,7 +20,7 @@ from anim.gltf_io import CHUNK_BIN, CHUNK_JSON, GLB_HEADER, GLB_MAGIC
 
 F64 = NDArray[np.float64]
 F32 = NDArray[np.float32]
-# The dart of viewer/mesh.py (length 1, origin on the wing's centre line); scaled per scene.
+# inbetween's object dart (length 1, origin on the wing's centre line); scaled per scene.
 _NOSE, _TAIL = (0.6, 0.0, 0.0), (-0.25, 0.0, 0.0)
 _LEFT, _RIGHT, _KEEL = (-0.4, 0.06, -0.42), (-0.4, 0.06, 0.42), (-0.3, -0.09, 0.0)
 _FIN = ((-0.02, 0.0, 0.0), (-0.42, 0.0, 0.0), (-0.45, 0.34, 0.0))

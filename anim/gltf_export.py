@@ -1,9 +1,9 @@
 """Export a Scene as glTF 2.0 (.gltf with an embedded base64 buffer, or .glb).
 
-One node per object, each carrying a small dart mesh (nose +x, top +y, as the viewer draws
+One node per object, each carrying a small dart mesh (nose +x, top +y, as inbetween draws
 it) in the object's colour, and one animation with translation and rotation channels (and
-scale when it changes). Nodes are roots holding the object's world pose, so any glTF viewer
-plays what inbetween shows.
+scale when it changes). Nodes are roots holding the object's world pose, so any glTF player
+shows what inbetween shows.
 
 Exact where the math maps (DESIGN.md "Channels and glTF"): a track with `keys` timing,
 linear easing, `once` loop and an open path exports its key positions as LINEAR (family

@@ -1,6 +1,6 @@
 """Meshes of glTF nodes as flat triangle soups for rigid drawing (no skinning, no morphing).
 
-For the viewer: each node with a mesh gets its triangles (n, 3, 3) in the node's local frame
+For drawing: each node with a mesh gets its triangles (n, 3, 3) in the node's local frame
 (positions as stored; drawing applies the node's animated world transform) and the base
 colour factor of each triangle's material (n, 4). Triangle strips and fans are unrolled;
 points, lines and Draco-compressed primitives are skipped (nothing to shade or read).

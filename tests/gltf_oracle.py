@@ -39,6 +39,10 @@ def sample_channel(channel: Mapping[str, Any], path: str, t: float) -> np.ndarra
     times = np.asarray(channel["times"], dtype=np.float64)
     values = np.asarray(channel["values"], dtype=np.float64)
     mode = channel["interpolation"]
+    if path == "rotation" and mode != "cubicspline":
+        # Rotation keys are unit quaternions by the spec; a file's slightly-off keys
+        # (AnimatedTriangle stores 0.707 for sqrt(1/2)) are normalised before use.
+        values = values / np.linalg.norm(values, axis=1, keepdims=True)
     if t <= times[0] or len(times) == 1:
         return values[0].copy()
     if t >= times[-1]:
