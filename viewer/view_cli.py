@@ -1,6 +1,6 @@
 """`inbetween view [SCENE]`: the interactive window's command-line options.
 
-anim/cli.py registers this as the `view` subcommand and also runs it for a bare
+inbetween/cli.py registers this as the `view` subcommand and also runs it for a bare
 `inbetween` (default scene). glfw and moderngl are imported only inside run().
 """
 
@@ -11,22 +11,24 @@ import math
 import sys
 from pathlib import Path
 
-from anim.errors import AnimError
 from viewer.cli_args import (
+    MAX_SIZE,
+    MIN_SIZE,
     argparse_type,
     parse_positive_int,
     parse_seconds,
     parse_size,
     standalone_main,
 )
+from viewer.errors import ViewerError
 
 
-class ViewArgumentError(AnimError):
+class ViewArgumentError(ViewerError):
     """A `view` option with a value it cannot use."""
 
 
 def _window_size(text: str) -> tuple[int, int]:
-    return parse_size(text, option=None, smallest=16, largest=16384)
+    return parse_size(text, option=None, smallest=MIN_SIZE, largest=MAX_SIZE)
 
 
 _size = argparse_type(_window_size, "size")
@@ -53,7 +55,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--screenshot", type=Path, default=None, metavar="PNG",
                         help="save the first frame to PNG and quit")  # fmt: skip
     parser.add_argument("--screenshot-dir", type=Path, default=None, metavar="DIR",
-                        help="where S saves screenshots (default: current directory)")  # fmt: skip
+                        help="where S saves screenshots (default: screenshots/ beside the "
+                        "scene file; ./screenshots/ for a bundled scene)")  # fmt: skip
     parser.add_argument("--no-watch", action="store_true",
                         help="do not reload the scene file when it changes")  # fmt: skip
     parser.add_argument("--no-vsync", action="store_true",
@@ -65,7 +68,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Open the window as the arguments say; returns the exit code (AnimError → CLI exit 2)."""
+    """Open the window as the arguments say; returns the exit code (Viewer/AnimError → exit 2)."""
     from viewer import hotkeys
 
     if getattr(args, "keys", False):
@@ -97,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry (python -m viewer.view_cli) for when anim.cli is not at hand."""
+    """Stand-alone entry (python -m viewer.view_cli), same exit codes as `inbetween view`."""
     return standalone_main("inbetween view", __doc__, add_arguments, run, argv,
                            error_prefix="inbetween: ")  # fmt: skip
 
