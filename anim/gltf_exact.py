@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 F64 = NDArray[np.float64]
 EXACT_FAMILIES = ("linear", "hermite", "catmull-rom", "bezier")
 
-__all__ = ["exact_from_data", "exact_rotation", "exact_translation"]
+__all__ = ["channels_view", "exact_from_data", "exact_rotation", "exact_translation"]
 
 
 def _is_linear_keys(track: Any) -> bool:
@@ -115,3 +115,28 @@ def exact_from_data(obj: Mapping[str, Any], oi: int) -> dict[str, ExportChannel]
         out[path] = ExportChannel(oi, path, mode, times, values, tangents[0], tangents[1],
                                   exact=True)
     return out
+
+
+def channels_view(track: Any) -> dict[str, Any] | None:
+    """A per-channel track's own channels as scene data (the form `exact_from_data` reads),
+    with every non-neutral option that changes their playing; None for a keys-form track."""
+    spec = getattr(track, "spec", None)
+    if spec is None or getattr(spec, "keys", True):
+        return None
+    view: dict[str, Any] = {}
+    for path, attr in (("translation", "translation"), ("rotation", "rotation_channel"),
+                       ("scale", "scale")):
+        ch = getattr(spec, attr, None)
+        if ch is not None:
+            view[path] = {"times": ch.times, "values": ch.values,
+                          "interpolation": ch.interpolation, "in_tangents": ch.in_tangents,
+                          "out_tangents": ch.out_tangents}
+    if getattr(spec, "parent", None) is not None:
+        view["parent"] = spec.parent
+    if getattr(spec, "timing", "keys") != "keys":
+        view["timing"] = spec.timing
+    if getattr(getattr(spec, "ease", None), "name", "linear") != "linear":
+        view["ease"] = spec.ease.name
+    view["loop"] = getattr(spec, "loop", "once")
+    view["rate"] = float(getattr(spec, "rate", 1.0))
+    return view

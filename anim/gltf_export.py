@@ -48,7 +48,7 @@ from anim.gltf_bake import (
     object_sampler,
 )
 from anim.gltf_document import ExportNode, build_document, dart_size, glb_bytes, gltf_bytes
-from anim.gltf_exact import exact_from_data, exact_rotation, exact_translation
+from anim.gltf_exact import channels_view, exact_from_data, exact_rotation, exact_translation
 from anim.gltf_io import GLTF_SUFFIXES
 from anim.scene_schema import PALETTE, check_option
 
@@ -79,8 +79,9 @@ def export_scene(scene: Scene, path: str | Path, *, overwrite: bool = False,
                  ) -> ExportResult:
     """Write `scene` to `path` (.gltf or .glb); `fps` sets the baking rate (default scene's).
 
-    `data`: the scene data the scene was built from, unchanged (e.g. `import_gltf(...).data`);
-    its per-channel objects then export as their own channels, exactly, instead of baked.
+    Per-channel objects export as their own channels, exactly, where nothing retimes them
+    (no parent, loop, rate or easing): read from the built track, or from `data`, the scene
+    data the scene was built from, unchanged (e.g. `import_gltf(...).data`), when given.
     """
     out = _destination(path, overwrite)
     channels, static = scene_channels(scene, fps, data)
@@ -169,7 +170,7 @@ def scene_channels(scene: Scene, fps: float | None = None,
     static: dict[int, dict[str, F64]] = {}
     probe = Probe.of(scene)
     for oi, track in enumerate(scene.objects):
-        given = by_name.get(track.name)
+        given = by_name.get(track.name) or channels_view(track)
         from_data = exact_from_data(given, oi) if given is not None else None
         if from_data is not None:
             _collect(from_data.values(), channels, static)

@@ -164,3 +164,18 @@ def test_exporting_a_hierarchy_bakes_world_poses_within_the_bound(tmp_path: Path
         for ti, t in enumerate(times):
             m = world_matrix(back, name, float(t))
             np.testing.assert_allclose(m[:3, 3], poses.positions[ti, oi], atol=1e-3)
+
+
+@needs_engine
+@pytest.mark.parametrize("clip", CLIPS)
+def test_a_built_per_channel_scene_exports_its_own_channels(tmp_path: Path, clip: str) -> None:
+    data = import_gltf(INTERP, clip).data
+    result = export_scene(load_gltf(INTERP, clip), tmp_path / "x.gltf")
+    assert result.channels and all(c.exact for c in result.channels)
+    (obj,) = data["objects"]
+    path = next(p for p in ("translation", "rotation", "scale")
+                if p in obj and len(obj[p]["times"]) > 1)
+    (ch,) = result.channels
+    assert ch.path == path
+    np.testing.assert_array_equal(ch.times, obj[path]["times"])
+    np.testing.assert_array_equal(ch.values, obj[path]["values"])
