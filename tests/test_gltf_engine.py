@@ -178,4 +178,5 @@ def test_a_built_per_channel_scene_exports_its_own_channels(tmp_path: Path, clip
     (ch,) = result.channels
     assert ch.path == path
     np.testing.assert_array_equal(ch.times, obj[path]["times"])
-    np.testing.assert_array_equal(ch.values, obj[path]["values"])
+    # the engine keeps rotation keys normalised in float64: equal to the stored float32 keys
+    np.testing.assert_allclose(ch.values, obj[path]["values"], rtol=0, atol=SPEC_TOL)
