@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from anim.curves import make_curve
 from anim.gltf_limits import (
     BAKE_TOLERANCE,
     DERIVATIVE_STEP,
@@ -212,9 +213,7 @@ class Baker:
         bad = np.zeros(td.shape[0], dtype=bool)
         for path, actual in truth.items():
             actual = actual.reshape(len(CHECK_FRACTIONS), td.shape[0], actual.shape[-1])
-            v, left, right = self.values(path)
-            for j, frac in enumerate(CHECK_FRACTIONS):
-                bad |= _misses(v, left, right, td, frac, actual[j], path == "rotation")
+            bad |= _misses(*self.values(path), td, actual, path == "rotation")
         fine = td > 4 * SAME_TIME + np.abs(self.times[1:]) * FLOAT32_GAP
         return f32_times(probes[:, bad & fine].ravel())
 
@@ -233,24 +232,25 @@ class Baker:
         return ExportChannel(oi, path, "CUBICSPLINE", self.times, v, left, right)
 
 
-def _misses(v: F64, left: F64, right: F64, td: F64, frac: float, want: F64,
-            rotation: bool) -> NDArray[np.bool_]:
-    """Per interval: does the glTF cubic at τ = frac miss `want` by > BAKE_TOLERANCE?
+def _misses(v: F64, left: F64, right: F64, td: F64, want: F64, rotation: bool
+            ) -> NDArray[np.bool_]:
+    """Per interval: does the baked cubic miss `want` (F, I, C), the object at τ =
+    CHECK_FRACTIONS, by more than BAKE_TOLERANCE?
 
-    An error estimate for baking only (playback of the exported file is the player's job):
-    the Appendix C Hermite basis with tangents × t_d, normalised for rotations.
+    The cubic is the one the exported keys play: glTF CUBICSPLINE, which is the library's
+    Hermite curve with out/in tangents × t_d (as the engine builds cubicspline channels),
+    normalised for rotations.
     """
-    t2, t3 = frac * frac, frac ** 3
-    d = td[:, None]
-    guess = ((2 * t3 - 3 * t2 + 1) * v[:-1] + d * (t3 - 2 * t2 + frac) * right[:-1]
-             + (3 * t2 - 2 * t3) * v[1:] + d * (t3 - t2) * left[1:])
+    out_dt = np.append(td, td[-1])[:, None]
+    in_dt = np.insert(td, 0, td[0])[:, None]
+    curve = make_curve("hermite", v, tangents=right * out_dt, in_tangents=left * in_dt)
+    u = np.arange(td.shape[0])[None, :] + np.asarray(CHECK_FRACTIONS)[:, None]  # (F, I)
+    guess = np.asarray(curve.evaluate(u.ravel()), dtype=np.float64).reshape(want.shape)
     if rotation:
-        guess /= np.linalg.norm(guess, axis=1, keepdims=True)
-        want = want * np.where(np.einsum("tc,tc->t", guess, want) < 0, -1.0, 1.0)[:, None]
-    return np.asarray(np.abs(guess - want).max(axis=1) > BAKE_TOLERANCE)
-
-
-
+        guess /= np.linalg.norm(guess, axis=-1, keepdims=True)
+        flip = np.einsum("fic,fic->fi", guess, want) < 0
+        want = np.where(flip[..., None], -want, want)
+    return np.asarray((np.abs(guess - want).max(axis=-1) > BAKE_TOLERANCE).any(axis=0))
 
 
 def data_key_times(objects: Mapping[str, Mapping[str, Any]], name: str) -> F64:

@@ -1,8 +1,8 @@
 """Imported glTF clips evaluated by the engine equal the glTF spec, to 1e-6.
 
 These load scene data through the ordinary path (`anim.scene_schema.parse_scene` +
-`anim.scene.build_scene`, i.e. `anim.gltf.load_gltf`) and so need the engine's per-channel
-objects (translation/rotation/scale channels, `parent`, `ScenePoses.scale`). The oracle is
+`anim.scene.build_scene`, i.e. `anim.gltf.load_gltf`): the engine's per-channel objects
+(translation/rotation/scale channels, `parent`, `ScenePoses.scale`). The oracle is
 tests/gltf_oracle.py, written from glTF 2.0 Appendix C, not from any viewer's code.
 """
 
@@ -25,7 +25,6 @@ CLIPS = ("Step Scale", "Linear Scale", "CubicSpline Scale", "Step Rotation",
          "CubicSpline Rotation", "Linear Rotation", "Step Translation",
          "CubicSpline Translation", "Linear Translation")
 SPEC_TOL = 1e-6
-needs_engine = pytest.mark.xfail(reason="needs per-channel engine", strict=False)
 
 
 def probe_times(data: dict) -> np.ndarray:
@@ -60,18 +59,15 @@ def check_against_spec(path: Path, animation: str | int | None = None) -> None:
                 np.testing.assert_allclose(poses.scale[ti, oi], s, atol=SPEC_TOL)
 
 
-@needs_engine
 @pytest.mark.parametrize("clip", CLIPS)
 def test_interpolation_test_matches_the_spec(clip: str) -> None:
     check_against_spec(INTERP, clip)
 
 
-@needs_engine
 def test_box_animated_parents_and_separate_channel_times() -> None:
     check_against_spec(DATA / "BoxAnimated" / "glTF-Binary" / "BoxAnimated.glb")
 
 
-@needs_engine
 def test_animated_triangle_turns_the_short_way_between_keys() -> None:
     path = DATA / "AnimatedTriangle" / "glTF" / "AnimatedTriangle.gltf"
     check_against_spec(path)
@@ -80,19 +76,16 @@ def test_animated_triangle_turns_the_short_way_between_keys() -> None:
                                atol=SPEC_TOL)
 
 
-@needs_engine
 def test_animated_cube_matches_the_spec() -> None:
     check_against_spec(DATA / "AnimatedCube" / "glTF" / "AnimatedCube.gltf")
 
 
-@needs_engine
 def test_simple_morph_loads_at_rest() -> None:
     scene = load_gltf(DATA / "SimpleMorph" / "glTF" / "SimpleMorph.gltf")
     assert scene.names == ("node0",)
     np.testing.assert_allclose(scene.evaluate(1.0).positions[0], [0, 0, 0])
 
 
-@needs_engine
 @pytest.mark.parametrize("name", ["lecture.toml", "catmull_rom_cusp.toml"])
 def test_export_then_load_equals_the_scene_at_frame_times(tmp_path: Path, name: str) -> None:
     scene = load_scene(scene_path(name))
@@ -107,7 +100,7 @@ def test_export_then_load_equals_the_scene_at_frame_times(tmp_path: Path, name: 
 
 
 def test_the_oracle_reproduces_the_stored_keys() -> None:
-    """Sanity of the oracle itself (runs without the engine): at key times, the key."""
+    """Sanity of the oracle itself: at key times, the key."""
     doc = json.loads((DATA / "InterpolationTest" / "glTF" / "InterpolationTest.gltf")
                      .read_text())
     for clip in CLIPS:
@@ -123,7 +116,6 @@ def test_the_oracle_reproduces_the_stored_keys() -> None:
     assert len(doc["animations"]) == len(CLIPS)
 
 
-@needs_engine
 @pytest.mark.parametrize("clip", CLIPS)
 def test_imported_clips_export_and_come_back_within_the_bound(tmp_path: Path, clip: str) -> None:
     """glTF → scene → glTF: STEP jumps, slerp and cubic channels all survive the bake."""
@@ -142,7 +134,6 @@ def test_imported_clips_export_and_come_back_within_the_bound(tmp_path: Path, cl
             assert min(np.abs(q - want).max(), np.abs(q + want).max()) < 1e-3, (name, t)
 
 
-@needs_engine
 def test_exporting_an_imported_scene_with_its_data_is_exact(tmp_path: Path) -> None:
     imp = import_gltf(INTERP, "Step Translation")
     scene = load_gltf(INTERP, "Step Translation")
@@ -151,7 +142,6 @@ def test_exporting_an_imported_scene_with_its_data_is_exact(tmp_path: Path) -> N
     assert [c.interpolation for c in result.channels] == ["STEP"]
 
 
-@needs_engine
 def test_exporting_a_hierarchy_bakes_world_poses_within_the_bound(tmp_path: Path) -> None:
     box = DATA / "BoxAnimated" / "glTF-Binary" / "BoxAnimated.glb"
     imp = import_gltf(box)
@@ -166,7 +156,6 @@ def test_exporting_a_hierarchy_bakes_world_poses_within_the_bound(tmp_path: Path
             np.testing.assert_allclose(m[:3, 3], poses.positions[ti, oi], atol=1e-3)
 
 
-@needs_engine
 @pytest.mark.parametrize("clip", CLIPS)
 def test_a_built_per_channel_scene_exports_its_own_channels(tmp_path: Path, clip: str) -> None:
     data = import_gltf(INTERP, clip).data
