@@ -18,19 +18,24 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim import scene_schema as schema
-from anim._validate import did_you_mean
 from anim.arclength import ArcLength
+from anim.channel_spec import ChannelSpec
 from anim.curves import Curve, make_curve
 from anim.curves.cubic import default_tangents, phantom_extended
 from anim.easing import get_easing, get_easing_derivative
+from anim.engine import Engine, EngineResult, PathFrames
 from anim.errors import TrackError
+from anim.orientation import fill_tangents, rmf_needs_detail, rmf_normals
 from anim.quaternion import from_euler, squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
-from anim.track_engine import Engine, EngineResult
 
 F64 = NDArray[np.float64]
 EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
+FRAME_SAMPLES_PER_SEGMENT = 32  # path-frame samples per curve segment (O(keys) table)
+FRAME_SAMPLES_FINE = 512  # per segment where the frame is pulled partly towards up
+FRAME_BUDGET = 2  # the whole table holds at most this many times the coarse samples (+4096)
+NEAREST_SAMPLES_PER_SEGMENT = 64  # where a B-spline/NURBS key sits: its nearest curve point
 
 __all__ = ["ObjectTrack", "Pose", "Poses"]
 
@@ -45,6 +50,7 @@ class Pose:
     s: float
     speed: float
     key_index: int  # current key interval i: t_i <= t < t_i+1 (clipped to 0..N-2)
+    scale: F64 | None = None  # (3,) local scale (1, 1, 1 without a scale channel)
 
 
 @dataclass(frozen=True)
@@ -58,13 +64,15 @@ class Poses:
     s: F64
     speed: F64
     key_index: NDArray[np.intp]
+    scale: F64 | None = None  # (T, 3) local scale
 
     def __len__(self) -> int:
         return int(self.times.shape[0])
 
     def __getitem__(self, i: int) -> Pose:
+        sc = None if self.scale is None else self.scale[i].copy()
         return Pose(self.position[i].copy(), self.quaternion[i].copy(), float(self.u[i]),
-                    float(self.s[i]), float(self.speed[i]), int(self.key_index[i]))
+                    float(self.s[i]), float(self.speed[i]), int(self.key_index[i]), sc)
 
 
 def _ease_fns(spec: EaseSpec) -> EaseFns:
@@ -82,10 +90,19 @@ def auto_handles(p: F64) -> F64:
     return out
 
 
-def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
-    """make_curve options for the spec's family (fields for other families are ignored)."""
+def curve_options(spec: ObjectSpec, points: F64, times: F64 | None = None) -> dict[str, Any]:
+    """make_curve options for the spec's family (fields for other families are ignored).
+
+    A cubicspline translation channel under the Hermite family gives its own in/out
+    tangents (`times` are then the channel's key times).
+    """
     keys = spec.keys
     fam = spec.spline
+    tr = spec.translation
+    if tr is not None and fam == "hermite" and tr.interpolation == "cubicspline":
+        if tr.count > 1 and times is not None:
+            return cubic_tangents(tr, times)
+        return {}
     if fam == "catmull-rom":
         return {"alpha": spec.alpha, "closed": is_closed(spec)}
     if fam == "linear" and is_closed(spec):
@@ -109,10 +126,48 @@ def curve_options(spec: ObjectSpec, points: F64) -> dict[str, Any]:
         opts: dict[str, Any] = {"degree": spec.degree}
         if any(k.weight is not None for k in keys):
             opts["weights"] = np.array([1.0 if k.weight is None else k.weight for k in keys])
-        if spec.knots is not None and len(spec.knots) == len(keys) + spec.degree + 1:
+        n = points.shape[0]
+        if spec.knots is not None:
+            if len(spec.knots) != n + spec.degree + 1:
+                raise TrackError(f"knots has {len(spec.knots)} entries; degree {spec.degree} "
+                                 f"with {n} keys needs {n + spec.degree + 1}")
             opts["knots"] = np.array(spec.knots)
         return opts
     return {}
+
+
+def nearest_parameters(curve: Curve, greville: F64) -> F64:
+    """u of the curve point nearest each key, for curves that do not pass through their keys.
+
+    Key k is looked for between its neighbours' Greville abscissae (so a curve that comes
+    back near a key later does not steal it); the first and last keys take the domain ends,
+    so timing runs over the whole curve and the object never stands still at either end
+    (the Greville abscissae of an open B-spline lie outside its domain). Increasing.
+    """
+    u0, u1 = curve.domain
+    b = np.asarray(curve.breakpoints(), dtype=np.float64)
+    n = NEAREST_SAMPLES_PER_SEGMENT
+    u = np.append((b[:-1, None] + np.diff(b)[:, None] * (np.arange(n) / n)).ravel(), b[-1])
+    p = np.asarray(curve.evaluate(u), dtype=np.float64)
+    g = np.clip(greville, u0, u1)
+    lo = np.concatenate([[u0], g[:-2], [u1]])
+    hi = np.concatenate([[u0], g[2:], [u1]])
+    ia = np.searchsorted(u, lo, side="left")
+    ib = np.maximum(np.searchsorted(u, hi, side="right"), ia + 1)
+    idx = np.minimum(ia[:, None] + np.arange(int((ib - ia).max()))[None, :], (ib - 1)[:, None])
+    d = p[idx] - np.asarray(curve.keys, dtype=np.float64)[:, None, :]
+    best = idx[np.arange(idx.shape[0]), np.argmin(np.einsum("kwd,kwd->kw", d, d), axis=1)]
+    out = u[best]
+    out[0], out[-1] = u0, u1
+    # A key whose nearest point is the curve's own end (an open B-spline's second key) would
+    # share its parameter with the first key and freeze the object in between: keep every
+    # key at least a quarter of its window after the previous one (and before the next).
+    gap = 0.125 * (hi - lo)
+    for k in range(1, out.shape[0] - 1):
+        out[k] = max(out[k], out[k - 1] + gap[k])
+    for k in range(out.shape[0] - 2, 0, -1):
+        out[k] = min(out[k], out[k + 1] - gap[k])
+    return out
 
 
 def is_closed(spec: ObjectSpec) -> bool:
@@ -121,7 +176,7 @@ def is_closed(spec: ObjectSpec) -> bool:
 
 
 def _rotations(spec: ObjectSpec) -> F64 | None:
-    if not all(k.q is not None or k.euler is not None for k in spec.keys):
+    if not spec.keys or not all(k.q is not None or k.euler is not None for k in spec.keys):
         return None
     out = np.empty((len(spec.keys), 4))
     for i, k in enumerate(spec.keys):
@@ -131,6 +186,63 @@ def _rotations(spec: ObjectSpec) -> F64 | None:
             assert k.euler is not None
             out[i] = np.asarray(from_euler(k.euler, order=spec.euler_order), dtype=np.float64)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def _segment_grid(b: F64, counts: NDArray[np.intp]) -> tuple[F64, NDArray[np.intp]]:
+    """counts[i] equal steps in each segment [b_i, b_i+1) plus the end: u and its segment."""
+    seg = np.repeat(np.arange(b.size - 1), counts)
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    j = np.arange(seg.size) - first[seg]
+    u = b[seg] + (b[seg + 1] - b[seg]) * (j / counts[seg])
+    return np.append(u, b[-1]), np.append(seg, b.size - 2)
+
+
+def _step(x: F64) -> F64:
+    """The hold 'easing' of STEP channels: 0 inside an interval, 1 only at its end."""
+    return (np.asarray(x) >= 1.0).astype(np.float64)
+
+
+def _no_slope(x: F64) -> F64:
+    return np.zeros(np.shape(x))
+
+
+STEP_EASE: EaseFns = (("step", ()), _step, _no_slope)
+
+
+def _two_keys(times: F64, values: F64) -> tuple[F64, F64]:
+    """A one-key channel is a constant: the key twice, one second apart."""
+    if times.shape[0] > 1:
+        return times, values
+    return np.array([times[0], times[0] + 1.0]), np.repeat(values, 2, axis=0)
+
+
+def cubic_tangents(ch: ChannelSpec, times: F64) -> dict[str, F64]:
+    """glTF CUBICSPLINE tangents (per second) as Hermite options in units of u = key index:
+    segment k leaves v_k along b_k·t_d and arrives at v_k+1 along a_k+1·t_d (DESIGN.md)."""
+    assert ch.in_tangents is not None and ch.out_tangents is not None
+    dt = np.diff(times)
+    return {"tangents": ch.out_tangents * np.append(dt, dt[-1])[:, None],
+            "in_tangents": ch.in_tangents * np.insert(dt, 0, dt[0])[:, None]}
+
+
+def _channel_curve(ch: ChannelSpec) -> tuple[F64, Curve, bool]:
+    """(times, curve with key k at u = k, hold?) of a rotation/scale channel."""
+    t, v = _two_keys(ch.times, ch.values)
+    if ch.interpolation == "cubicspline" and ch.count > 1:
+        return t, make_curve("hermite", v, **cubic_tangents(ch, t)), False
+    return t, make_curve("linear", v), ch.interpolation == "step"
+
+
+def _path_arrays(spec: ObjectSpec) -> tuple[F64, F64]:
+    """Key times (N,) and positions (N, 3) of the path: the keys, or the translation channel
+    (absent: the origin over the object's span; one key: that key twice)."""
+    if spec.keys:
+        return (np.array([k.t for k in spec.keys], dtype=np.float64),
+                np.array([k.p for k in spec.keys], dtype=np.float64))
+    tr = spec.translation
+    if tr is None:
+        return np.array([spec.span[0], spec.span[0] + 1.0]), np.zeros((2, 3))
+    return _two_keys(tr.times, tr.values)
 
 
 def _quat4(q: F64) -> tuple[float, float, float, float]:
@@ -167,30 +279,27 @@ class ObjectTrack:
         self.color = spec.color
         self.up = spec.up
         self.look_at = spec.look_at
-        for label in ("spline", "timing", "orientation", "rotation", "loop"):
-            value, allowed = getattr(spec, label), schema.CHOICES[label]
-            if value not in allowed:
-                raise TrackError(f"object {spec.name!r}: {label} {value!r} is not one of "
-                                 f"{', '.join(allowed)}{did_you_mean(str(value), allowed)}")
-        if not spec.rate > 0:
-            raise TrackError(f"object {spec.name!r}: rate must be > 0, got {spec.rate}")
-        times = np.array([k.t for k in spec.keys], dtype=np.float64)
-        if times.shape[0] < 2 or not np.all(np.diff(times) > 0) or not np.isfinite(times).all():
-            raise TrackError(f"object {spec.name!r}: needs at least 2 keys with increasing, "
-                             "finite times")
+        schema.check_object(schema.code_context(spec.name, TrackError), spec)  # the one check
+        times, points = _path_arrays(spec)
         self.key_times = times
         self.key_times.flags.writeable = False
-        points = np.array([k.p for k in spec.keys], dtype=np.float64)
-        self.curve: Curve = make_curve(spec.spline, points, **curve_options(spec, points))
-        if spec.closed and spec.period is None:
-            raise TrackError(f"object {spec.name!r}: a closed path needs period = seconds for "
-                             "one full loop")
+        family = spec.spline if spec.translation is None or spec.translation.count > 1 else (
+            "linear")  # a one-key channel is a constant: two equal points
+        self.curve: Curve = make_curve(family, points, **curve_options(spec, points, times))
+        self._build_timing(spec, times)
+        self._build_rotation(spec)
+        self._build_scale(spec)
+        self.span = spec.span if spec.channels else (float(self.timing_times[0]),
+                                                     float(self.timing_times[-1]))
+        if not self.span[1] > self.span[0]:  # every channel constant: any period will do
+            self.span = (self.span[0], self.span[0] + 1.0)
+        self.parent = spec.parent
+
+    def _build_timing(self, spec: ObjectSpec, times: F64) -> None:
+        """Closed-loop timing nodes, key parameters, monotone slopes and easings."""
         self.closed = is_closed(spec)
         if self.closed:
-            assert spec.period is not None
-            if not spec.period > times[-1] - times[0]:
-                raise TrackError(f"object {spec.name!r}: period {spec.period} must be longer "
-                                 f"than the {times[-1] - times[0]} s from first to last key")
+            assert spec.period is not None  # check_object made sure
             # The closing segment runs from the last key back to key 0 at t0 + period.
             self.timing_times = np.append(times, times[0] + spec.period)
         else:
@@ -198,64 +307,109 @@ class ObjectTrack:
         self.key_u = self._key_parameters()
         self.key_slopes = monotone_slopes(self.timing_times, self.key_u)
         self._built_version = self.curve.version
-        rotations = _rotations(spec)
-        # Aligned keys and squad inner points, built once; a closed track wraps both (the
-        # closing key ±q_0 last, inner points from neighbours across the seam: C¹ there).
-        self.rotation_controls = (None if rotations is None
-                                  else squad_controls(rotations, closed=self.closed))
-        self.rotations = None if self.rotation_controls is None else self.rotation_controls[0]
-        if spec.orientation == "keys" and self.rotations is None:
-            raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation on "
-                             "every key")
-        if spec.orientation == "look-at" and spec.look_at is None:
-            raise TrackError(f"object {spec.name!r}: orientation 'look-at' needs look_at")
-        self.ease_funcs = _ease_fns(spec.ease)
+        tr = spec.translation
+        stepping = tr is not None and tr.interpolation == "step" and self.family == "linear"
+        self.ease_funcs = STEP_EASE if stepping else _ease_fns(spec.ease)
         interval_keys = spec.keys if self.closed else spec.keys[:-1]
         self.interval_ease_funcs = [
             _ease_fns(k.ease) if k.ease is not None else self.ease_funcs for k in interval_keys
-        ]
+        ] or [self.ease_funcs] * (self.timing_times.shape[0] - 1)
+
+    def _build_rotation(self, spec: ObjectSpec) -> None:
+        """Rotation keys: squad/slerp controls on their times, or a 4-D curve (step,
+        cubicspline) evaluated then normalised. Keys-form rotations share the key times."""
+        self.rotation_curve: Curve | None = None
+        self.rotation_step = False
+        self.rotation_times = self.timing_times
+        self.rotation_eased = not spec.channels  # keys form: the interval's easing applies
+        rc = spec.rotation_channel
+        if rc is not None and rc.interpolation in ("step", "cubicspline"):
+            self.rotation_times, self.rotation_curve, self.rotation_step = _channel_curve(rc)
+            self.rotation_controls: tuple[F64, F64] | None = None
+        else:
+            rotations: F64 | None
+            if rc is not None:
+                self.rotation_times, rotations = _two_keys(rc.times, rc.values)
+                self.rotation = rc.interpolation
+            else:
+                rotations = _rotations(spec)
+            # Aligned keys and squad inner points, built once; a closed track wraps both (the
+            # closing key ±q_0 last, inner points from neighbours across the seam: C¹ there).
+            self.rotation_controls = (None if rotations is None
+                                      else squad_controls(rotations, closed=self.closed))
+        self.rotations = None if self.rotation_controls is None else self.rotation_controls[0]
+        if spec.orientation == "keys" and self.rotations is None and self.rotation_curve is None:
+            raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation channel")
+
+    def _build_scale(self, spec: ObjectSpec) -> None:
+        """Scale channel as a 3-D curve on its own times (None: scale 1)."""
+        self.scale_times: F64 | None = None
+        self.scale_curve: Curve | None = None
+        self.scale_step = False
+        if spec.scale is not None:
+            self.scale_times, self.scale_curve, self.scale_step = _channel_curve(spec.scale)
 
     def _key_parameters(self) -> F64:
-        """u of each timing node: the curve's key parameters (+ the domain end when closed)."""
+        """u of each timing node: where each key sits on the curve (+ the domain end when
+        closed). Interpolating families pass through key k at the curve's key parameter;
+        approximating ones (B-spline, NURBS) at the curve point nearest the key."""
         ku = np.asarray(self.curve.key_parameters(), dtype=np.float64)
         if ku.shape != self.key_times.shape:
             raise TrackError(f"object {self.name!r}: the {self.family} curve reports "
                              f"{ku.shape[0]} key parameters for {self.key_times.shape[0]} keys; "
                              "if it was changed in place, build a new track instead")
+        if not self.curve.interpolates:
+            ku = nearest_parameters(self.curve, ku)
         if self.closed:
             ku = np.append(ku, self.curve.domain[1])
         return ku
 
-    def refresh(self) -> bool:
-        """Rebuild what depends on the curve if it was changed in place (`curve.update`).
-
-        Returns True when something was rebuilt. Evaluation calls this, so a track never
-        serves positions of an older curve.
-        """
-        if self.curve.version == self._built_version:
-            return False
-        ku = self._key_parameters()
-        self.key_u = ku
-        self.key_slopes = monotone_slopes(self.timing_times, ku)
-        self.__dict__.pop("_engine", None)
-        self.__dict__.pop("length", None)
-        self._built_version = self.curve.version
-        return True
-
     @cached_property
     def arclength(self) -> ArcLength:
-        """The curve's arc-length table (anim.arclength), built on first use."""
+        """The curve's arc-length table (anim.arclength), built on first use; checked
+        against the curve's version so it never serves an edited curve."""
         return ArcLength(self.curve)
 
     @cached_property
-    def _engine(self) -> Engine:
-        """The one-object evaluator, built on first use (a Scene batches its own).
+    def path_frames(self) -> PathFrames:
+        """Rotation-minimising frame table along the curve, built on first use.
 
-        Same polynomial back-end as Scene, so a track alone and inside a scene agree to
-        rounding; `anim.track_engine.DirectBackend` is the per-curve reference it is tested
-        against.
+        Sampled in proportion to the path: FRAME_SAMPLES_PER_SEGMENT per segment, and
+        FRAME_SAMPLES_FINE in the segments where the frame is partly pulled towards `up` or
+        the tangent turns fast (the only places the sampling shows), so the table is O(keys).
         """
-        return Engine([self], backend="poly")
+        b = np.asarray(self.curve.breakpoints(), dtype=np.float64)
+        up = np.asarray(self.up, dtype=np.float64)
+        up = up / np.linalg.norm(up)
+        coarse = np.full(b.size - 1, FRAME_SAMPLES_PER_SEGMENT, dtype=np.intp)
+        u, seg = _segment_grid(b, coarse)
+        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
+        fine = np.zeros(b.size - 1, dtype=bool)
+        np.logical_or.at(fine, seg[:-1], rmf_needs_detail(tan, up))
+        budget = FRAME_SAMPLES_PER_SEGMENT * FRAME_BUDGET * (b.size - 1) + 4096
+        n_fine = int(np.clip(budget // max(int(fine.sum()), 1), FRAME_SAMPLES_PER_SEGMENT,
+                             FRAME_SAMPLES_FINE))
+        counts = np.where(fine, n_fine, coarse)
+        u, _ = _segment_grid(b, counts)
+        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
+        nrm = rmf_normals(np.asarray(self.curve.evaluate(u), dtype=np.float64), tan, up,
+                          np.diff(u))
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+        return PathFrames(counts, starts, nrm, tan)
+
+    @cached_property
+    def _engine(self) -> Engine:
+        """This track alone in the batched engine (the same code a Scene runs)."""
+        return Engine([self])
+
+    def check_current(self) -> None:
+        """TrackError if the curve was changed in place since the track was built.
+
+        A track is immutable: an edit builds a new track from its spec (`with_options`).
+        """
+        if self.curve.version != self._built_version:
+            raise TrackError(f"object {self.name!r}: its curve was changed in place; build a "
+                             "new track (with_options or ObjectTrack(spec)) instead")
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -307,10 +461,10 @@ class ObjectTrack:
     def evaluate_many(self, times: ArrayLike) -> Poses:
         """Poses at many clock times, vectorised (leading axis T)."""
         t = check_times(times)
-        self.refresh()
+        self.check_current()
         r = self._engine.evaluate(t)
         return Poses(t, r.position[:, 0], r.quaternion[:, 0], r.u[:, 0], r.s[:, 0],
-                     r.speed[:, 0], r.key_index[:, 0])
+                     r.speed[:, 0], r.key_index[:, 0], r.scale[:, 0])
 
     # ------------------------------------------------------------------ drawing helpers
     def polyline(self, samples_per_segment: int = 64) -> F64:
@@ -351,8 +505,8 @@ class ObjectTrack:
             x = np.linspace(0.0, total, self._tick_count(count), dtype=np.float64)
         if mode == "parameter":
             return u0 + x
-        self.refresh()
-        return self._engine.backend.u_of_s(np.zeros(x.shape[0], dtype=np.intp), x)
+        self.check_current()
+        return self._engine.arc.u(np.zeros(x.shape[0], dtype=np.intp), x)
 
     def ticks(
         self, mode: str = "arclength", count: int | None = None, ds: float | None = None
@@ -384,7 +538,7 @@ class ObjectTrack:
 
     def _one_pass(self, times: F64) -> EngineResult:
         """Positions, u, s and speed over one pass (no loop wrap, no orientation)."""
-        self.refresh()
+        self.check_current()
         return self._engine.evaluate(check_times(times), orientation=False, wrap=False)
 
     def spacing(self, fps: float) -> F64:
@@ -400,9 +554,9 @@ class ObjectTrack:
 
     @cached_property
     def length(self) -> float:
-        """Path length L (from the track's own Gauss–Legendre table; equals arclength.length)."""
-        self.refresh()
-        return float(self._engine.length[0])
+        """Path length L (the track's ArcLength table, documented to 1e-10 of L)."""
+        self.check_current()
+        return float(self.arclength.length)
 
     def describe(self) -> str:
         return (f"{self.name}: {self.curve.describe()}, timing {self.timing}, ease {self.ease},"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -143,6 +145,13 @@ def test_look_at_points_the_nose_at_the_target() -> None:
     want = target - poses.position
     want /= np.linalg.norm(want, axis=1, keepdims=True)
     assert np.abs(rotate(poses.quaternion, X) - want).max() < 1e-12
+    # The top (+y) is `up` with its component along the nose removed, for either up.
+    for up in ((0.0, 1.0, 0.0), (0.0, -1.0, 0.0), (1.0, 0.0, 0.0)):
+        q = tr.with_options(up=up).evaluate_many(np.linspace(0, 3, 31)).quaternion
+        u = np.array(up)
+        top = u - (want @ u)[:, None] * want
+        top /= np.linalg.norm(top, axis=1, keepdims=True)
+        assert np.abs(rotate(q, np.array([0.0, 1.0, 0.0])) - top).max() < 1e-12, up
     # Straight above: still a valid unit frame, not NaN.
     q = look_at_frame(np.array([[0.0, 1.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
     assert np.isfinite(q).all() and np.linalg.norm(q) == pytest.approx(1.0)
@@ -191,3 +200,42 @@ def test_batched_key_orientation_is_anim_quaternion_and_scipy_slerp() -> None:
     assert angle_between(q[:, 2], ref_open).max() < 1e-9
     loop = Slerp(tt, Rotation.from_quat(np.vstack([keys, keys[:1]])))(t).as_quat()
     assert angle_between(q[:, 3], loop).max() < 1e-9
+
+
+def test_path_frames_converge_as_the_sampling_is_refined(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Path orientation is a sampled method: refining the frame table converges (second
+    order: the pull towards up is a rate per unit u, split around each transport step)."""
+    import anim.track as track_mod
+
+    times = [0.0, 10.0, 35.0, 50.0, 55.0, 60.0]
+    keys = [[-12, 0, 0], [-6, 3, -6], [2, 5, -3], [8, 2, 2], [4, 1, 7], [-4, 0, 5]]
+    t = np.linspace(0.0, 60.0, 601)
+    monkeypatch.setattr(track_mod, "FRAME_BUDGET", 10_000)
+
+    def frames(fine: int) -> np.ndarray:
+        monkeypatch.setattr(track_mod, "FRAME_SAMPLES_FINE", fine)
+        tr = ObjectTrack.from_keys(times, keys, orientation="path", up=(1.0, 0.0, 0.0))
+        return tr.evaluate_many(t).quaternion
+
+    ref = frames(2048)
+    errs = []
+    for fine in (64, 128, 256, 512):
+        q = frames(fine)
+        errs.append(float(np.abs(angle_between(q, ref)).max()))
+    assert all(b < a / 2.5 for a, b in itertools.pairwise(errs)), errs
+    assert errs[3] < 1e-4  # the default fine sampling (512 per segment, within the budget)
+
+
+def test_frame_tables_are_the_same_whatever_the_chunk_size(monkeypatch: pytest.MonkeyPatch) -> None:
+    """rmf_normals works in bounded chunks; the chunking must not show in the result."""
+    import anim.orientation as orient_mod
+
+    th = np.linspace(0.0, 6.0 * np.pi, 500)
+    pts = np.stack([np.cos(th), 0.3 * th, np.sin(th)], axis=1)
+    tan = np.gradient(pts, axis=0)
+    tan /= np.linalg.norm(tan, axis=1, keepdims=True)
+    up = np.array([0.0, 1.0, 0.0])
+    du = np.full(499, 0.01)
+    whole = orient_mod.rmf_normals(pts, tan, up, du)
+    monkeypatch.setattr(orient_mod, "RMF_CHUNK", 7)
+    assert np.array_equal(orient_mod.rmf_normals(pts, tan, up, du), whole)

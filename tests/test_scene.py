@@ -10,10 +10,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from anim.errors import SceneError
 from anim.scene import DEFAULT_SCENE, Camera, Scene, load_scene, loads_scene, scene_path
 from anim.scene_schema import FAMILIES, TIMINGS
 from anim.track import ObjectTrack
-from anim.track_engine import Engine
 
 SCENES = sorted(Path(DEFAULT_SCENE).parent.glob("*.toml")) + sorted(
     Path(DEFAULT_SCENE).parent.glob("*.json"))
@@ -82,9 +82,10 @@ def test_crowd_batched_matches_the_per_curve_reference() -> None:
     assert len({o.family for o in sc.objects}) == 6 and len({o.timing for o in sc.objects}) == 5
     t = np.linspace(0, sc.duration, 13)
     r = sc.evaluate_many(t)
-    ref = Engine(sc.objects, backend="direct").evaluate(t)
-    assert np.abs(r.positions - ref.position).max() < 1e-7
-    assert np.abs(r.s - ref.s).max() < 1e-7
+    for o, obj in enumerate(sc.objects):
+        length = obj.arclength.length
+        assert np.abs(r.positions[:, o] - obj.curve.evaluate(r.u[:, o])).max() < 1e-12 * length
+        assert np.abs(r.s[:, o] - obj.arclength.s(r.u[:, o])).max() < 1e-11 * length
     one = sc.evaluate(3.3)
     assert one.positions.shape == (100, 3) and one.key_index.dtype.kind == "i"
     assert one.names[0] == "walker 000"
@@ -185,6 +186,7 @@ def test_scenes_readme_documents_every_field() -> None:
 
     text = (Path(DEFAULT_SCENE).parent / "README.md").read_text()
     for name in (*schema.SCENE_FIELDS, *schema.CAMERA_FIELDS, *schema.OBJECT_FIELDS,
+                 *schema.CHANNEL_OBJECT_FIELDS,
                  *schema.KEY_FIELDS, *schema.TIMINGS, *schema.ORIENTATIONS, *schema.LOOPS,
                  *schema.FAMILIES):
         assert f"`{name}`" in text, name
@@ -196,8 +198,10 @@ def test_scenes_readme_documents_every_field() -> None:
 def random_track(draw: st.DrawFn, i: int) -> ObjectTrack:
     n = draw(st.integers(4, 7))
     gaps = draw(st.lists(st.floats(0.2, 3.0), min_size=n - 1, max_size=n - 1))
-    times = np.concatenate([[draw(st.floats(-2.0, 2.0))], np.cumsum(gaps)])
-    times[1:] += times[0]
+    # the first key anywhere in [-2, 2] but the last one after t = 0 (a scene's duration is
+    # the last key time and must be > 0)
+    start = max(draw(st.floats(-2.0, 2.0)), 0.05 - float(np.sum(gaps)))
+    times = np.concatenate([[start], start + np.cumsum(gaps)])
     pts = np.array(draw(st.lists(st.tuples(*[st.floats(-5, 5)] * 3), min_size=n, max_size=n)))
     rots = None
     orientation = draw(st.sampled_from(["keys", "path", "look-at", "fixed"]))
@@ -220,12 +224,55 @@ def test_batched_engine_equals_each_track_alone_for_random_scenes(data: st.DataO
     sc = Scene(tracks)
     t = np.array(data.draw(st.lists(st.floats(-10, 30), min_size=1, max_size=6)))
     r = sc.evaluate_many(t)
-    for o, tr in enumerate(tracks):
+    for o, tr in enumerate(tracks):  # the same code on the same tables: bit for bit
         a = tr.evaluate_many(t)
-        assert np.abs(r.positions[:, o] - a.position).max() < 1e-9
-        assert np.abs(r.s[:, o] - a.s).max() < 1e-9
-        assert np.abs(r.u[:, o] - a.u).max() < 1e-9
-        assert np.abs(np.abs(np.sum(r.quaternions[:, o] * a.quaternion, axis=1)) - 1).max() < 1e-9
-        ref = Engine([tr], backend="direct").evaluate(t)
+        assert np.array_equal(r.positions[:, o], a.position)
+        assert np.array_equal(r.quaternions[:, o], a.quaternion)
+        assert np.array_equal(r.u[:, o], a.u)
+        assert np.array_equal(r.s[:, o], a.s)
+        assert np.array_equal(r.speed[:, o], a.speed)
+        assert np.array_equal(r.key_index[:, o], a.key_index)
+        length = tr.arclength.length
         scale = max(1.0, float(np.abs(a.position).max()))
-        assert np.abs(a.position - ref.position[:, 0]).max() < 1e-7 * scale
+        assert np.abs(a.position - tr.curve.evaluate(a.u)).max() < 1e-12 * scale
+        # s overshoots [0, L] under back/elastic easing; u (and the position) stay on the path
+        on_path = np.clip(a.s, 0.0, length)
+        assert np.abs(on_path - tr.arclength.s(a.u)).max() <= 1e-11 * max(length, 1e-300)
+
+
+def test_too_large_for_memory_is_one_clear_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A MemoryError anywhere in loading or evaluating becomes one SceneError line."""
+    from anim import engine as engine_mod
+    from anim import track as track_mod
+
+    sc = scene("lecture.toml")
+    t = np.linspace(0.0, 60.0, 5)
+    before = sc.evaluate_many(t).positions
+
+    def boom(*_a: object, **_k: object) -> None:
+        raise MemoryError
+
+    monkeypatch.setattr(engine_mod.Engine, "evaluate", boom)
+    with pytest.raises(SceneError, match=r"lecture\.toml: 5 times × 1 objects do not fit in "
+                                         r"memory; evaluate fewer times at once$"):
+        sc.evaluate_many(t)
+    monkeypatch.undo()
+    monkeypatch.setattr(track_mod.ObjectTrack, "__init__", boom)
+    with pytest.raises(SceneError, match=r"lecture\.toml: the scene does not fit in memory$"):
+        load_scene(scene_path("lecture.toml"))
+    monkeypatch.undo()
+    assert np.array_equal(sc.evaluate_many(t).positions, before)
+
+
+def test_long_evaluations_run_in_bounded_passes(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Splitting the times into passes changes nothing (the engine is per sample)."""
+    import anim.scene as scene_mod
+
+    sc = scene("crowd.json")
+    t = np.linspace(-3.0, sc.duration + 3.0, 37)
+    whole = sc.evaluate_many(t)
+    monkeypatch.setattr(scene_mod, "SAMPLES_PER_PASS", 250)  # 2 times per pass
+    parts = sc.evaluate_many(t)
+    for name in ("positions", "quaternions", "u", "s", "speed", "key_index", "scale"):
+        assert np.array_equal(getattr(whole, name), getattr(parts, name)), name
+
