@@ -629,3 +629,15 @@ def test_rendering_and_writing_overlap(tmp_path: Path) -> None:
     )
     assert len(write_clock.spans) == 12
     assert overlaps >= 6  # a serial pipeline would have none
+
+
+def test_summary_counts_one_frame_in_the_singular(tmp_path: Path) -> None:
+    from viewer.capture import CaptureResult
+
+    def result(first: int, last: int) -> CaptureResult:
+        return CaptureResult(path=tmp_path / "o", frames_written=last - first + 1, first=first,
+                             last=last, requested=range(first, last + 1), interrupted=False,
+                             published=True, seconds=2.0)
+
+    assert result(700, 700).summary().startswith("wrote 1 frame (frame 700) to ")
+    assert result(5, 6).summary().startswith("wrote 2 frames (frames 5-6) to ")

@@ -68,9 +68,10 @@ class CaptureResult:
         """One line for the terminal."""
         if self.frames_written == 0:
             return f"no frames written to {str(self.path)!r}"
-        span = f"frames {self.first}-{self.last}"
-        rate = self.frames_written / self.seconds if self.seconds > 0 else float("inf")
-        text = f"wrote {self.frames_written} frames ({span}) to {str(self.path)!r}"
+        n = self.frames_written
+        span = f"frame {self.first}" if n == 1 else f"frames {self.first}-{self.last}"
+        rate = n / self.seconds if self.seconds > 0 else float("inf")
+        text = f"wrote {n} frame{'' if n == 1 else 's'} ({span}) to {str(self.path)!r}"
         return f"{text} in {self.seconds:.1f} s ({rate:.1f} fps)"
 
 
