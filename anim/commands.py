@@ -1,7 +1,7 @@
-"""The GL-free commands of `inbetween`: check, info and sample (pure `anim`).
+"""The GL-free commands of `inbetween`: check, info, sample and export (pure `anim`).
 
 Each command is `cmd_<name>(args) -> exit code`; `add_commands(subparsers, common)`
-registers the three on the application's parser (`inbetween.cli`, which also adds the
+registers the four on the application's parser (`inbetween.cli`, which also adds the
 window and capture commands). Bad input raises an `AnimError` (`UsageError` for a bad
 option value); the application prints it as one line with exit status 2.
 """
@@ -29,10 +29,12 @@ from anim.tolerances import KEY_ON_FRAME
 __all__ = [
     "COLUMNS",
     "UsageError",
+    "add_animation_option",
     "add_commands",
     "add_override_options",
     "check_fps",
     "cmd_check",
+    "cmd_export",
     "cmd_info",
     "cmd_sample",
     "key_frame_count",
@@ -60,15 +62,22 @@ class UsageError(AnimError):
 # ----------------------------------------------------------------------------- inputs
 
 
-def load(path: str | Path) -> Any:
-    """`load_scene`, with a directory refused as such (and the files in it suggested)."""
-    from anim.scene import load_scene
+def load(path: str | Path, animation: str | int | None = None) -> Any:
+    """`load_scene` (a .gltf/.glb clip picked by `animation`, default the first), with a
+    directory refused as such (and the files in it suggested)."""
+    return load_with_data(path, animation)[0]
+
+
+def load_with_data(path: str | Path, animation: str | int | None = None
+                   ) -> tuple[Any, dict[str, Any]]:
+    """`load`, also returning the scene data the scene was built from."""
+    from anim.scene import load_scene_data
 
     p = Path(path)
     if p.is_dir():
         raise UsageError(f"{path}: is a directory, not a scene file; give the scene files in "
                          f"it, e.g. {p / '*.toml'}")
-    return load_scene(p)
+    return load_scene_data(p, animation)
 
 
 def normalize_spline(name: str | None) -> str | None:
@@ -126,10 +135,12 @@ def parse_times(text: str) -> NDArray[np.float64]:
 
 def cmd_check(args: argparse.Namespace) -> int:
     """Validate every scene; `ok` per good file, one error line per bad one."""
+    from anim.gltf_io import is_gltf_path
+
     bad = 0
     for path in args.scenes:
         try:
-            scene = load(path)
+            scene = load(path, args.animation if is_gltf_path(path) else None)
         except AnimError as exc:
             bad += 1
             log.error("%s", exc)
@@ -229,12 +240,21 @@ def _write_info(info: dict[str, Any], out: TextIO) -> None:
 
 def cmd_info(args: argparse.Namespace) -> int:
     """Objects, keys and times, per-family length/continuity, duration and frame count."""
-    info = scene_info(load(args.scene))
+    from anim.gltf_io import is_gltf_path
+
+    info = scene_info(load(args.scene, args.animation))
+    if is_gltf_path(args.scene):
+        from anim.gltf import info_lines
+
+        info["gltf"] = info_lines(args.scene)
     if args.json:
         json.dump(info, sys.stdout, indent=2)
         sys.stdout.write("\n")
-    else:
-        _write_info(info, sys.stdout)
+        return 0
+    if "gltf" in info:
+        sys.stdout.write("glTF clips (--animation NAME|INDEX picks one; default the first):\n")
+        sys.stdout.write("".join(f"  {line}\n" for line in info["gltf"]) + "\n")
+    _write_info(info, sys.stdout)
     return 0
 
 
@@ -278,9 +298,15 @@ def sample_rows_at(scene: Any, times: NDArray[np.float64], objects: Sequence[str
         yield from _rows(scene, [None] * len(part), part, pick)
 
 
+def _overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The --spline / --timing / --ease values given (ease only where the command has it)."""
+    return {k: v for k, v in (("spline", normalize_spline(args.spline)),
+                              ("timing", args.timing), ("ease", getattr(args, "ease", None)))
+            if v is not None}
+
+
 def _with_overrides(scene: Any, args: argparse.Namespace) -> Any:
-    changes = {k: v for k, v in (("spline", normalize_spline(args.spline)),
-                                 ("timing", args.timing), ("ease", args.ease)) if v is not None}
+    changes = _overrides(args)
     return scene.with_options(**changes) if changes else scene
 
 
@@ -292,7 +318,7 @@ def cmd_sample(args: argparse.Namespace) -> int:
     if args.at is not None and args.fps is not None:
         raise UsageError("--at and --fps: --at takes times in seconds, no frame rate applies")
     times = parse_times(args.at) if args.at is not None else None
-    scene = _with_overrides(load(args.scene), args)
+    scene = _with_overrides(load(args.scene, args.animation), args)
     for n in args.object or ():
         if n not in scene.names:
             raise UsageError(f"--object {n!r}: no such object; objects: {', '.join(scene.names)}")
@@ -322,6 +348,31 @@ def write_rows(rows: Iterator[list[Any]], fmt: str, out: TextIO) -> None:
     out.write("\n]\n")
 
 
+# ----------------------------------------------------------------------------- export
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """Write the scene as glTF 2.0 (.gltf or .glb): exact where the math maps, else baked."""
+    from anim.gltf_export import export_scene
+
+    check_fps(args.fps)
+    scene, data = load_with_data(args.scene, args.animation)
+    changes = _overrides(args)
+    if changes:  # the file's data no longer describes what is exported
+        result = export_scene(scene.with_options(**changes), args.out,
+                              overwrite=args.overwrite, fps=args.fps)
+    else:
+        result = export_scene(scene, args.out, overwrite=args.overwrite, fps=args.fps,
+                              data=data)
+    exact = sum(c.exact for c in result.channels)
+    print(f"{result.path}: {len(result.names)} node{'s' * (len(result.names) != 1)}, "
+          f"{len(result.channels)} animated channels ({exact} exact, "
+          f"{len(result.channels) - exact} baked)")
+    for line in result.summary():
+        print(f"  {line}")
+    return 0
+
+
 # ----------------------------------------------------------------------------- parser
 
 
@@ -330,7 +381,9 @@ def add_commands(sub: Any, common: argparse.ArgumentParser) -> None:
     c = sub.add_parser("check", parents=[common], help="validate scene files",
                        description="Validate scenes: prints 'ok' per good file; errors on "
                        "stderr, exit 2 if any file is bad.")
-    c.add_argument("scenes", nargs="+", metavar="SCENE", help="scene files (.toml or .json)")
+    c.add_argument("scenes", nargs="+", metavar="SCENE",
+                   help="scene files (.toml, .json, .gltf or .glb)")
+    add_animation_option(c)
     c.set_defaults(func=cmd_check)
 
     i = sub.add_parser("info", parents=[common], help="describe a scene",
@@ -338,6 +391,7 @@ def add_commands(sub: Any, common: argparse.ArgumentParser) -> None:
                        "per spline family, duration and frame count.")
     i.add_argument("scene", metavar="SCENE")
     i.add_argument("--json", action="store_true", help="print the information as JSON")
+    add_animation_option(i)
     i.set_defaults(func=cmd_info)
 
     s = sub.add_parser("sample", parents=[common], help="print the inbetweens as CSV or JSON",
@@ -356,7 +410,32 @@ def add_commands(sub: Any, common: argparse.ArgumentParser) -> None:
     s.add_argument("--object", action="append", default=None, metavar="NAME",
                    help="only this object (repeatable)")
     s.add_argument("--format", choices=("csv", "json"), default="csv", help="output format")
+    add_animation_option(s)
     s.set_defaults(func=cmd_sample)
+
+    e = sub.add_parser("export", parents=[common], help="write a scene as glTF 2.0",
+                       description="Write SCENE as glTF 2.0 (.gltf with an embedded buffer, "
+                       "or .glb): one node per object with a dart mesh, translation/rotation "
+                       "(and scale) channels. Exact where the math maps (keys timing, linear "
+                       "easing: linear, Hermite, Catmull-Rom, Bezier); otherwise baked per "
+                       "frame as CUBICSPLINE, within 1e-3 between frames.")
+    e.add_argument("scene", metavar="SCENE")
+    e.add_argument("--out", "-o", required=True, metavar="FILE",
+                   help="the glTF file to write: FILE.gltf or FILE.glb")
+    add_override_options(e)
+    e.add_argument("--fps", type=float, default=None,
+                   help="baking rate in frames per second (default: the scene's)")
+    e.add_argument("--overwrite", action="store_true", help="replace an existing file")
+    add_animation_option(e)
+    e.set_defaults(func=cmd_export)
+
+
+def add_animation_option(parser: argparse.ArgumentParser) -> None:
+    """`--animation NAME|INDEX`: which clip of a .gltf/.glb (check, info, sample, export,
+    render, view). Kept as text: a clip's name is tried first, then a number as an index."""
+    parser.add_argument("--animation", default=None, metavar="NAME|INDEX",
+                        help="glTF files: the clip to load, by name or index (default: the "
+                        "first)")
 
 
 def add_override_options(parser: argparse.ArgumentParser) -> None:

@@ -132,7 +132,7 @@ def _destination(path: str | Path, overwrite: bool) -> Path:
     if out.suffix.lower() not in GLTF_SUFFIXES:
         raise SceneError(f"{out}: export needs a .gltf or .glb file name")
     if out.exists() and not overwrite:
-        raise SceneError(f"{out}: already exists; pass overwrite (--force) to replace it")
+        raise SceneError(f"{out}: already exists; pass --overwrite to replace it")
     return out
 
 
@@ -224,7 +224,7 @@ def write_atomic(path: Path, data: bytes, overwrite: bool) -> None:
             try:
                 os.link(tmp, path)
             except FileExistsError:
-                raise SceneError(f"{path}: already exists; pass overwrite (--force) to "
+                raise SceneError(f"{path}: already exists; pass --overwrite to "
                                  "replace it") from None
     except OSError as exc:
         raise SceneError(f"{path}: cannot write: {exc.strerror or exc}") from None

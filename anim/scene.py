@@ -36,6 +36,7 @@ __all__ = [
     "SceneError",
     "ScenePoses",
     "load_scene",
+    "load_scene_data",
     "loads_scene",
     "scene_path",
 ]
@@ -296,13 +297,29 @@ def build_scene(spec: SceneSpec, where: str) -> Scene:
     return Scene(objects, spec.fps, spec.duration, cam, spec.title, spec.path, where)
 
 
-def load_scene(path: str | Path) -> Scene:
-    """Read, check and build a scene file (.toml or .json); raises SceneError (also for a
-    scene too large for this machine's memory: one line, never a MemoryError traceback)."""
+def load_scene(path: str | Path, animation: str | int | None = None) -> Scene:
+    """Read, check and build a scene file (.toml or .json, or a .gltf/.glb clip: `animation`
+    names or numbers it, default the first); raises SceneError (also for a scene too large
+    for this machine's memory: one line, never a MemoryError traceback)."""
+    return load_scene_data(path, animation)[0]
+
+
+def load_scene_data(path: str | Path, animation: str | int | None = None
+                    ) -> tuple[Scene, dict[str, Any]]:
+    """`load_scene`, also returning the scene data it was built from (for export)."""
+    from anim.gltf_io import is_gltf_path
+
     try:
+        if is_gltf_path(path):
+            from anim.gltf import build_gltf, import_gltf
+
+            imported = import_gltf(path, animation)
+            return build_gltf(imported, path), imported.data
+        if animation is not None:
+            raise SceneError(f"{path}: --animation applies to glTF files (.gltf, .glb) only")
         data, where = read_file(path)
         spec = parse_scene(data, where, Path(path))
-        return build_scene(spec, where)
+        return build_scene(spec, where), data
     except MemoryError:
         raise SceneError(f"{path}: the scene does not fit in memory") from None
 

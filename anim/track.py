@@ -283,9 +283,12 @@ class ObjectTrack:
         times, points = _path_arrays(spec)
         self.key_times = times
         self.key_times.flags.writeable = False
-        family = spec.spline if spec.translation is None or spec.translation.count > 1 else (
-            "linear")  # a one-key channel is a constant: two equal points
-        self.curve: Curve = make_curve(family, points, **curve_options(spec, points, times))
+        constant = spec.translation is not None and spec.translation.count == 1
+        # A one-key channel is a constant: two equal points on a line, whatever the family
+        # (the family's own options, e.g. Catmull-Rom alpha, do not apply to it).
+        family = "linear" if constant else spec.spline
+        options = {} if constant else curve_options(spec, points, times)
+        self.curve: Curve = make_curve(family, points, **options)
         self._build_timing(spec, times)
         self._build_rotation(spec)
         self._build_scale(spec)

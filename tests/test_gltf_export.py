@@ -6,7 +6,8 @@ and between frames (within 1e-3, the issue's bound).
 
 The validator is the npm package `gltf-validator`, found in $GLTF_VALIDATOR_DIR or
 ~/.cache/inbetween/npm (installed there with `npm install --prefix DIR gltf-validator@...`
-when npm is available); without node/npm these tests skip and say so.
+when npm is available); without node/npm these tests skip and say so — except in CI
+(CI set, as .ci/run sets it), where a missing validator fails them.
 """
 
 from __future__ import annotations
@@ -43,6 +44,13 @@ FRAME_TOL = 2e-5  # float32 storage of values up to ~100 units
 BETWEEN_TOL = 1e-3  # the issue's bound for playback between samples
 
 
+def unavailable(why: str) -> None:
+    """Skip locally; in CI (CI set) the validator is required, so fail instead."""
+    if os.environ.get("CI"):  # as tests/test_window.py: any non-empty CI
+        pytest.fail(f"CI is set but {why}")
+    pytest.skip(why)
+
+
 def validator_dir() -> Path:
     return Path(os.environ.get("GLTF_VALIDATOR_DIR",
                                Path.home() / ".cache" / "inbetween" / "npm"))
@@ -53,18 +61,20 @@ def validate(tmp_path_factory: pytest.TempPathFactory) -> Any:
     """validate(path) -> the validator's issues dict (numErrors, messages, ...)."""
     node = shutil.which("node")
     if node is None:
-        pytest.skip("node is not installed: cannot run the Khronos glTF-Validator (npm "
+        unavailable("node is not installed: cannot run the Khronos glTF-Validator (npm "
                     "package gltf-validator)")
+        raise AssertionError  # not reached
     folder = validator_dir()
     package = folder / "node_modules" / "gltf-validator"
     if not package.is_dir():
         npm = shutil.which("npm")
         if npm is None:
-            pytest.skip(f"gltf-validator is not in {folder} and npm is not installed")
+            unavailable(f"gltf-validator is not in {folder} and npm is not installed")
+            raise AssertionError  # not reached
         done = subprocess.run([npm, "install", "--prefix", str(folder), VALIDATOR_PACKAGE],
                               capture_output=True, text=True, timeout=300, check=False)
         if done.returncode != 0 or not package.is_dir():
-            pytest.skip(f"npm could not install gltf-validator: {done.stderr.strip()[-300:]}")
+            unavailable(f"npm could not install gltf-validator: {done.stderr.strip()[-300:]}")
     script = tmp_path_factory.mktemp("validator") / "validate.js"
     script.write_text(VALIDATE_JS)
 

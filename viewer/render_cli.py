@@ -16,7 +16,14 @@ import logging
 import sys
 from collections.abc import Sequence
 
-from anim.commands import add_override_options, check_fps, load, normalize_spline, parse_frames
+from anim.commands import (
+    add_animation_option,
+    add_override_options,
+    check_fps,
+    load,
+    normalize_spline,
+    parse_frames,
+)
 from viewer import cli_args
 from viewer.writers import CaptureError
 
@@ -35,7 +42,8 @@ def parse_size(text: str) -> tuple[int, int]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``render`` options to ``parser`` (values are validated in ``run``)."""
     parser.add_argument(
-        "scene", nargs="?", default=None, help="scene file (TOML/JSON); default: the lecture scene"
+        "scene", nargs="?", default=None,
+        help="scene file (TOML/JSON/glTF/GLB); default: the lecture scene"
     )
     parser.add_argument(
         "--out",
@@ -55,6 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="frames A to B-1 (default: all); ranges rendered separately match one full run",
     )
     add_override_options(parser)
+    add_animation_option(parser)
     parser.add_argument(
         "--samples",
         type=int,
@@ -104,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
         if args.preset not in _PRESETS:
             raise CaptureError(f"--preset {args.preset!r}: use one of {', '.join(_PRESETS)}")
         encoder = {"crf": args.crf, "preset": args.preset}
-    scene = load(args.scene if args.scene is not None else DEFAULT_SCENE)
+    scene = load(args.scene if args.scene is not None else DEFAULT_SCENE, args.animation)
     changes = {k: v for k, v in (("spline", normalize_spline(args.spline)),
                                  ("timing", args.timing)) if v}
     if changes:

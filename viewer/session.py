@@ -102,6 +102,7 @@ class Session:
     path: Path | None = None
     now: Callable[[], float] = time.perf_counter
     screenshot_dir: Path = field(default_factory=Path.cwd)
+    animation: str | None = None  # the glTF clip `path` was loaded with (reload keeps it)
     scene: Scene = field(init=False)
     clock: Clock = field(init=False)
     camera: OrbitCamera = field(init=False)
@@ -213,7 +214,7 @@ class Session:
         from anim.scene import load_scene
 
         try:
-            base = load_scene(self.path)
+            base = load_scene(self.path, self.animation)
         except (AnimError, OSError) as err:
             self.options.error = str(err)
             print(f"reload failed: {err}", file=sys.stderr, flush=True)

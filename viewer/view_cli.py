@@ -11,6 +11,7 @@ import math
 import sys
 from pathlib import Path
 
+from anim.commands import add_animation_option
 from viewer.cli_args import (
     MAX_SIZE,
     MIN_SIZE,
@@ -39,7 +40,8 @@ _positive_int = argparse_type(parse_positive_int, "positive int")
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The `view` subcommand's arguments (scene optional → the lecture's default scene)."""
     parser.add_argument("scene", nargs="?", default=None,
-                        help="scene file (TOML or JSON); default: the lecture's scene")  # fmt: skip
+                        help="scene file (TOML, JSON, glTF or GLB); default: the lecture's "
+                        "scene")  # fmt: skip
     parser.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH",
                         help="window size in screen units (default 1280x720)")  # fmt: skip
     parser.add_argument("--samples", type=int, choices=(0, 2, 4), default=None,
@@ -65,6 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print frame-time statistics on exit")  # fmt: skip
     parser.add_argument("--keys", action="store_true",
                         help="print the hotkey table and exit (no window)")  # fmt: skip
+    add_animation_option(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -91,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         watch=not args.no_watch,
         stats=args.stats,
         vsync=not args.no_vsync,
+        animation=args.animation,
     )
     try:
         return run_window(args.scene, config)

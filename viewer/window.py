@@ -62,6 +62,7 @@ class WindowConfig:
     watch: bool = True
     stats: bool = False
     vsync: bool = True
+    animation: str | None = None  # a .gltf/.glb scene's clip, by name or index (None: first)
 
 
 @dataclass
@@ -159,10 +160,11 @@ def run_window(
         from anim.scene import DEFAULT_SCENE, load_scene
 
         path = path or Path(DEFAULT_SCENE)
-        scene = load_scene(path)
+        scene = load_scene(path, cfg.animation)
     if not has_display():
         raise DisplayError(NO_DISPLAY)
-    session = Session(scene, path, screenshot_dir=cfg.screenshot_dir or screenshot_folder(path))
+    session = Session(scene, path, screenshot_dir=cfg.screenshot_dir or screenshot_folder(path),
+                      animation=cfg.animation)
     session.clock.set_speed(cfg.speed)
     session.clock.seek(cfg.start)
     if cfg.paused:
