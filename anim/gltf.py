@@ -133,14 +133,18 @@ def load_gltf(path: str | Path, animation: str | int | None = None,
 def build_gltf(imported: GltfImport, path: str | Path) -> Scene:
     """The `Scene` of imported scene data, through the ordinary parse_scene + build_scene.
 
-    Keep the `GltfImport` for its meshes and notes (the window draws both). Imported lazily:
+    The scene carries the import's meshes and notes (`Scene.meshes`, `Scene.notes`: the
+    drawing side draws both). Imported lazily:
     `anim.scene` may itself hand .gltf/.glb paths to this module.
     """
     from anim.scene import build_scene
     from anim.scene_schema import parse_scene
 
     spec = parse_scene(imported.data, str(path), Path(path))
-    return build_scene(spec, str(path))
+    scene = build_scene(spec, str(path))
+    # camera=None: the default camera again, now framing the meshes too (glTF scene data
+    # has no camera of its own)
+    return scene.replace(meshes=imported.meshes, notes=imported.notes, camera=None)
 
 
 def extension_notes(gf: GltfFile) -> list[str]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.resources
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from anim.engine import Engine, EngineResult
 from anim.errors import AnimError, SceneError
-from anim.hierarchy import Hierarchy
+from anim.hierarchy import Hierarchy, local_matrices
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
 from anim.timing import check_times
 from anim.track import ObjectTrack
@@ -56,6 +56,7 @@ def scene_path(name: str) -> Path:
 
 
 DEFAULT_SCENE: Path = scene_path("lecture.toml")
+MESH_BOUND_SAMPLES = 33  # times the default camera poses a scene's meshes at to frame them
 SAMPLES_PER_PASS = 262_144  # (time, object) samples per engine pass: ~100 MB of temporaries
 
 
@@ -100,6 +101,8 @@ class Scene:
         title: str = "untitled",
         path: Path | None = None,
         source: str | None = None,
+        meshes: Mapping[str, Any] | None = None,
+        notes: Sequence[str] = (),
     ) -> None:
         if not objects:
             raise SceneError("a scene needs at least one object")
@@ -116,6 +119,11 @@ class Scene:
         # how messages name this scene: the file (or the name given to loads_scene)
         self.source = source if source is not None else (str(path) if path else title)
         self.hierarchy = _hierarchy(self.objects)
+        # What a glTF import brings besides the tracks (anim.gltf): object name → rigid mesh
+        # (`anim.gltf_mesh.NodeMesh`: node-local triangles and base colours), and the notes
+        # on what was not imported (e.g. morph weights). Empty for TOML/JSON scenes.
+        self.meshes: Mapping[str, Any] = dict(meshes or {})
+        self.notes: tuple[str, ...] = tuple(notes)
         self._curves = [o.curve for o in self.objects]
         self._versions = [o._built_version for o in self.objects]
         self.camera = camera if camera is not None else self._default_camera()
@@ -223,13 +231,15 @@ class Scene:
             except AnimError as exc:
                 raise object_error(self.source, o.name, exc) from None
         return Scene(objects, self.fps, self.duration, self.camera, self.title, self.path,
-                     self.source)
+                     self.source, self.meshes, self.notes)
 
     def replace(self, **fields: Any) -> Scene:
-        """A copy with scene-level fields changed (fps, duration, camera, title, objects)."""
+        """A copy with scene-level fields changed (fps, duration, camera, title, objects,
+        meshes, notes)."""
         args: dict[str, Any] = {"objects": self.objects, "fps": self.fps,
                                 "duration": self.duration, "camera": self.camera,
-                                "title": self.title, "path": self.path, "source": self.source}
+                                "title": self.title, "path": self.path, "source": self.source,
+                                "meshes": self.meshes, "notes": self.notes}
         args.update(fields)
         return Scene(**args)
 
@@ -246,8 +256,34 @@ class Scene:
         allp = np.vstack(pts)
         return allp.min(axis=0), allp.max(axis=0)
 
+    def _mesh_bounds(self, samples: int = MESH_BOUND_SAMPLES) -> tuple[F64, F64] | None:
+        """Box around every mesh (node-local box corners posed at `samples` times over the
+        scene), or None without meshes: the default camera frames meshes too."""
+        index = {n: i for i, n in enumerate(self.names)}
+        drawn = [(index[n], m) for n, m in self.meshes.items()
+                 if n in index and len(m.triangles)]
+        if not drawn:
+            return None
+        r = self.evaluate_many(np.linspace(0.0, self.duration, samples))
+        mats = r.matrices if r.matrices is not None else local_matrices(
+            r.positions, r.quaternions, r.scale if r.scale is not None
+            else np.ones_like(r.positions))
+        pts = []
+        for o, mesh in drawn:
+            tri = np.asarray(mesh.triangles, dtype=np.float64).reshape(-1, 3)
+            lo, hi = tri.min(axis=0), tri.max(axis=0)
+            corners = np.where(((np.arange(8)[:, None] >> np.arange(3)) & 1) == 1, hi, lo)
+            m = mats[:, o]
+            pts.append((np.einsum("tij,cj->tci", m[:, :3, :3], corners)
+                        + m[:, None, :3, 3]).reshape(-1, 3))
+        allp = np.vstack(pts)
+        return allp.min(axis=0), allp.max(axis=0)
+
     def _default_camera(self) -> Camera:
         lo, hi = self.bounds()
+        mesh = self._mesh_bounds()
+        if mesh is not None:
+            lo, hi = np.minimum(lo, mesh[0]), np.maximum(hi, mesh[1])
         centre = (lo + hi) / 2
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
         eye = centre + np.array([0.0, 0.5, 1.0]) / np.sqrt(1.25) * radius * 2.8

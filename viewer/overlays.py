@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from anim.gltf_io import is_gltf_path
 from viewer import hud
 from viewer.options import ViewOptions
 from viewer.scene_geometry import (
@@ -117,7 +118,7 @@ def full_lines(
             f"frame dots: first {facts.spacing_objects} of {len(scene.objects)} objects",
             hud.DIM_COLOR,
         ))  # fmt: skip
-    return lines + messages(options)
+    return lines + import_lines(scene) + messages(options)
 
 
 def compact_lines(
@@ -140,7 +141,25 @@ def compact_lines(
         lines.append(hud.TextLine(
             dots_text(float(scene.fps), facts.dot_stride), rgba8(SPACING_DOT)
         ))  # fmt: skip
-    return lines + messages(options)
+    return lines + import_lines(scene) + messages(options)
+
+
+GLTF_LIMITS = "glTF: meshes drawn rigid, base colour only - no skinning or morphing"
+MAX_NOTES = 3  # import notes shown in the HUD (the rest: "+N more", all of them on stderr)
+
+
+def import_lines(scene: Any) -> list[hud.TextLine]:
+    """For a scene read from glTF: what is not drawn as in the file, and the import's notes
+    (e.g. 'morph weights not supported')."""
+    path = getattr(scene, "path", None)
+    if path is None or not is_gltf_path(path):
+        return []
+    notes = list(getattr(scene, "notes", ()))
+    out = [hud.TextLine(GLTF_LIMITS, hud.DIM_COLOR)]
+    out += [hud.TextLine(n, hud.STATUS_COLOR) for n in notes[:MAX_NOTES]]
+    if len(notes) > MAX_NOTES:
+        out.append(hud.TextLine(f"(+{len(notes) - MAX_NOTES} more notes)", hud.DIM_COLOR))
+    return out
 
 
 def legend(scene: Any, options: ViewOptions, facts: HudFacts) -> list[hud.TextLine]:

@@ -34,6 +34,7 @@ from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Sprites, release
 from viewer.camera import OrbitCamera, gl_bytes
 from viewer.framebuffers import Box, ObjectLayer, clamp_samples
 from viewer.layout import Layout
+from viewer.node_meshes import NodeMeshes, world_matrices
 from viewer.options import TICK_MODES, ViewOptions
 from viewer.overlay_pass import CURSOR, OverlayFrame, OverlayPass
 from viewer.projection import ndc_window, pixels_per_unit, project
@@ -128,6 +129,8 @@ class Renderer:
         self._sprite = get_program(ctx, "sprite.vert", "sprite.frag")
         self._dots_prog = get_program(ctx, "dots.vert", "sprite.frag")
         self._mesh = get_program(ctx, "mesh.vert", "mesh.frag")
+        self._node_prog = get_program(ctx, "node_mesh.vert", "node_mesh.frag")
+        self._node_meshes: NodeMeshes | None = None
         self._text_prog = get_program(ctx, "text.vert", "text.frag")
         self._layer = ObjectLayer(ctx, samples, get_program(ctx, "resolve.vert", "resolve.frag"))
         self.samples = self._layer.samples
@@ -178,6 +181,9 @@ class Renderer:
         self._static = [self._grid, self._axes, self._curve, self._edges, self._keys,
                         self._controls, self._spacing, self._graph]  # fmt: skip
         self._build_instances(len(g.infos))
+        if self._node_meshes is not None:
+            self._node_meshes.release()
+        self._node_meshes = NodeMeshes(ctx, self._node_prog, scene)  # glTF meshes, if any
 
     def _build_instances(self, count: int) -> None:
         """The objects' per-instance buffer (model matrix, colour) and its vertex array,
@@ -387,13 +393,17 @@ class Renderer:
             return
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
         rot = dart.rotation_matrices(quats) * sizes[:, None, None]
-        box = self._layer_box(vp, positions, rot)
+        meshes = self._node_meshes if self._node_meshes is not None and len(self._node_meshes) \
+            else None
+        matrices = world_matrices(poses) if meshes is not None else None
+        box = self._layer_box(vp, positions, rot, matrices)
         ctx = self.ctx
         if sg.is_crowd(len(positions)):
             # A crowd's darts spread over the whole frame, where a layer's clear, resolve
             # and composite cost more than everything else: draw them straight into the
             # target, far to near (painter's order; the mesh shader anti-aliases edges).
             self._draw_objects(vp, positions, rot, options.show_triad, sort=True)
+            self._draw_node_meshes(vp, matrices)
             return
         self.layer_box = box
         if box is None:
@@ -402,18 +412,31 @@ class Renderer:
         ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
         ctx.depth_func = "<="
         self._draw_objects(vp, positions, rot, options.show_triad)
+        self._draw_node_meshes(vp, matrices)
         ctx.disable(moderngl.DEPTH_TEST)
         self._layer.composite(target, box)
 
+    def _draw_node_meshes(self, vp: NDArray[np.float64],
+                          matrices: NDArray[np.float64] | None) -> None:
+        """glTF meshes at their objects' world matrices, instead of those objects' darts."""
+        if self._node_meshes is not None and matrices is not None:
+            self._node_meshes.draw(vp, matrices, self.geometry.light, OBJECT_DEPTH_BIAS)
+
     def _layer_box(
-        self, vp: NDArray[np.float64], positions: NDArray[np.float64], rot: NDArray[np.float64]
+        self, vp: NDArray[np.float64], positions: NDArray[np.float64], rot: NDArray[np.float64],
+        matrices: NDArray[np.float64] | None = None,
     ) -> Box | None:
         """Scissor box (x, y, w, h; pixels, origin bottom left) around every dart and triad
         this frame (their posed hull points, projected), or None if none is on screen; a
         dart near or behind the eye gives the whole frame. Also keeps each object's own
-        box (top-left origin) in `object_boxes`."""
+        box (top-left origin) in `object_boxes`. A meshed object's points are its mesh's
+        posed box corners (`matrices`: the world matrices, given when the scene has meshes)."""
         n = len(positions)
-        pts = (positions[:, None, :] + np.einsum("oij,kj->oki", rot, _HULL)).reshape(-1, 3)
+        hull = positions[:, None, :] + np.einsum("oij,kj->oki", rot, _HULL)
+        if matrices is not None and self._node_meshes is not None:
+            corners = self._node_meshes.hull(matrices)  # (k, 8, 3) → as many points as _HULL
+            hull[self._node_meshes.objects] = corners[:, np.arange(len(_HULL)) % 8]
+        pts = hull.reshape(-1, 3)
         w, h = self.size
         p = project(vp, pts, self.size)
         xy = p.xy.reshape(n, -1, 2)
@@ -450,7 +473,10 @@ class Renderer:
         model[:, :3, :3] = rot
         model[:, :3, 3] = positions
         model[:, 3, 3] = 1.0
-        inst = np.concatenate([model.transpose(0, 2, 1).reshape(n, 16), self._inst_colors], 1)
+        shown = model.copy()
+        if self._node_meshes is not None and len(self._node_meshes):
+            shown[self._node_meshes.objects] = 0.0  # drawn as their glTF mesh: no dart
+        inst = np.concatenate([shown.transpose(0, 2, 1).reshape(n, 16), self._inst_colors], 1)
         if sort:
             depth = np.column_stack([positions, np.ones(n)]) @ vp[3]
             inst = inst[np.argsort(-depth, kind="stable")]
@@ -505,6 +531,8 @@ class Renderer:
         for obj in (self._mesh_vao, self._mesh_inst):
             if obj is not None:
                 obj.release()
+        if self._node_meshes is not None:
+            self._node_meshes.release()
         for obj in (self._mesh_vbo, self._quad, self._corners):
             obj.release()
         self._overlays.release()

@@ -51,6 +51,7 @@ HUD_OBJECTS = 4  # objects with a line of their own in the HUD (more: a crowd)
 GRAPH_OBJECTS = 8  # s(t) curves in the inset graph (the first objects)
 TARGET_TICKS = 30  # default Δs gives about this many ticks on the longest curve
 LABEL_KEYS = 64  # keys labelled at most (the first object's, in scenes of few objects)
+PARENTED_PATH_SAMPLES = 2048  # world-space samples of a parented object's path (one pass)
 LABEL_PATH_SAMPLES = 160  # points per labelled curve that labels keep clear of
 # Dart length: OBJECT_FRAME_FRACTION of the frame diagonal on screen (see
 # `viewer.renderer.screen_sizes`), clamped to [smallest, largest] world lengths:
@@ -76,10 +77,26 @@ def curve_color(color: Sequence[float]) -> tuple[float, float, float, float]:
     return float(r), float(g), float(b), 1.0
 
 
+def is_parented(track: Any) -> bool:
+    """An object posed in its parent's space (glTF node hierarchy): its curve is local, so
+    what is drawn for it is traced in world space through the scene (`Scene.path_points`)."""
+    return getattr(track, "parent", None) is not None
+
+
+def key_points(scene: Any, i: int) -> F64:
+    """(K, 3) object i's keys where they are drawn: the curve's keys, or for a parented
+    object its world positions at its key times."""
+    track = scene.objects[i]
+    if not is_parented(track):
+        return np.asarray(track.curve.keys, dtype=np.float64)[:, :3]
+    times = np.asarray(track.key_times, dtype=np.float64) / float(track.rate)
+    return np.asarray(scene.evaluate_many(times, wrap=False).positions[:, i], dtype=np.float64)
+
+
 def key_bounds(scene: Any) -> tuple[F64, F64]:
     """Box around every object's keys: grid, axes and object size depend on it, and not on
     the spline family, so switching families changes only the curve-dependent pixels."""
-    pts = [np.asarray(o.curve.keys, dtype=np.float64)[:, :3] for o in scene.objects]
+    pts = [key_points(scene, i) for i in range(len(scene.objects))]
     if not pts:
         lo, hi = scene.bounds()
         return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
@@ -101,7 +118,7 @@ def object_sizes(scene: Any) -> tuple[F64, F64]:
         return np.zeros(0), np.zeros(0)
     lo, hi = key_bounds(scene)
     diag = float(np.linalg.norm(hi - lo)) or 1.0
-    keys = [np.asarray(o.curve.keys, dtype=np.float64)[:, :3] for o in objs]
+    keys = [key_points(scene, i) for i in range(len(objs))]
     own_lo = np.array([k.min(axis=0) for k in keys])
     own_hi = np.array([k.max(axis=0) for k in keys])
     own = np.linalg.norm(own_hi - own_lo, axis=1)
@@ -131,6 +148,13 @@ def curve_samples(
     `track.polyline`, thinned so chords stay within `tol * scale` of the curve (scale =
     the scene's size) and no chord is longer than scale / 16."""
     dense = np.asarray(track.polyline(per_segment), dtype=np.float64)
+    return geo.thin_polyline(dense, tol * scale, scale / 16.0)
+
+
+def world_path(scene: Any, i: int, scale: float, tol: float = CURVE_TOLERANCE) -> F64:
+    """A parented object's path in world space (`Scene.path_points`), thinned as
+    `curve_samples` thins a curve."""
+    dense = np.asarray(scene.path_points(scene.names[i], PARENTED_PATH_SAMPLES), np.float64)
     return geo.thin_polyline(dense, tol * scale, scale / 16.0)
 
 
@@ -186,7 +210,11 @@ def frame_dots(scene: Any, budget: int) -> Dots:
     for i, track in enumerate(scene.objects):
         if placed >= budget:
             break
-        p = np.asarray(track.spacing(scene.fps), dtype=np.float64).reshape(-1, 3)
+        if is_parented(track):  # world positions at the frames of one pass
+            times = np.asarray(track.frame_times(scene.fps), dtype=np.float64)
+            p = np.asarray(scene.evaluate_many(times, wrap=False).positions[:, i], np.float64)
+        else:
+            p = np.asarray(track.spacing(scene.fps), dtype=np.float64).reshape(-1, 3)
         step = np.linalg.norm(np.diff(p, axis=0), axis=1)
         chord = np.concatenate([[0.0], np.cumsum(step)])
         length = float(track.length)
@@ -222,7 +250,7 @@ def key_labels(scene: Any, path_points: F64) -> KeyLabels:
     if not objs or is_crowd(len(objs)):
         return KeyLabels()
     track = objs[0]
-    keys = np.asarray(track.curve.keys, dtype=np.float64)[:LABEL_KEYS, :3]
+    keys = key_points(scene, 0)[:LABEL_KEYS]
     times = np.asarray(track.key_times, dtype=np.float64)[: len(keys)]
     diag = float(np.linalg.norm(np.ptp(keys, axis=0))) if len(keys) else 0.0
     groups: list[list[int]] = []
@@ -331,11 +359,20 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
     first_path = np.zeros((0, 3))
     for i, track in enumerate(objs):
         color = tuple(float(c) for c in track.color)[:3]
-        drawn = curve_samples(track, diag)
+        drawn = world_path(scene, i, diag) if is_parented(track) else curve_samples(track, diag)
         if i == 0:
             idx = np.linspace(0, len(drawn) - 1, min(len(drawn), LABEL_PATH_SAMPLES))
             first_path = drawn[np.rint(idx).astype(int)]
         curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
+        if is_parented(track):  # world keys only: a local control polygon means nothing here
+            radius = KEY_RADIUS * crowd + geo.OUTLINE
+            keys.append(geo.sprite_instances(key_points(scene, i), radius, KEY_MARKER,
+                                             geo.SHAPE_DISC + geo.OUTLINED))
+            info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS)
+            if graph is not None:
+                graphs.append(graph)
+            infos.append(info)
+            continue
         edges.append(_edges(track))
         k, c = _markers(track, crowd)
         keys.append(k)
@@ -371,7 +408,7 @@ def tick_rows(
     per_mode: dict[str, list[F32]] = {m: [] for m in TICK_MODES}
     half = (TICK_HALF[0] * mark_scale, TICK_HALF[1])  # shorter marks in a crowd
     for track, info in zip(scene.objects, infos, strict=True):
-        if not info.length > 0.0:
+        if not info.length > 0.0 or is_parented(track):  # ticks lie on local curves only
             continue
         pos, tan = track.ticks("arclength", ds=ds)
         per_mode["arclength"].append(
