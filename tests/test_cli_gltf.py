@@ -179,3 +179,16 @@ def test_ci_fails_rather_than_skips_without_the_validator() -> None:
                            "validator_does_catch"], env=env, capture_output=True, text=True,
                           timeout=300, check=False, cwd=Path(__file__).parent.parent)
     assert done.returncode == 1 and "1 error" in done.stdout, done.stdout[-800:]
+
+
+def test_check_applies_animation_to_gltf_files_only() -> None:
+    done = cli("check", INTERPOLATION, LECTURE, "--animation", "Linear Translation")
+    assert done.returncode == 0, done.stderr
+    assert f"{INTERPOLATION}: ok (1 object" in done.stdout and f"{LECTURE}: ok" in done.stdout
+
+
+def test_the_window_reloads_the_clip_it_was_opened_with() -> None:
+    scene = load_scene(INTERPOLATION, "Step Rotation")
+    session = Session(scene, INTERPOLATION, animation="Step Rotation")
+    assert session.reload()
+    assert session.base.title == scene.title == "InterpolationTest: Step Rotation"
