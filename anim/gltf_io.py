@@ -18,6 +18,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from anim.errors import SceneError
+from anim.file_read import read_bytes
 from anim.gltf_limits import MAX_GLTF_BYTES, MAX_JSON_BYTES
 
 GLB_MAGIC = b"glTF"
@@ -137,17 +138,7 @@ def read_gltf_file(path: str | Path) -> GltfFile:
     where = str(path)
     if not is_gltf_path(p):
         raise SceneError(f"{where}: not a glTF file name; use .gltf or .glb")
-    try:
-        size = p.stat().st_size
-        if size > MAX_GLTF_BYTES:
-            raise SceneError(f"{where}: file is {size} bytes; at most {MAX_GLTF_BYTES}")
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(f"{where}: no such glTF file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{where}: is a directory, not a glTF file") from None
-    except OSError as exc:
-        raise SceneError(f"{where}: cannot read: {exc.strerror or exc}") from None
+    raw = read_bytes(p, where, MAX_GLTF_BYTES, "glTF file")
     if raw[:4] == GLB_MAGIC:
         text, bin_chunk = split_glb(raw, where)
     elif p.suffix.lower() == ".glb":

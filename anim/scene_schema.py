@@ -22,6 +22,7 @@ from typing import Any
 from anim.channel_spec import CHANNELS, ChannelSpec, parse_channel
 from anim.curves import normalize_family
 from anim.errors import AnimError, CurveError, SceneError
+from anim.file_read import read_bytes
 
 FAMILIES = ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs")
 TIMINGS = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric")
@@ -209,18 +210,7 @@ def read_file(path: str | Path) -> tuple[dict[str, Any], str]:
     suffix = p.suffix.lower()
     if suffix not in (".toml", ".json"):
         raise SceneError(f"{where}: unknown scene file type {p.suffix!r}; use .toml or .json")
-    try:
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise SceneError(f"{where}: file is {size} bytes; scenes are limited to "
-                             f"{MAX_FILE_BYTES} bytes")
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(f"{where}: no such scene file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{where}: is a directory, not a scene file") from None
-    except OSError as exc:
-        raise SceneError(f"{where}: cannot read: {exc.strerror or exc}") from None
+    raw = read_bytes(p, where, MAX_FILE_BYTES, "scene file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
