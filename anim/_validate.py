@@ -8,7 +8,7 @@ say *which* thing is wrong and what would be accepted.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -31,6 +31,16 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str:
     """Return ' (did you mean 'x'?)' for the closest choice, or '' when nothing is close."""
     close = difflib.get_close_matches(name, list(choices), n=1, cutoff=0.5)
     return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def unknown_field(table: Iterable[str], allowed: Sequence[str], what: str) -> str | None:
+    """The message for the first field of `table` not in `allowed` (did-you-mean), or None."""
+    for name in table:
+        if name not in allowed:
+            hint = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
+            extra = f"; did you mean {hint[0]!r}?" if hint else ""
+            return f"unknown {what} field {name!r}{extra} (known: {', '.join(allowed)})"
+    return None
 
 
 def _as_float_array(value: Any, what: str, error: type[AnimError]) -> NDArray[np.float64]:

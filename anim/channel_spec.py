@@ -17,6 +17,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from anim._validate import unknown_field
 from anim.curves import FAMILIES, normalize_family
 from anim.errors import AnimError, CurveError
 
@@ -109,12 +110,9 @@ def parse_channel(ctx: _Context, v: Any, kind: str) -> ChannelSpec:
     """Check one channel table (`[objects.translation]` etc.) of scene data."""
     if not isinstance(v, Mapping):
         raise ctx.fail(f"{kind} must be a table with times and values")
-    for name in v:
-        if name not in CHANNEL_FIELDS:
-            hint = difflib.get_close_matches(str(name), CHANNEL_FIELDS, n=1, cutoff=0.6)
-            extra = f"; did you mean {hint[0]!r}?" if hint else ""
-            raise ctx.fail(f"unknown {kind} field {name!r}{extra} "
-                           f"(known: {', '.join(CHANNEL_FIELDS)})")
+    problem = unknown_field(v, CHANNEL_FIELDS, kind)
+    if problem is not None:
+        raise ctx.fail(problem)
     for req in ("times", "values"):
         if req not in v:
             raise ctx.fail(f"{kind} needs {req!r}")

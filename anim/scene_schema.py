@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from anim._validate import unknown_field
 from anim.channel_spec import CHANNELS, ChannelSpec, parse_channel
 from anim.curves import normalize_family
 from anim.errors import AnimError, CurveError, SceneError
@@ -301,12 +302,9 @@ def _kind(v: object) -> str:
 
 
 def _check_fields(ctx: _Ctx, table: Mapping[str, Any], allowed: Sequence[str], what: str) -> None:
-    for name in table:
-        if name not in allowed:
-            hint = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
-            extra = f"; did you mean {hint[0]!r}?" if hint else ""
-            raise ctx.fail(f"unknown {what} field {name!r}{extra} "
-                           f"(known: {', '.join(allowed)})")
+    problem = unknown_field(table, allowed, what)
+    if problem is not None:
+        raise ctx.fail(problem)
 
 
 def _number(ctx: _Ctx, v: Any, name: str) -> float:
