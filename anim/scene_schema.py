@@ -19,9 +19,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from anim._validate import unknown_field
 from anim.channel_spec import CHANNELS, ChannelSpec, parse_channel
 from anim.curves import normalize_family
 from anim.errors import AnimError, CurveError, SceneError
+from anim.file_read import read_bytes
 
 FAMILIES = ("linear", "hermite", "catmull-rom", "bezier", "bspline", "nurbs")
 TIMINGS = ("keys", "keys-cubic", "arclength", "arclength-keys", "parametric")
@@ -209,18 +211,7 @@ def read_file(path: str | Path) -> tuple[dict[str, Any], str]:
     suffix = p.suffix.lower()
     if suffix not in (".toml", ".json"):
         raise SceneError(f"{where}: unknown scene file type {p.suffix!r}; use .toml or .json")
-    try:
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise SceneError(f"{where}: file is {size} bytes; scenes are limited to "
-                             f"{MAX_FILE_BYTES} bytes")
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(f"{where}: no such scene file") from None
-    except IsADirectoryError:
-        raise SceneError(f"{where}: is a directory, not a scene file") from None
-    except OSError as exc:
-        raise SceneError(f"{where}: cannot read: {exc.strerror or exc}") from None
+    raw = read_bytes(p, where, MAX_FILE_BYTES, "scene file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -311,12 +302,9 @@ def _kind(v: object) -> str:
 
 
 def _check_fields(ctx: _Ctx, table: Mapping[str, Any], allowed: Sequence[str], what: str) -> None:
-    for name in table:
-        if name not in allowed:
-            hint = difflib.get_close_matches(str(name), allowed, n=1, cutoff=0.6)
-            extra = f"; did you mean {hint[0]!r}?" if hint else ""
-            raise ctx.fail(f"unknown {what} field {name!r}{extra} "
-                           f"(known: {', '.join(allowed)})")
+    problem = unknown_field(table, allowed, what)
+    if problem is not None:
+        raise ctx.fail(problem)
 
 
 def _number(ctx: _Ctx, v: Any, name: str) -> float:

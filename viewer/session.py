@@ -33,7 +33,7 @@ FAMILIES: tuple[str, ...] = tuple(f for _, f, _ in hotkeys.FAMILY_KEYS)
 ALPHAS: tuple[tuple[float, str], ...] = ((0.0, "uniform"), (0.5, "centripetal"), (1.0, "chordal"))
 TIMINGS: tuple[str, ...] = ("keys", "arclength", "parametric")
 """The contract's timing modes; the T key cycles anim's full list when it has one."""
-NOT_EDITABLE = "nothing to edit: this scene has no file to save to"
+NOT_EDITABLE = "nothing to edit here: the curve editor edits TOML and JSON scene files"
 MESSAGE_SECONDS = 3.0
 """How long a transient HUD message (reloaded, screenshot path, refused option) stays."""
 
@@ -95,6 +95,7 @@ class Session:
     path: Path | None = None
     now: Callable[[], float] = time.perf_counter
     screenshot_dir: Path = field(default_factory=Path.cwd)
+    animation: str | None = None  # the glTF clip `path` was loaded with (reload keeps it)
     scene: Scene = field(init=False)
     clock: Clock = field(init=False)
     camera: OrbitCamera = field(init=False)
@@ -206,7 +207,7 @@ class Session:
         from anim.scene import load_scene
 
         try:
-            base = load_scene(self.path)
+            base = load_scene(self.path, self.animation)
         except (AnimError, OSError) as err:
             self.options.error = str(err)
             print(f"reload failed: {err}", file=sys.stderr, flush=True)

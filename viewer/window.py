@@ -66,6 +66,7 @@ class WindowConfig:
     watch: bool = True
     stats: bool = False
     vsync: bool = True
+    animation: str | None = None  # a .gltf/.glb scene's clip, by name or index (None: first)
 
 
 @dataclass
@@ -166,9 +167,9 @@ def run_window(
     shots = cfg.screenshot_dir or screenshot_folder(path)
     session: Session
     if scene is None:
-        session = _editing_session(path, shots)
+        session = _editing_session(path, shots, cfg.animation)
     else:
-        session = Session(scene, path, screenshot_dir=shots)
+        session = Session(scene, path, screenshot_dir=shots, animation=cfg.animation)
     if not has_display():
         raise DisplayError(NO_DISPLAY)
     session.clock.set_speed(cfg.speed)
@@ -178,15 +179,20 @@ def run_window(
     return _Window(session, cfg).run()
 
 
-def _editing_session(path: Path | None, shots: Path) -> Session:
+def _editing_session(path: Path | None, shots: Path, animation: str | None = None) -> Session:
     """The scene file open in the curve editor (viewer.edit_session). The default scene
     (no path) is the one packaged with inbetween: Ctrl+S saves a copy into the current
-    folder. A bad file raises load_scene's SceneError, as without the editor."""
+    folder. A glTF clip is shown, not edited (the editor writes TOML and JSON). A bad file
+    raises load_scene's SceneError, as without the editor."""
+    from anim.gltf_io import is_gltf_path
     from anim.scene import DEFAULT_SCENE, load_scene
     from viewer.edit_session import EditSession
     from viewer.editor import Editor
 
     path = path or Path(DEFAULT_SCENE)
+    if animation is not None or is_gltf_path(path):
+        return Session(load_scene(path, animation), path, screenshot_dir=shots,
+                       animation=animation)  # fmt: skip
     packaged = path.resolve() == Path(DEFAULT_SCENE).resolve()
     try:
         return EditSession(Editor.open(path, packaged=packaged), screenshot_dir=shots)
