@@ -104,6 +104,11 @@ class EngineResult:
     scale: F64  # (T, O, 3), 1 where an object has no scale channel
 
 
+def _presence(mask: NDArray[np.bool_]) -> str:
+    """'all', 'none' or 'some' of a per-object flag."""
+    return "all" if mask.all() else ("none" if not mask.any() else "some")
+
+
 class _CurveChannels:
     """Rotation or scale curves of the objects that have one, stacked (key k at u = k)."""
 
@@ -175,6 +180,14 @@ class Engine:
                                                     for m in INTERVAL_TIMINGS])
         self.arc_based = np.isin(self.timing, [TIMING_MODES.index(m) for m in ARC_TIMINGS])
         self.cubic = self.timing == TIMING_MODES.index("keys-cubic")
+        self.span = self.t1 - self.t0
+        # Which kinds are present, known once: the frame path skips a select where every
+        # object is of one kind (same values: np.where would pick the same ones).
+        self._loop_modes = frozenset(self.loop.tolist())
+        self._ib = _presence(self.interval_based)
+        self._arc = _presence(self.arc_based)
+        self._any_cubic = bool(self.cubic.any())
+        self._objects = np.arange(self.n, dtype=np.intp)
         # Per-object tables of the quantity each timing mode interpolates (u or s).
         self.key_y = np.where(self.arc_based[owner], self.key_s, self.key_u)
         self.y0 = np.where(self.arc_based, 0.0, self.u0)
@@ -286,6 +299,21 @@ class Engine:
         return p.min(axis=0), p.max(axis=0)
 
     # ------------------------------------------------------------------ evaluation
+    def _samples(self, T: int) -> I64:  # noqa: N803
+        """Object index of each of the T·O samples (time-major)."""
+        return self._objects if T == 1 else np.tile(self._objects, T)
+
+    def _select(self, kind: str, mask: NDArray[np.bool_], yes: Callable[[], F64],
+                no: Callable[[], F64]) -> F64:
+        """np.where(mask, yes(), no()) for a per-sample `mask` of a kind whose presence
+        (`_ib`, `_arc`: 'all', 'none' or 'some') was fixed at build."""
+        have = getattr(self, kind)
+        if have == "all":
+            return yes()
+        if have == "none":
+            return no()
+        return np.where(mask, yes(), no())
+
     def evaluate(self, times: F64, orientation: bool = True, wrap: bool = True) -> EngineResult:
         """Evaluate clock times (T,) for every object → (T, O, …) arrays.
 
@@ -296,48 +324,59 @@ class Engine:
         """
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
-        loop = self.loop if wrap else np.zeros_like(self.loop)
-        tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate, loop)
-        oi = np.tile(np.arange(O, dtype=np.intp), T)
+        if wrap:
+            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate, self.loop,
+                                  self._loop_modes)
+        else:
+            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate,
+                                  np.zeros_like(self.loop), frozenset((0,)))
+        oi = self._samples(T)
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
-        ib = self.interval_based[oi]
-        span = (self.t1 - self.t0)[oi]
-        tau = clip((tw - self.t0[oi]) / span, 0.0, 1.0)
-        x = np.where(ib, f, tau)
-        ids = np.where(ib, self.ease_int[ki], self.ease_glob[oi])
+        ib = self.interval_based[oi] if self._ib == "some" else self.interval_based[:1]
+        sel = self._select
+        span = self.span[oi]
+        x = sel("_ib", ib, lambda: f,
+                lambda: clip((tw - self.t0[oi]) / span, 0.0, 1.0))
+        ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
         g, dg = self.eases.apply(ids, x)
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
-        ya = np.where(ib, self.key_y[ki], self.y0[oi])
-        yb = np.where(ib, self.key_y[ki + 1], self.y1[oi])
-        H = np.where(ib, dt, span)
+        ya = sel("_ib", ib, lambda: self.key_y[ki], lambda: self.y0[oi])
+        yb = sel("_ib", ib, lambda: self.key_y[ki + 1], lambda: self.y1[oi])
+        H = sel("_ib", ib, lambda: dt, lambda: span)
         dy = yb - ya
         y = ya + dy * g
         dydt = dy * dg / H * dtw
-        cc = np.flatnonzero(self.cubic[oi])
-        if cc.size:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
+        if self._any_cubic:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
+            cc = np.flatnonzero(self.cubic[oi])
             kc = ki[cc]
             val, der = hermite_interval(self.key_u[kc], self.key_u[kc + 1], self.slopes[kc],
                                         self.slopes[kc + 1], dt[cc], g[cc])
             y[cc] = val
             dydt[cc] = der * dg[cc] * dtw[cc]
         arc = self.arc_based[oi]
-        ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
-        u = y.copy()
-        s = y.copy()
-        if ac.size:
+        if self._arc == "all":
+            s, u = y, self.arc.u(oi, y)
+        elif self._arc == "none":
+            u = clip(y, self.u0[oi], self.u1[oi])
+            s = self.arc.s(oi, u)
+        else:
+            ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
+            u = y.copy()
+            s = y.copy()
             u[ac] = self.arc.u(oi[ac], y[ac])
-        if nc.size:
             u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
             s[nc] = self.arc.s(oi[nc], u[nc])
         _, gseg, w = self.locate(oi, u)
         p = self.pp.value_at(gseg, w)
         d = self.pp.deriv_at(gseg, w)
-        speed = np.where(arc, np.abs(dydt), np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
+        speed = self._select("_arc", arc, lambda: np.abs(dydt),
+                             lambda: np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
         if orientation:
-            q = self._orientation(oi, tw, np.where(ib, g, -1.0), (f, ki), gseg, w, p, d)
+            gi = self._select("_ib", ib, lambda: g, lambda: np.full_like(g, -1.0))
+            q = self._orientation(oi, tw, gi, (f, ki), gseg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
             q[:, 3] = 1.0

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anim.curves import in_place_updates
 from anim.engine import Engine, EngineResult
 from anim.errors import AnimError, SceneError
 from anim.hierarchy import Hierarchy
@@ -117,6 +118,7 @@ class Scene:
         self.hierarchy = _hierarchy(self.objects)
         self._curves = [o.curve for o in self.objects]
         self._versions = [o._built_version for o in self.objects]
+        self._updates_seen = in_place_updates()
         self.camera = camera if camera is not None else self._default_camera()
 
     @property
@@ -154,15 +156,17 @@ class Scene:
     def _current_engine(self) -> Engine:
         """The engine, after checking no object's curve was changed in place (tracks and
         scenes are immutable: an edit builds a new scene)."""
-        if [c.version for c in self._curves] != self._versions:
-            for o in self.objects:
-                o.check_current()
+        if in_place_updates() != self._updates_seen:  # some curve was updated: which?
+            if [c.version for c in self._curves] != self._versions:
+                for o in self.objects:
+                    o.check_current()
+            self._updates_seen = in_place_updates()
         return self._engine
 
     def evaluate(self, t: float) -> ScenePoses:
         """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,),
         scale (O, 3); world space (parents applied) where objects have parents."""
-        p = self.evaluate_many(check_times(t, "t"))
+        p = self._poses(check_times(t, "t"), True)
         mats = None if p.matrices is None else p.matrices[0]
         assert p.scale is not None
         return ScenePoses(self.names, p.positions[0], p.quaternions[0], p.u[0], p.s[0],
@@ -171,14 +175,20 @@ class Scene:
     def evaluate_many(self, times: ArrayLike, *, wrap: bool = True) -> ScenePoses:
         """Every object at T times: (T, O, 3), (T, O, 4), (T, O) … (`wrap=False`: one pass
         as if every loop mode were once)."""
-        t = check_times(times)
+        return self._poses(check_times(times), wrap)
+
+    def _poses(self, t: F64, wrap: bool) -> ScenePoses:
+        """evaluate_many of checked times."""
         engine = self._current_engine()
         step = max(1, SAMPLES_PER_PASS // len(self.objects))  # bounded working memory
         try:
-            parts = [engine.evaluate(t[a : a + step], wrap=wrap) for a in range(0, t.size, step)]
-            r = parts[0] if len(parts) == 1 else EngineResult(
-                *(np.concatenate([getattr(p, f.name) for p in parts])
-                  for f in dataclasses.fields(EngineResult)))
+            if t.size <= step:
+                r = engine.evaluate(t, wrap=wrap)
+            else:
+                parts = [engine.evaluate(t[a : a + step], wrap=wrap)
+                         for a in range(0, t.size, step)]
+                r = EngineResult(*(np.concatenate([getattr(p, f.name) for p in parts])
+                                   for f in dataclasses.fields(EngineResult)))
         except MemoryError:
             raise SceneError(f"{self.source}: {t.shape[0]} times × {len(self.objects)} objects "
                              "do not fit in memory; evaluate fewer times at once") from None

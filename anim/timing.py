@@ -54,29 +54,35 @@ def check_times(times: ArrayLike, what: str = "times") -> F64:
 
 
 def wrap_time(
-    t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_]
+    t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_],
+    modes: frozenset[int] | None = None,
 ) -> tuple[F64, F64]:
     """Map clock times (T,) to each object's track time (T, O) and d(track time)/d(clock).
 
     Track time is `t · rate`; `once` holds the first/last pose outside [t0, t1], `loop` wraps
     with period t1 − t0, `ping-pong` runs forward then backward (period 2·(t1 − t0)).
+    `modes`, the loop codes present in `loop` (known when the objects are built), saves
+    testing for them on every call.
     """
-    x = t[:, None] * rate[None, :]
+    if modes is None:
+        modes = frozenset(np.unique(loop).tolist())
+    x = t[:, None] * rate
+    rel = x - t0
     period = t1 - t0
-    rel = x - t0[None, :]
-    tw = clip(x, t0, t1)
-    moving = (x >= t0) & (x < t1)
-    dtw = np.where(moving, rate[None, :], 0.0)
-    if np.any(loop == 1):
-        m = np.mod(rel, period[None, :])
-        tw = np.where(loop[None, :] == 1, t0[None, :] + m, tw)
-        dtw = np.where(loop[None, :] == 1, rate[None, :], dtw)
-    if np.any(loop == 2):
-        m = np.mod(rel, 2.0 * period[None, :])
-        back = m > period[None, :]
-        pp = np.where(back, 2.0 * period[None, :] - m, m)
-        tw = np.where(loop[None, :] == 2, t0[None, :] + pp, tw)
-        dtw = np.where(loop[None, :] == 2, np.where(back, -rate[None, :], rate[None, :]), dtw)
+    parts: list[tuple[int, F64, F64]] = []  # (loop code, track time, its clock rate)
+    if 0 in modes:
+        parts.append((0, clip(x, t0, t1), np.where((x >= t0) & (x < t1), rate, 0.0)))
+    if 1 in modes:
+        parts.append((1, t0 + np.mod(rel, period), np.broadcast_to(rate, x.shape)))
+    if 2 in modes:
+        m = np.mod(rel, 2.0 * period)
+        back = m > period
+        parts.append((2, t0 + np.where(back, 2.0 * period - m, m),
+                      np.where(back, -rate, rate)))
+    _, tw, dtw = parts[0]
+    for code, tw_c, dtw_c in parts[1:]:  # mixed loop modes: pick per object
+        tw = np.where(loop == code, tw_c, tw)
+        dtw = np.where(loop == code, dtw_c, dtw)
     return tw, dtw
 
 

@@ -11,7 +11,7 @@ from typing import Any
 from numpy.typing import ArrayLike
 
 from anim._validate import did_you_mean
-from anim.curves.base import ControlPolygon, Curve
+from anim.curves.base import ControlPolygon, Curve, in_place_updates
 from anim.curves.bspline import BSplineCurve
 from anim.curves.cubic import BezierCurve, CatmullRomCurve, HermiteCurve, LinearCurve
 from anim.curves.nurbs import NurbsCurve
@@ -28,6 +28,7 @@ __all__ = [
     "LinearCurve",
     "NurbsCurve",
     "family_options",
+    "in_place_updates",
     "make_curve",
     "normalize_family",
 ]

@@ -21,9 +21,18 @@ from anim._validate import as_points, check_options
 from anim.curves.piecewise import Piecewise
 from anim.errors import CurveError
 
-__all__ = ["Built", "ControlPolygon", "Curve"]
+__all__ = ["Built", "ControlPolygon", "Curve", "in_place_updates"]
 
 _VERSIONS = itertools.count(1)
+
+
+def in_place_updates() -> int:
+    """How many `Curve.update` calls the process has made: a cache over many curves checks
+    this one number per use and compares versions only when it moved."""
+    return _UPDATES[0]
+
+
+_UPDATES = [0]
 
 
 def _readonly(a: NDArray[Any]) -> NDArray[Any]:
@@ -112,6 +121,7 @@ class Curve(ABC):
         On bad input the curve is left exactly as it was and CurveError is raised.
         """
         self._install(self._keys if keys is None else keys, options)
+        _UPDATES[0] += 1
 
     @staticmethod
     def _need(keys: NDArray[np.float64], count: int, what: str) -> None:
