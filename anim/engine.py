@@ -229,6 +229,9 @@ class Engine:
                 ra.append(a if t.rotation == "squad" else q)  # squad with a = q is slerp
         self.rq = np.concatenate(rq)
         self.ra = np.concatenate(ra)
+        # squad's ends and arcs per flat key index ki (the interval ki → ki + 1), once
+        nxt = np.roll(np.arange(self.rq.shape[0]), -1)
+        self.squad_ends = orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt])
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
 
     def _path_tables(self) -> tuple[I64, I64, F64, F64]:
@@ -252,11 +255,10 @@ class Engine:
     # ------------------------------------------------------------------ curve kernels
     def _panel_speed(self, obj: I64, rows: I64, u: F64) -> F64:
         """|P'| at u (M, k) inside the stacked arc-length panels `rows` (M,)."""
-        g = np.broadcast_to(self._panel_seg[rows][:, None], u.shape).reshape(-1)
-        uf = u.reshape(-1)
-        w = (uf - self.pp.breaks[g]) * self.pp.inv_h[g]
-        d = self.pp.deriv_at(g, w)
-        return np.sqrt(orient.dot3(d, d)).reshape(u.shape)
+        g = self._panel_seg[rows]
+        w = (u - self.pp.breaks[g][:, None]) * self.pp.inv_h[g][:, None]
+        d = self.pp.deriv_rows(g, w)
+        return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
     def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
         """Local segment, global segment and local w of clamped parameters u of objects oi."""
@@ -299,7 +301,7 @@ class Engine:
         return p.min(axis=0), p.max(axis=0)
 
     # ------------------------------------------------------------------ evaluation
-    def _samples(self, T: int) -> I64:  # noqa: N803
+    def _samples(self, T: int) -> I64:
         """Object index of each of the T·O samples (time-major)."""
         return self._objects if T == 1 else np.tile(self._objects, T)
 
@@ -416,7 +418,7 @@ class Engine:
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
         h = np.where(self.rot_eased[oi] & (g >= 0.0), g, f)
-        q = orient.squad_eval(self.rq[ki], self.rq[ki + 1], self.ra[ki], self.ra[ki + 1], h)
+        q = orient.squad_at(*(a[ki] for a in self.squad_ends), h)
         if self.rot_curves.any:
             c = np.flatnonzero(self.rot_curves.has[oi])
             v = self.rot_curves.value(oi[c], tw[c])

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anim.errors import QuaternionError
-from anim.quaternion import slerp, squad_controls, squad_eval
+from anim.quaternion import slerp, squad_at, squad_controls, squad_ends, squad_eval
 
 F64 = NDArray[np.float64]
 
@@ -35,7 +35,9 @@ __all__ = [
     "rmf_needs_detail",
     "rmf_normals",
     "slerp",
+    "squad_at",
     "squad_controls",
+    "squad_ends",
     "squad_eval",
 ]
 

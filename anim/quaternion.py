@@ -38,10 +38,13 @@ __all__ = [
     "normalize",
     "rotate",
     "slerp",
+    "slerp_arc",
     "slerp_keys",
     "squad",
+    "squad_at",
     "squad_controls",
     "squad_derivative",
+    "squad_ends",
     "squad_eval",
     "to_axis_angle",
     "to_matrix",
@@ -299,11 +302,21 @@ def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:
     if shortest:
         flip = _dot(q0, q1) < 0.0
         q1 = np.where(flip[..., None], -q1, q1)
+    return _slerp_arc(q0, q1, u, *slerp_arc(q0, q1))
+
+
+def slerp_arc(q0: F64, q1: F64) -> tuple[F64, F64]:
+    """θ, the 4-D angle between unit quaternions q0 and q1 (…, 4), and 1/sin θ: all slerp
+    needs of its ends, so fixed ends (key intervals) compute them once."""
     dm = q1 - q0
     dp = q1 + q0
     # θ ≥ 1e-300 instead of a branch: there sin x = x exactly, so the weights are 1 − u and u
     theta = np.maximum(2.0 * np.arctan2(np.sqrt(_dot(dm, dm)), np.sqrt(_dot(dp, dp))), 1e-300)
-    inv = 1.0 / np.sin(theta)
+    return theta, 1.0 / np.sin(theta)
+
+
+def _slerp_arc(q0: F64, q1: F64, u: F64, theta: F64, inv: F64) -> F64:
+    """slerp at u along the arc (θ, 1/sin θ) from q0 to q1."""
     w0 = np.sin((1.0 - u) * theta) * inv
     w1 = np.sin(u * theta) * inv
     out = w0[..., None] * q0 + w1[..., None] * q1
@@ -391,9 +404,22 @@ def squad_controls(keys: ArrayLike, closed: bool = False) -> tuple[F64, F64]:
 
 def squad_eval(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:
     """Shoemake's squad on one interval: slerp(slerp(q0,q1,h), slerp(a0,a1,h), 2h(1−h))."""
-    outer = _slerp(q0, q1, h, shortest=False)
-    inner = _slerp(a0, a1, h, shortest=False)
-    return _slerp(outer, inner, 2.0 * h * (1.0 - h), shortest=False)
+    return squad_at(*squad_ends(q0, q1, a0, a1), h)
+
+
+def squad_ends(q0: F64, q1: F64, a0: F64, a1: F64) -> tuple[F64, F64, F64, F64]:
+    """What squad needs of intervals (…, 4) that do not move: the start and end pairs
+    (…, 2, 4) of the outer (q) and inner (a) slerp, and their arcs θ, 1/sin θ (…, 2)."""
+    start = np.stack([q0, a0], axis=-2)
+    end = np.stack([q1, a1], axis=-2)
+    return (start, end, *slerp_arc(start, end))
+
+
+def squad_at(start: F64, end: F64, theta: F64, inv: F64, h: F64) -> F64:
+    """squad at h (…) from `squad_ends`: the outer and inner slerp in one pass, then the
+    slerp between them at 2h(1−h)."""
+    both = _slerp_arc(start, end, h[..., None], theta, inv)
+    return _slerp(both[..., 0, :], both[..., 1, :], 2.0 * h * (1.0 - h), shortest=False)
 
 
 def squad(keys: ArrayLike, u: ArrayLike, closed: bool = False) -> F64:

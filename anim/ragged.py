@@ -59,15 +59,17 @@ class RaggedTable:
         j = np.where(x < lo, 0, np.where(x > hi, n, np.minimum(np.maximum(j, 0), n)))
         v = self.values
         last = v.size - 1
-        while True:  # exact on the unshifted values; rounding moves a search a step or two
-            prev = v[np.maximum(off + j - 1, 0)]
-            here = v[np.minimum(off + j, last)]
-            if side == "right":
-                up = (j < n) & (here <= x)
-                down = (j > 0) & (prev > x)
-            else:
-                up = (j < n) & (here < x)
-                down = (j > 0) & (prev >= x)
-            if not (up.any() or down.any()):
+        # Adding the same shift rounds monotonically (a <= b ⇒ fl(a + c) <= fl(b + c)), so
+        # the shifted search can only count a few values that tie with x after rounding:
+        # 'right' may land past them (step down), 'left' before them (step up).
+        if side == "right":
+            while True:
+                down = (j > 0) & (v[np.maximum(off + j - 1, 0)] > x)
+                if not down.any():
+                    return j.astype(np.intp)
+                j = j - down
+        while True:
+            up = (j < n) & (v[np.minimum(off + j, last)] < x)
+            if not up.any():
                 return j.astype(np.intp)
-            j = j + up - down
+            j = j + up

@@ -296,6 +296,20 @@ class Piecewise:
         """dP/du (M, D) at segments idx and local parameters w (quotient rule if rational)."""
         return self._run_at(self._der, idx, w, self._quotient if self.rational else None)
 
+    def deriv_rows(self, idx: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """dP/du (D, M, k) at k local parameters w (M, k) per segment idx (M,): the rows of a
+        quadrature panel share their segment, so its coefficients are gathered once per row."""
+        c = self._der.cols.take(idx, axis=2)[..., None]  # (Dh, order, M, 1)
+        if c.shape[1] == 1:
+            r = np.repeat(c[:, 0], w.shape[1], axis=-1)
+            return self._quotient(r) if self.rational else r
+        r = c[:, 0] * w
+        for k in range(1, c.shape[1] - 1):
+            r += c[:, k]
+            r *= w
+        r += c[:, -1]
+        return self._quotient(r) if self.rational else r
+
     @classmethod
     def stack(cls, pieces: Sequence[Piecewise]) -> Piecewise:
         """Every piece's segments in one table, for evaluating many curves at once.
