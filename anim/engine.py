@@ -231,7 +231,9 @@ class Engine:
         self.ra = np.concatenate(ra)
         # squad's ends and arcs per flat key index ki (the interval ki → ki + 1), once
         nxt = np.roll(np.arange(self.rq.shape[0]), -1)
-        self.squad_ends = orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt])
+        # flat as (2K, …): a frame gathers rows ki and K + ki, contiguous for its math
+        self.squad_ends = tuple(np.ascontiguousarray(a.reshape(-1, *a.shape[2:])) for a in
+                                orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt]))
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
 
     def _path_tables(self) -> tuple[I64, I64, F64, F64]:
@@ -395,22 +397,29 @@ class Engine:
         """Quaternions per sample; `g` is the path interval's eased fraction (−1 where the
         timing is whole-track), which keys-form rotations follow; `path_iv` the path's
         key interval (fraction, flat key index)."""
+        if len(self.modes) == 1:  # every object orients one way: no split, no copy
+            return self._orient_mode(self.modes[0], oi, tw, g, path_iv, gseg, w, p, d)
         q = np.empty((oi.shape[0], 4))
         om = self.orient[oi]
         for mode in self.modes:
-            c = np.flatnonzero(om == mode) if len(self.modes) > 1 else slice(None)
-            if mode == ORIENT_CODES["keys"]:
-                q[c] = self._key_rotations(oi[c], tw[c], g[c], path_iv[0][c], path_iv[1][c])
-            elif mode == ORIENT_CODES["path"]:
-                q[c] = self._path_orientation(oi[c], gseg[c], w[c], d[c])
-            elif mode == ORIENT_CODES["look-at"]:
-                fwd = self.look[oi[c]] - p[c]
-                ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
-                fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
-                q[c] = orient.look_at_frame(fwd, self.up[oi[c]])
-            else:
-                q[c] = (0.0, 0.0, 0.0, 1.0)
+            c = np.flatnonzero(om == mode)
+            q[c] = self._orient_mode(mode, oi[c], tw[c], g[c], (path_iv[0][c], path_iv[1][c]),
+                                     gseg[c], w[c], p[c], d[c])
         return q
+
+    def _orient_mode(self, mode: int, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64],
+                     gseg: I64, w: F64, p: F64, d: F64) -> F64:
+        """Quaternions of samples whose objects all orient by `mode`."""
+        if mode == ORIENT_CODES["keys"]:
+            return self._key_rotations(oi, tw, g, path_iv[0], path_iv[1])
+        if mode == ORIENT_CODES["path"]:
+            return self._path_orientation(oi, gseg, w, d)
+        if mode == ORIENT_CODES["look-at"]:
+            fwd = self.look[oi] - p
+            ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
+            fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
+            return orient.look_at_frame(fwd, self.up[oi])
+        return np.tile([0.0, 0.0, 0.0, 1.0], (oi.shape[0], 1))
 
     def _key_rotations(self, oi: I64, tw: F64, g: F64, f: F64, ki: I64) -> F64:
         """Rotation keys on their own times: slerp/squad (keys form: through the eased key
@@ -418,7 +427,9 @@ class Engine:
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
         h = np.where(self.rot_eased[oi] & (g >= 0.0), g, f)
-        q = orient.squad_at(*(a[ki] for a in self.squad_ends), h)
+        rows = np.concatenate([ki, ki + self.rq.shape[0]])
+        m = ki.shape[0]
+        q = orient.squad_at(*(a[rows].reshape(2, m, *a.shape[1:]) for a in self.squad_ends), h)
         if self.rot_curves.any:
             c = np.flatnonzero(self.rot_curves.has[oi])
             v = self.rot_curves.value(oi[c], tw[c])

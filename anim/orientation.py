@@ -67,8 +67,13 @@ def dot3(a: F64, b: F64) -> F64:
     return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
 
 
-def _unit(v: F64, axis: int = -1) -> F64:
-    n = np.sqrt(np.sum(v * v, axis=axis, keepdims=True))
+def _unit(v: F64) -> F64:
+    """Rows (…, 3) or (…, 4) scaled to length 1 (zero rows stay zero); column sums, not a
+    reduction over the short last axis (numpy loops per row there)."""
+    sq = v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2]
+    if v.shape[-1] == 4:
+        sq = sq + v[..., 3] * v[..., 3]
+    n = np.sqrt(sq)[..., None]
     return v / np.where(n > 0, n, 1.0)
 
 

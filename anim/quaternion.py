@@ -287,9 +287,11 @@ def angle_between(q0: ArrayLike, q1: ArrayLike) -> F64:
 
 
 def _dot(a: F64, b: F64) -> F64:
-    """Dot products of (…, 4) rows, summed in a fixed order (einsum's order depends on the
-    array's size, and a batched evaluation must round exactly like one object alone)."""
-    return np.add.reduce(a * b, axis=-1)  # 4 terms: always summed left to right
+    """Dot products of (…, 4) rows, summed left to right column by column (a reduction over
+    a length-4 axis costs numpy a loop per row, and einsum's order depends on the array's
+    size, while a batched evaluation must round exactly like one object alone)."""
+    return ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]) + a[..., 2] * b[..., 2]
+            + a[..., 3] * b[..., 3])
 
 
 def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:
@@ -409,17 +411,17 @@ def squad_eval(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:
 
 def squad_ends(q0: F64, q1: F64, a0: F64, a1: F64) -> tuple[F64, F64, F64, F64]:
     """What squad needs of intervals (…, 4) that do not move: the start and end pairs
-    (…, 2, 4) of the outer (q) and inner (a) slerp, and their arcs θ, 1/sin θ (…, 2)."""
-    start = np.stack([q0, a0], axis=-2)
-    end = np.stack([q1, a1], axis=-2)
+    (2, …, 4) of the outer (q) and inner (a) slerp, and their arcs θ, 1/sin θ (2, …)."""
+    start = np.stack([q0, a0])
+    end = np.stack([q1, a1])
     return (start, end, *slerp_arc(start, end))
 
 
 def squad_at(start: F64, end: F64, theta: F64, inv: F64, h: F64) -> F64:
     """squad at h (…) from `squad_ends`: the outer and inner slerp in one pass, then the
     slerp between them at 2h(1−h)."""
-    both = _slerp_arc(start, end, h[..., None], theta, inv)
-    return _slerp(both[..., 0, :], both[..., 1, :], 2.0 * h * (1.0 - h), shortest=False)
+    both = _slerp_arc(start, end, h, theta, inv)
+    return _slerp(both[0], both[1], 2.0 * h * (1.0 - h), shortest=False)
 
 
 def squad(keys: ArrayLike, u: ArrayLike, closed: bool = False) -> F64:
