@@ -42,6 +42,7 @@ __all__ = [
     "easing_names",
     "get_easing",
     "get_easing_derivative",
+    "get_easing_kernels",
     "is_monotone",
     "suggest_easings",
 ]
@@ -695,6 +696,26 @@ def get_easing_derivative(name: str, **params: float) -> Callable[[ArrayLike], f
         return _apply(deriv, tt, scalar, p, pin=False)
 
     return bound
+
+
+def get_easing_kernels(name: str, **params: float
+                       ) -> tuple[Callable[[FloatArray], FloatArray],
+                                  Callable[[FloatArray], FloatArray]]:
+    """The easing and its derivative, parameters validated once, for 1-D arrays the caller
+    has already checked and clamped to [0, 1] (the per-frame path): the functions
+    `get_easing` / `get_easing_derivative` apply, without their per-call input checks."""
+    e = _lookup(name)
+    p = _resolve(e, params)
+    assert e.derivative is not None
+    deriv = e.derivative
+
+    def value(t: FloatArray) -> FloatArray:
+        return np.asarray(_apply(e.func, t, False, p, pin=True))
+
+    def slope(t: FloatArray) -> FloatArray:
+        return np.asarray(_apply(deriv, t, False, p, pin=False))
+
+    return value, slope
 
 
 def is_monotone(name: str, **params: float) -> bool:

@@ -22,7 +22,7 @@ from anim.arclength import ArcLength
 from anim.channel_spec import ChannelSpec
 from anim.curves import Curve, make_curve
 from anim.curves.cubic import default_tangents, phantom_extended
-from anim.easing import get_easing, get_easing_derivative
+from anim.easing import get_easing_kernels
 from anim.engine import Engine, EngineResult, PathFrames
 from anim.errors import TrackError
 from anim.orientation import fill_tangents, rmf_needs_detail, rmf_normals
@@ -77,8 +77,7 @@ class Poses:
 
 def _ease_fns(spec: EaseSpec) -> EaseFns:
     params = spec.kwargs()
-    return ((spec.name, spec.params), get_easing(spec.name, **params),
-            get_easing_derivative(spec.name, **params))
+    return ((spec.name, spec.params), *get_easing_kernels(spec.name, **params))
 
 
 def auto_handles(p: F64) -> F64:
