@@ -277,8 +277,12 @@ class Piecewise:
     ) -> NDArray[np.float64]:
         """`_run` for given segments and local w (1-D), in cache-sized chunks."""
         m = idx.shape[0]
-        if m <= _GATHER_MAX:  # few samples: one gather per power beats per-coordinate takes
-            blk = _gather_horner(tab.coef, idx, w).T
+        if m <= _GATHER_MAX:  # few samples: one gather for all powers and coordinates
+            c = tab.cols.take(idx, axis=2)  # (Dh, order, M): each Horner step contiguous
+            blk = c[:, 0].copy()
+            for k in range(1, tab.order):
+                blk *= w
+                blk += c[:, k]
             return np.ascontiguousarray((blk if finish is None else finish(blk)).T)
         out = np.empty((m, self.dim))
         ch = max(2048, _CHUNK_FLOATS // tab.dh)
