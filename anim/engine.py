@@ -307,8 +307,8 @@ class Engine:
         """Object index of each of the T·O samples (time-major)."""
         return self._objects if T == 1 else np.tile(self._objects, T)
 
-    def _select(self, kind: str, mask: NDArray[np.bool_], yes: Callable[[], F64],
-                no: Callable[[], F64]) -> F64:
+    def _select(self, kind: str, mask: NDArray[np.bool_], yes: Callable[[], NDArray[Any]],
+                no: Callable[[], NDArray[Any]]) -> NDArray[Any]:
         """np.where(mask, yes(), no()) for a per-sample `mask` of a kind whose presence
         (`_ib`, `_arc`: 'all', 'none' or 'some') was fixed at build."""
         have = getattr(self, kind)
@@ -429,7 +429,8 @@ class Engine:
         h = np.where(self.rot_eased[oi] & (g >= 0.0), g, f)
         rows = np.concatenate([ki, ki + self.rq.shape[0]])
         m = ki.shape[0]
-        q = orient.squad_at(*(a[rows].reshape(2, m, *a.shape[1:]) for a in self.squad_ends), h)
+        start, end, theta, inv = (a[rows].reshape(2, m, *a.shape[1:]) for a in self.squad_ends)
+        q = orient.squad_at(start, end, theta, inv, h)
         if self.rot_curves.any:
             c = np.flatnonzero(self.rot_curves.has[oi])
             v = self.rot_curves.value(oi[c], tw[c])
