@@ -19,6 +19,8 @@ I64 = NDArray[np.intp]
 
 __all__ = ["RaggedTable"]
 
+_PAD_MAX_WIDTH = 128  # rows up to 127 entries are searched in a padded copy
+
 
 class RaggedTable:
     """Sorted rows of different lengths: `values` flat, row o at off[o] : off[o] + n[o]."""
@@ -37,6 +39,18 @@ class RaggedTable:
         start = np.concatenate([[0.0], np.cumsum(width + 1.0)[:-1]])
         self.shift = start - self.lo
         self._shifted = self.values + np.repeat(self.shift, self.n)
+        self._padded = self._pad_rows()
+
+    def _pad_rows(self) -> tuple[F64, int] | None:
+        """Rows padded with +inf to one power-of-two width W, flat (O·W,), when every row is
+        short (then a branchless binary search of log2 W gathers beats a global search)."""
+        width = 1 << int(self.n.max()).bit_length()  # > n: every row ends in +inf
+        if self.n.shape[0] == 1 or width > _PAD_MAX_WIDTH:
+            return None
+        pad = np.full((self.n.shape[0], width), np.inf)
+        pad[np.repeat(np.arange(self.n.shape[0]), self.n),
+            np.arange(self.values.size) - np.repeat(self.off, self.n)] = self.values
+        return pad.reshape(-1), width
 
     def row(self, o: int) -> F64:
         """Row o (a view)."""
@@ -51,6 +65,8 @@ class RaggedTable:
         """Local np.searchsorted(row_oi, x, side) for each pair, exactly."""
         if self.n.shape[0] == 1:  # one row: no shifting needed
             return np.searchsorted(self.values, x, side=side)  # type: ignore[call-overload]
+        if self._padded is not None:
+            return self._search_padded(oi, x, side)
         lo, hi = self.lo[oi], self.hi[oi]
         xs = np.minimum(np.maximum(x, lo), hi) + self.shift[oi]
         off = self.off[oi]
@@ -73,3 +89,17 @@ class RaggedTable:
             if not up.any():
                 return j.astype(np.intp)
             j = j + up
+
+    def _search_padded(self, oi: I64, x: F64, side: str) -> I64:
+        """`search` in the padded rows: pos walks down the powers of two, stepping past
+        entries that are <= x ('right') or < x ('left'); exact, O(log W) per pair."""
+        assert self._padded is not None
+        flat, width = self._padded
+        pos = oi * width - 1  # index of the last entry known to be passed
+        step = width >> 1
+        while step:
+            here = flat[pos + step]
+            go = (here <= x) if side == "right" else (here < x)
+            pos += go * step
+            step >>= 1
+        return (pos - (oi * width - 1)).astype(np.intp)
