@@ -38,7 +38,7 @@ from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
-# |P'| at parameters u (M, k) of the panels `rows` (M,): the one thing a table asks of a curve.
+# |P'| at parameters u (k, M) of the panels `rows` (M,): the one thing a table asks of a curve.
 SpeedFn = Callable[[I64, F64], F64]
 
 __all__ = ["METHODS", "ArcLength", "ArcLengthStack"]
@@ -75,14 +75,21 @@ class _CurveLike(Protocol):
 
 
 def partial_lengths(speed: SpeedFn, rows: I64, a: F64, u: F64) -> tuple[F64, F64]:
-    """∫_a^u |P'| by the 8-point rule (M,), and |P'| at u (M,), for panels `rows`."""
+    """∫_a^u |P'| by the 8-point rule (M,), and |P'| at u (M,), for panels `rows`.
+
+    Nodes are laid out node-major (k, M), so every step is one contiguous pass over the
+    panels and the weighted sum runs node by node in a fixed order (a numpy reduction's
+    order would depend on M, and one object must round exactly as in a batch)."""
     h = u - a
-    nodes = np.empty((a.shape[0], _GL_ORDER + 1))
-    nodes[:, :_GL_ORDER] = a[:, None] + h[:, None] * _X01[None, :]
-    nodes[:, _GL_ORDER] = u
+    nodes = np.empty((_GL_ORDER + 1, a.shape[0]))
+    np.multiply(_X01[:, None], h, out=nodes[:_GL_ORDER])
+    nodes[:_GL_ORDER] += a
+    nodes[_GL_ORDER] = u
     sp = speed(rows, nodes)
-    # an elementwise sum, not a BLAS product: its rounding must not depend on M
-    return np.sum(sp[:, :_GL_ORDER] * _W01, axis=1) * h, sp[:, _GL_ORDER]
+    acc = sp[0] * _W01[0]
+    for i in range(1, _GL_ORDER):
+        acc += sp[i] * _W01[i]
+    return acc * h, sp[_GL_ORDER]
 
 
 def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
@@ -202,7 +209,7 @@ class ArcLength:
 
     def _panel_speed(self, rows: I64, u: F64) -> F64:
         """SpeedFn of one curve: the curve finds each u's segment itself."""
-        return self._speed(u)
+        return self._speed(u.reshape(-1)).reshape(u.shape)
 
     def _build_forward(self) -> None:
         """The seed's table: equal u steps, cumulative chord lengths."""

@@ -256,9 +256,9 @@ class Engine:
 
     # ------------------------------------------------------------------ curve kernels
     def _panel_speed(self, obj: I64, rows: I64, u: F64) -> F64:
-        """|P'| at u (M, k) inside the stacked arc-length panels `rows` (M,)."""
+        """|P'| at u (k, M) inside the stacked arc-length panels `rows` (M,)."""
         g = self._panel_seg[rows]
-        w = (u - self.pp.breaks[g][:, None]) * self.pp.inv_h[g][:, None]
+        w = (u - self.pp.breaks[g]) * self.pp.inv_h[g]
         d = self.pp.deriv_rows(g, w)
         return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 

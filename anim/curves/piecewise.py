@@ -301,11 +301,11 @@ class Piecewise:
         return self._run_at(self._der, idx, w, self._quotient if self.rational else None)
 
     def deriv_rows(self, idx: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
-        """dP/du (D, M, k) at k local parameters w (M, k) per segment idx (M,): the rows of a
-        quadrature panel share their segment, so its coefficients are gathered once per row."""
-        c = self._der.cols.take(idx, axis=2)[..., None]  # (Dh, order, M, 1)
+        """dP/du (D, k, M) at k local parameters w (k, M) per segment idx (M,): the nodes of
+        a quadrature panel share their segment, so its coefficients are gathered once."""
+        c = self._der.cols.take(idx, axis=2)[:, :, None, :]  # (Dh, order, 1, M)
         if c.shape[1] == 1:
-            r = np.repeat(c[:, 0], w.shape[1], axis=-1)
+            r = np.repeat(c[:, 0], w.shape[0], axis=1)
             return self._quotient(r) if self.rational else r
         r = c[:, 0] * w
         for k in range(1, c.shape[1] - 1):
