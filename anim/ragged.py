@@ -4,7 +4,9 @@ Key times, segment breaks and arc-length panels of many objects live in one flat
 (memory O(total entries), never O(objects × longest table)). `RaggedTable.search` answers
 `np.searchsorted(table_o, x, side)` for many (object, value) pairs with one global binary
 search on shifted copies plus an exact correction on the unshifted values, so the answer is
-the same bit for bit whichever other objects share the table.
+the same bit for bit whichever other objects share the table. When every row is short
+(< 128 entries: key times, segment breaks and arc-length panels of typical objects) a
++inf-padded copy is searched instead by a branchless binary search, a few gathers per pair.
 """
 
 from __future__ import annotations
