@@ -66,7 +66,7 @@ class RaggedTable:
     def search(self, oi: I64, x: F64, side: str = "right") -> I64:
         """Local np.searchsorted(row_oi, x, side) for each pair, exactly."""
         if self.n.shape[0] == 1:  # one row: no shifting needed
-            return np.searchsorted(self.values, x, side=side)  # type: ignore[call-overload]
+            return self.values.searchsorted(x, side=side)  # type: ignore[call-overload]
         if self._padded is not None:
             return self._search_padded(oi, x, side)
         lo, hi = self.lo[oi], self.hi[oi]
