@@ -379,7 +379,7 @@ class Engine:
         speed = self._select("_arc", arc, lambda: np.abs(dydt),
                              lambda: np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
         if orientation:
-            gi = self._select("_ib", ib, lambda: g, lambda: np.full_like(g, -1.0))
+            gi = self._select("_ib", ib, lambda: g, lambda: np.full_like(g, np.nan))
             q = self._orientation(oi, tw, gi, (f, ki), gseg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
@@ -394,8 +394,8 @@ class Engine:
 
     def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], gseg: I64,
                      w: F64, p: F64, d: F64) -> F64:
-        """Quaternions per sample; `g` is the path interval's eased fraction (−1 where the
-        timing is whole-track), which keys-form rotations follow; `path_iv` the path's
+        """Quaternions per sample; `g` is the path interval's eased fraction (NaN where the
+        timing is whole-track; an overshooting easing makes it leave [0, 1]), which keys-form rotations follow; `path_iv` the path's
         key interval (fraction, flat key index)."""
         if len(self.modes) == 1:  # every object orients one way: no split, no copy
             return self._orient_mode(self.modes[0], oi, tw, g, path_iv, gseg, w, p, d)
@@ -426,7 +426,7 @@ class Engine:
         interval, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
-        h = np.where(self.rot_eased[oi] & (g >= 0.0), g, f)
+        h = np.where(self.rot_eased[oi] & ~np.isnan(g), g, f)
         rows = np.concatenate([ki, ki + self.rq.shape[0]])
         m = ki.shape[0]
         start, end, theta, inv = (a[rows].reshape(2, m, *a.shape[1:]) for a in self.squad_ends)

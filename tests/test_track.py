@@ -427,3 +427,35 @@ def test_zero_length_path_under_arclength_timing_is_at_u0() -> None:
         assert np.all(p.u[p.s == 0.0] == tr.curve.domain[0]) and p.s[0] == 0.0, spline
         assert np.all(p.speed <= 1e-15) and np.isfinite(p.quaternion).all()
 
+
+
+OVERSHOOT_ROTATION = """
+[[objects]]
+name = "a"
+spline = "linear"
+timing = "keys"
+ease = "back-in-out"
+orientation = "keys"
+rotation = "slerp"
+[[objects.keys]]
+t = 0.0
+p = [0.0, 0.0, 0.0]
+euler = [0, 0, 0]
+[[objects.keys]]
+t = 1.0
+p = [1.0, 0.0, 0.0]
+euler = [90, 0, 0]
+"""
+
+
+@pytest.mark.parametrize("t", [0.05, 0.1, 0.5, 0.9, 0.95])
+def test_rotation_keys_follow_an_overshooting_easing_outside_0_1(t: float) -> None:
+    """back-in-out dips below 0 and rises above 1: the rotation follows the eased fraction
+    there too (slerp extrapolates), never falling back to the uneased one."""
+    from anim import quaternion
+    from anim.scene import loads_scene
+
+    got = loads_scene(OVERSHOOT_ROTATION).evaluate(t).quaternions[0]
+    want = quaternion.slerp(quaternion.from_euler([0, 0, 0]), quaternion.from_euler([90, 0, 0]),
+                            float(ease("back-in-out", t)))
+    assert np.allclose(got, want, rtol=0, atol=1e-12)
