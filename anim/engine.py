@@ -395,8 +395,9 @@ class Engine:
     def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], gseg: I64,
                      w: F64, p: F64, d: F64) -> F64:
         """Quaternions per sample; `g` is the path interval's eased fraction (NaN where the
-        timing is whole-track; an overshooting easing makes it leave [0, 1]), which keys-form rotations follow; `path_iv` the path's
-        key interval (fraction, flat key index)."""
+        timing is whole-track; an overshooting easing takes it outside [0, 1]), which
+        keys-form rotations follow; `path_iv` the path's key interval (fraction, flat key
+        index)."""
         if len(self.modes) == 1:  # every object orients one way: no split, no copy
             return self._orient_mode(self.modes[0], oi, tw, g, path_iv, gseg, w, p, d)
         q = np.empty((oi.shape[0], 4))
