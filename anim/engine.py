@@ -104,6 +104,11 @@ class EngineResult:
     scale: F64  # (T, O, 3), 1 where an object has no scale channel
 
 
+def _presence(mask: NDArray[np.bool_]) -> str:
+    """'all', 'none' or 'some' of a per-object flag."""
+    return "all" if mask.all() else ("none" if not mask.any() else "some")
+
+
 class _CurveChannels:
     """Rotation or scale curves of the objects that have one, stacked (key k at u = k)."""
 
@@ -175,6 +180,14 @@ class Engine:
                                                     for m in INTERVAL_TIMINGS])
         self.arc_based = np.isin(self.timing, [TIMING_MODES.index(m) for m in ARC_TIMINGS])
         self.cubic = self.timing == TIMING_MODES.index("keys-cubic")
+        self.span = self.t1 - self.t0
+        # Which kinds are present, known once: the frame path skips a select where every
+        # object is of one kind (same values: np.where would pick the same ones).
+        self._loop_modes = frozenset(self.loop.tolist())
+        self._ib = _presence(self.interval_based)
+        self._arc = _presence(self.arc_based)
+        self._any_cubic = bool(self.cubic.any())
+        self._objects = np.arange(self.n, dtype=np.intp)
         # Per-object tables of the quantity each timing mode interpolates (u or s).
         self.key_y = np.where(self.arc_based[owner], self.key_s, self.key_u)
         self.y0 = np.where(self.arc_based, 0.0, self.u0)
@@ -216,6 +229,11 @@ class Engine:
                 ra.append(a if t.rotation == "squad" else q)  # squad with a = q is slerp
         self.rq = np.concatenate(rq)
         self.ra = np.concatenate(ra)
+        # squad's ends and arcs per flat key index ki (the interval ki → ki + 1), once
+        nxt = np.roll(np.arange(self.rq.shape[0]), -1)
+        # flat as (2K, …): a frame gathers rows ki and K + ki, contiguous for its math
+        self.squad_ends = tuple(np.ascontiguousarray(a.reshape(-1, *a.shape[2:])) for a in
+                                orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt]))
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
 
     def _path_tables(self) -> tuple[I64, I64, F64, F64]:
@@ -238,12 +256,11 @@ class Engine:
 
     # ------------------------------------------------------------------ curve kernels
     def _panel_speed(self, obj: I64, rows: I64, u: F64) -> F64:
-        """|P'| at u (M, k) inside the stacked arc-length panels `rows` (M,)."""
-        g = np.broadcast_to(self._panel_seg[rows][:, None], u.shape).reshape(-1)
-        uf = u.reshape(-1)
-        w = (uf - self.pp.breaks[g]) * self.pp.inv_h[g]
-        d = self.pp.deriv_at(g, w)
-        return np.sqrt(orient.dot3(d, d)).reshape(u.shape)
+        """|P'| at u (k, M) inside the stacked arc-length panels `rows` (M,)."""
+        g = self._panel_seg[rows]
+        w = (u - self.pp.breaks[g]) * self.pp.inv_h[g]
+        d = self.pp.deriv_rows(g, w)
+        return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
     def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
         """Local segment, global segment and local w of clamped parameters u of objects oi."""
@@ -286,6 +303,21 @@ class Engine:
         return p.min(axis=0), p.max(axis=0)
 
     # ------------------------------------------------------------------ evaluation
+    def _samples(self, T: int) -> I64:
+        """Object index of each of the T·O samples (time-major)."""
+        return self._objects if T == 1 else np.tile(self._objects, T)
+
+    def _select(self, kind: str, mask: NDArray[np.bool_], yes: Callable[[], NDArray[Any]],
+                no: Callable[[], NDArray[Any]]) -> NDArray[Any]:
+        """np.where(mask, yes(), no()) for a per-sample `mask` of a kind whose presence
+        (`_ib`, `_arc`: 'all', 'none' or 'some') was fixed at build."""
+        have = getattr(self, kind)
+        if have == "all":
+            return yes()
+        if have == "none":
+            return no()
+        return np.where(mask, yes(), no())
+
     def evaluate(self, times: F64, orientation: bool = True, wrap: bool = True) -> EngineResult:
         """Evaluate clock times (T,) for every object → (T, O, …) arrays.
 
@@ -296,48 +328,59 @@ class Engine:
         """
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
-        loop = self.loop if wrap else np.zeros_like(self.loop)
-        tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate, loop)
-        oi = np.tile(np.arange(O, dtype=np.intp), T)
+        if wrap:
+            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate, self.loop,
+                                  self._loop_modes)
+        else:
+            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate,
+                                  np.zeros_like(self.loop), frozenset((0,)))
+        oi = self._samples(T)
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
-        ib = self.interval_based[oi]
-        span = (self.t1 - self.t0)[oi]
-        tau = clip((tw - self.t0[oi]) / span, 0.0, 1.0)
-        x = np.where(ib, f, tau)
-        ids = np.where(ib, self.ease_int[ki], self.ease_glob[oi])
+        ib = self.interval_based[oi] if self._ib == "some" else self.interval_based[:1]
+        sel = self._select
+        span = self.span[oi]
+        x = sel("_ib", ib, lambda: f,
+                lambda: clip((tw - self.t0[oi]) / span, 0.0, 1.0))
+        ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
         g, dg = self.eases.apply(ids, x)
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
-        ya = np.where(ib, self.key_y[ki], self.y0[oi])
-        yb = np.where(ib, self.key_y[ki + 1], self.y1[oi])
-        H = np.where(ib, dt, span)
+        ya = sel("_ib", ib, lambda: self.key_y[ki], lambda: self.y0[oi])
+        yb = sel("_ib", ib, lambda: self.key_y[ki + 1], lambda: self.y1[oi])
+        H = sel("_ib", ib, lambda: dt, lambda: span)
         dy = yb - ya
         y = ya + dy * g
         dydt = dy * dg / H * dtw
-        cc = np.flatnonzero(self.cubic[oi])
-        if cc.size:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
+        if self._any_cubic:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
+            cc = np.flatnonzero(self.cubic[oi])
             kc = ki[cc]
             val, der = hermite_interval(self.key_u[kc], self.key_u[kc + 1], self.slopes[kc],
                                         self.slopes[kc + 1], dt[cc], g[cc])
             y[cc] = val
             dydt[cc] = der * dg[cc] * dtw[cc]
         arc = self.arc_based[oi]
-        ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
-        u = y.copy()
-        s = y.copy()
-        if ac.size:
+        if self._arc == "all":
+            s, u = y, self.arc.u(oi, y)
+        elif self._arc == "none":
+            u = clip(y, self.u0[oi], self.u1[oi])
+            s = self.arc.s(oi, u)
+        else:
+            ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
+            u = y.copy()
+            s = y.copy()
             u[ac] = self.arc.u(oi[ac], y[ac])
-        if nc.size:
             u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
             s[nc] = self.arc.s(oi[nc], u[nc])
         _, gseg, w = self.locate(oi, u)
         p = self.pp.value_at(gseg, w)
         d = self.pp.deriv_at(gseg, w)
-        speed = np.where(arc, np.abs(dydt), np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
+        speed = self._select("_arc", arc, lambda: np.abs(dydt),
+                             lambda: np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
         if orientation:
-            q = self._orientation(oi, tw, np.where(ib, g, -1.0), (f, ki), gseg, w, p, d)
+            gi = self._select("_ib", ib, lambda: g, lambda: np.full_like(g, np.nan))
+            q = self._orientation(oi, tw, gi, (f, ki), gseg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
             q[:, 3] = 1.0
@@ -351,33 +394,44 @@ class Engine:
 
     def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], gseg: I64,
                      w: F64, p: F64, d: F64) -> F64:
-        """Quaternions per sample; `g` is the path interval's eased fraction (−1 where the
-        timing is whole-track), which keys-form rotations follow; `path_iv` the path's
-        key interval (fraction, flat key index)."""
+        """Quaternions per sample; `g` is the path interval's eased fraction (NaN where the
+        timing is whole-track; an overshooting easing takes it outside [0, 1]), which
+        keys-form rotations follow; `path_iv` the path's key interval (fraction, flat key
+        index)."""
+        if len(self.modes) == 1:  # every object orients one way: no split, no copy
+            return self._orient_mode(self.modes[0], oi, tw, g, path_iv, gseg, w, p, d)
         q = np.empty((oi.shape[0], 4))
         om = self.orient[oi]
         for mode in self.modes:
-            c = np.flatnonzero(om == mode) if len(self.modes) > 1 else slice(None)
-            if mode == ORIENT_CODES["keys"]:
-                q[c] = self._key_rotations(oi[c], tw[c], g[c], path_iv[0][c], path_iv[1][c])
-            elif mode == ORIENT_CODES["path"]:
-                q[c] = self._path_orientation(oi[c], gseg[c], w[c], d[c])
-            elif mode == ORIENT_CODES["look-at"]:
-                fwd = self.look[oi[c]] - p[c]
-                ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
-                fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
-                q[c] = orient.look_at_frame(fwd, self.up[oi[c]])
-            else:
-                q[c] = (0.0, 0.0, 0.0, 1.0)
+            c = np.flatnonzero(om == mode)
+            q[c] = self._orient_mode(mode, oi[c], tw[c], g[c], (path_iv[0][c], path_iv[1][c]),
+                                     gseg[c], w[c], p[c], d[c])
         return q
+
+    def _orient_mode(self, mode: int, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64],
+                     gseg: I64, w: F64, p: F64, d: F64) -> F64:
+        """Quaternions of samples whose objects all orient by `mode`."""
+        if mode == ORIENT_CODES["keys"]:
+            return self._key_rotations(oi, tw, g, path_iv[0], path_iv[1])
+        if mode == ORIENT_CODES["path"]:
+            return self._path_orientation(oi, gseg, w, d)
+        if mode == ORIENT_CODES["look-at"]:
+            fwd = self.look[oi] - p
+            ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
+            fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
+            return orient.look_at_frame(fwd, self.up[oi])
+        return np.tile([0.0, 0.0, 0.0, 1.0], (oi.shape[0], 1))
 
     def _key_rotations(self, oi: I64, tw: F64, g: F64, f: F64, ki: I64) -> F64:
         """Rotation keys on their own times: slerp/squad (keys form: through the eased key
         interval, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
-        h = np.where(self.rot_eased[oi] & (g >= 0.0), g, f)
-        q = orient.squad_eval(self.rq[ki], self.rq[ki + 1], self.ra[ki], self.ra[ki + 1], h)
+        h = np.where(self.rot_eased[oi] & ~np.isnan(g), g, f)
+        rows = np.concatenate([ki, ki + self.rq.shape[0]])
+        m = ki.shape[0]
+        start, end, theta, inv = (a[rows].reshape(2, m, *a.shape[1:]) for a in self.squad_ends)
+        q = orient.squad_at(start, end, theta, inv, h)
         if self.rot_curves.any:
             c = np.flatnonzero(self.rot_curves.has[oi])
             v = self.rot_curves.value(oi[c], tw[c])
