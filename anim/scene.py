@@ -245,6 +245,10 @@ class Scene:
         allp = np.vstack(pts)
         return allp.min(axis=0), allp.max(axis=0)
 
+    def default_camera(self) -> Camera:
+        """The camera used when the scene gives none (a viewer may frame it better)."""
+        return self._default_camera()
+
     def _default_camera(self) -> Camera:
         lo, hi = self.bounds()
         centre = (lo + hi) / 2

@@ -59,7 +59,6 @@ def crowd(n: int = 100, seed: int = 7) -> dict[str, object]:
         "title": f"Crowd: {n} objects on their own paths",
         "fps": 30,
         "duration": 20.0,
-        "camera": {"eye": [0.0, 45.0, 60.0], "target": [0.0, 0.0, 0.0], "fov": 50.0},
         "objects": objects,
     }
 

@@ -56,7 +56,9 @@ class OrbitCamera:
     """Eye = target + distance * (direction given by yaw and pitch about `up`).
 
     `orbit` takes degrees, `pan` takes fractions of the view height, `zoom` takes wheel
-    steps (each step scales the distance by 0.9, negative steps move away).
+    steps (each step scales the distance by 0.9, negative steps move away). With
+    `fit_pending` the renderer fits target and distance to the content for its frame size
+    before drawing (`viewer.framing`), then clears the flag.
     """
 
     target: NDArray[np.float64]
@@ -67,6 +69,7 @@ class OrbitCamera:
     fov: float = 45.0  # degrees, vertical
     near: float | None = None  # None: derived from distance
     far: float | None = None
+    fit_pending: bool = False  # frame the content at the next render, for that frame's size
 
     @classmethod
     def from_scene(cls, camera: SceneCameraLike) -> OrbitCamera:

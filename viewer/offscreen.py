@@ -13,7 +13,7 @@ the same machine whatever range or process it is rendered in.
 from __future__ import annotations
 
 from types import TracebackType
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -96,7 +96,7 @@ class OffscreenRenderer:
     ) -> None:
         import moderngl
 
-        from viewer.camera import OrbitCamera
+        from viewer.framing import scene_camera
         from viewer.options import ViewOptions
         from viewer.renderer import Renderer
 
@@ -117,8 +117,8 @@ class OffscreenRenderer:
                     f"size {self.size[0]}x{self.size[1]} exceeds this GL's limit of {limit} pixels"
                 )
             wanted = supported_samples(samples, self.ctx.max_samples)
-            # cast: the camera protocol wants settable fields, Scene.camera is frozen (reads only).
-            self.camera = OrbitCamera.from_scene(cast(Any, scene.camera))
+            # a scene without a camera is framed for this size at the first frame
+            self.camera = scene_camera(scene)
             self.options = options if options is not None else ViewOptions()
             # Colour only: the renderer resolves into it with a blit, and a depth
             # attachment here would make that blit resolve depth too (several ms).

@@ -163,7 +163,7 @@ class OverlayPass:
         shown = anchors.in_front
         radius = KEY_RADIUS * g.mark_scale + 2.0
         c = OBJECT_CLEARANCE
-        objects = f.object_boxes + np.array([-c, -c, c, c])
+        objects = np.vstack([f.object_boxes + np.array([-c, -c, c, c]), _panels(f, layout)])
         place = place_labels(anchors.xy[shown], sizes[shown], radius,
                              path.xy[path.in_front], objects, f.size)  # fmt: skip
         self.label_boxes = np.column_stack([place.corners, place.corners + sizes[shown]])
@@ -239,3 +239,16 @@ def title_choices(g: SceneGeometry) -> list[str]:
         f"s(t)   L = {first.length:.4g}",
         "s(t)",
     ]
+
+
+def _panels(f: OverlayFrame, layout: Layout) -> NDArray[np.float64]:
+    """(x0, y0, x1, y1) boxes, top-left origin, of the HUD's band and the s(t) inset
+    where shown: key labels keep out from under them as from under the objects."""
+    boxes = []
+    if f.options.show_hud and layout.has_text:
+        _, top, _, _ = layout.free_rect(True)
+        boxes.append((0.0, 0.0, f.size[0] / 2.0, top))
+    if f.options.show_graph:
+        x, y, w, h = layout.graph_panel_rect()
+        boxes.append((x, f.size[1] - y - h, x + w, f.size[1] - y))
+    return np.array(boxes, dtype=np.float64).reshape(-1, 4)

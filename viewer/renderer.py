@@ -33,10 +33,11 @@ from viewer import scene_geometry as sg
 from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Sprites, release_all
 from viewer.camera import OrbitCamera, gl_bytes
 from viewer.framebuffers import Box, ObjectLayer, clamp_samples
+from viewer.framing import fit_camera, framed_view_projection
 from viewer.layout import Layout
 from viewer.options import TICK_MODES, ViewOptions
 from viewer.overlay_pass import CURSOR, OverlayFrame, OverlayPass
-from viewer.projection import ndc_window, pixels_per_unit, project
+from viewer.projection import pixels_per_unit, project
 from viewer.scene_geometry import (  # re-exported: the names tests and tools know
     CONTROL_MARKER,
     CROWD_MARKER_SCALE,
@@ -230,11 +231,7 @@ class Renderer:
     def view_projection(self, camera: OrbitCamera, options: ViewOptions) -> NDArray[np.float64]:
         """World → clip space for this frame: the camera's, framed in the part of the frame
         the HUD leaves free."""
-        w, h = self.size
-        vp = camera.view_projection(w / h)
-        if not (options.show_hud and Layout(self.size).has_text):
-            return vp
-        return ndc_window(Layout(self.size).free_rect(True), self.size) @ vp
+        return framed_view_projection(camera, self.size, options.show_hud)
 
     def _focal(self, camera: OrbitCamera, options: ViewOptions) -> float:
         """The vertical focal factor of `view_projection`: the camera's, times the scale
@@ -245,6 +242,13 @@ class Renderer:
             _, _, rw, rh = Layout(self.size).free_rect(True)
             f *= min(rw / w, rh / h)
         return f
+
+    def fit_camera(self, camera: OrbitCamera, options: ViewOptions) -> None:
+        """Frame the scene's paths and keys in the part of this frame the HUD and the
+        s(t) inset leave free (`viewer.framing`); clears `camera.fit_pending`."""
+        fit_camera(camera, self.geometry.content, self.size, options.show_hud,
+                   options.show_graph)  # fmt: skip
+        camera.fit_pending = False
 
     def render(
         self, target: moderngl.Framebuffer, t: float, camera: OrbitCamera, options: ViewOptions
@@ -264,6 +268,8 @@ class Renderer:
             self.resize(target.size)
         ctx = self.ctx
         w, h = self.size
+        if camera.fit_pending:
+            self.fit_camera(camera, options)
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
         vp = self.view_projection(camera, options)

@@ -256,6 +256,8 @@ class SceneGeometry:
     labels: KeyLabels
     sizes: tuple[F64, F64]  # (smallest, largest) dart lengths
     mark_scale: float
+    content: F64 = field(default_factory=lambda: np.zeros((0, 3)))  # drawn paths and keys:
+    # what the automatic camera frames (`viewer.framing`)
 
     @property
     def has_controls(self) -> bool:
@@ -329,6 +331,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
     controls: list[F32] = []
     infos: list[ObjectInfo] = []
     first_path = np.zeros((0, 3))
+    content: list[F64] = []
     for i, track in enumerate(objs):
         color = tuple(float(c) for c in track.color)[:3]
         drawn = curve_samples(track, diag)
@@ -336,6 +339,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
             idx = np.linspace(0, len(drawn) - 1, min(len(drawn), LABEL_PATH_SAMPLES))
             first_path = drawn[np.rint(idx).astype(int)]
         curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
+        content += [drawn, np.asarray(track.curve.keys, dtype=np.float64)[:, :3]]
         edges.append(_edges(track))
         k, c = _markers(track, crowd)
         keys.append(k)
@@ -360,6 +364,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
         labels=key_labels(scene, first_path),
         sizes=object_sizes(scene),
         mark_scale=crowd,
+        content=np.vstack(content) if content else np.zeros((0, 3)),
     )
 
 

@@ -13,7 +13,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,6 +21,7 @@ from anim.errors import AnimError
 from viewer import hotkeys
 from viewer.camera import OrbitCamera
 from viewer.clock import LOOP_MODES, Clock
+from viewer.framing import scene_camera
 from viewer.options import ViewOptions
 from viewer.timeline import scene_loop
 
@@ -69,7 +70,7 @@ def _orbit_camera(scene: Scene) -> OrbitCamera:
     (cast: anim.scene.Camera is a frozen dataclass, viewer.camera.SceneCameraLike asks for
     settable attributes; the protocol is stricter than from_scene needs.)
     """
-    return OrbitCamera.from_scene(cast(Any, scene.camera))
+    return scene_camera(scene)
 
 
 def _same_camera(a: Any, b: Any) -> bool:
@@ -194,8 +195,12 @@ class Session:
         self.clock.seek(target)
 
     def frame_all(self) -> None:
+        """Frame the content from the current direction: at once around the scene's
+        bounds, then tightly by the renderer at the next frame, for the window's size
+        (`viewer.framing`)."""
         lo, hi = self.scene.bounds()
         self.camera.frame(lo, hi)
+        self.camera.fit_pending = True
 
     def reload(self, automatic: bool = False) -> bool:
         """Load the scene file again; on error keep the last good scene, error in the HUD."""
