@@ -19,6 +19,7 @@ from glsupport import project as project_to
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
+from viewer import geometry as geo
 from viewer import renderer as rmod
 from viewer import scene_geometry as sg
 from viewer.camera import OrbitCamera
@@ -242,20 +243,27 @@ def test_crowd_darts_are_shorter_than_the_gap_to_their_neighbours(crowd) -> None
 
 
 def test_crowd_markers_and_ticks_are_smaller(crowd_renderer, target, crowd) -> None:
-    """A hundred paths' key discs at full size cover the paths (before: median key disc
-    ~180 px at 640x360); in a crowd they shrink to CROWD_MARKER_SCALE."""
+    """A hundred paths' gold key discs at full size cover the paths (before: median key
+    disc ~180 px at 640x360); in a crowd they shrink to CROWD_KEY_SCALE and take each
+    object's own colour, so no gold disc is left."""
     from scipy import ndimage
 
     cam = OrbitCamera.from_scene(crowd.camera)
     img = grab(crowd_renderer, target, 3.3, cam, show_keys=True)
-    want = np.rint(np.array(rmod.KEY_MARKER[:3]) * 255)
-    yellow = np.abs(img - want).max(axis=2) < 40
-    labels, n = ndimage.label(yellow)
+    bg = np.rint(np.array(ViewOptions().background) * 255)
+    disc = np.abs(img - bg).max(axis=2) > 40
+    labels, n = ndimage.label(disc)
     areas = np.bincount(labels.ravel())[1:]
     assert n > 100
-    r = rmod.KEY_RADIUS * rmod.CROWD_MARKER_SCALE
+    r = rmod.KEY_RADIUS * sg.CROWD_KEY_SCALE + geo.OUTLINE
     assert np.median(areas) <= np.pi * (r + 1.0) ** 2
-    assert np.median(areas) >= np.pi * (r - 1.5) ** 2  # still a visible disc
+    assert np.median(areas) >= np.pi * (r - 2.0) ** 2  # still a visible disc
+    # each disc's fill (its brightest pixel) is one of the crowd's own colours
+    palette = np.rint(np.array([o.color[:3] for o in crowd.objects]) * 255)
+    at = ndimage.maximum_position(img.sum(axis=2), labels, np.arange(1, n + 1))
+    fill = np.array([img[y, x] for y, x in at])
+    near = np.abs(fill[:, None] - palette[None]).max(axis=2).min(axis=1) < 30
+    assert near.mean() > 0.6  # the rest: discs merged with a neighbour, or anti-aliased
 
 
 def test_a_lone_path_keeps_full_size_markers(ctx, target) -> None:

@@ -158,7 +158,9 @@ def legend(scene: Any, options: ViewOptions, facts: HudFacts) -> list[hud.TextLi
         out.append(hud.TextLine(text, rgba8(SPACING_DOT)))
         if options.dot_colors == "speed":
             out.append(hud.TextLine("dot colour: blue = slow, red = fast", hud.DIM_COLOR))
-    if options.show_keys:
+    if options.show_keys and len(facts.infos) > HUD_OBJECTS:
+        out.append(hud.TextLine("keys: discs in each object's colour", hud.STATUS_COLOR))
+    elif options.show_keys:
         out.append(hud.TextLine("keys: yellow discs", rgba8(KEY_MARKER)))
     if options.show_polygon and facts.has_controls:
         out.append(hud.TextLine("control points and handles: blue diamonds", hud.STATUS_COLOR))

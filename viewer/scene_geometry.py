@@ -42,6 +42,8 @@ GRID_WIDTH = 1.0
 AXIS_WIDTH = 2.5
 KEY_RADIUS = 5.5
 CROWD_MARKER_SCALE = 0.55  # marker radii in scenes of more than HUD_OBJECTS objects
+CROWD_KEY_SCALE = 0.45  # key disc radii in a crowd, where they also take the object's
+# colour: hundreds of gold discs would outshine the paths and darts they sit on
 CONTROL_RADIUS = 4.5
 TICK_HALF = (7.0, 1.1)  # half length across the curve, half thickness along it
 SPACING_BUDGET = 6_000  # frame dots are built for objects until this many are placed
@@ -273,16 +275,20 @@ def _light(up: F64) -> tuple[float, float, float]:
     return float(light[0]), float(light[1]), float(light[2])
 
 
-def _markers(track: Any, crowd: float) -> tuple[F32, F32]:
-    """(key markers, control markers) of one track's control polygon."""
+def _markers(track: Any, crowd: bool) -> tuple[F32, F32]:
+    """(key markers, control markers) of one track's control polygon; in a crowd the
+    markers are smaller and the key discs take the object's own colour."""
     poly = track.curve.control_polygon()
     pts = np.asarray(poly.points, dtype=np.float64)
     is_key = np.asarray(poly.is_key, dtype=bool)
     w = np.asarray(poly.weights, dtype=np.float64)
     scale = np.clip(np.sqrt(np.where(w > 0, w, 1.0)), 0.5, 3.0)
-    radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale * crowd + geo.OUTLINE
+    key_r, ctl_r = (KEY_RADIUS * CROWD_KEY_SCALE, CONTROL_RADIUS * CROWD_MARKER_SCALE) \
+        if crowd else (KEY_RADIUS, CONTROL_RADIUS)  # fmt: skip
+    radius = np.where(is_key, key_r, ctl_r) * scale + geo.OUTLINE
+    key_color = (*(float(c) for c in track.color[:3]), 1.0) if crowd else KEY_MARKER
     keys = geo.sprite_instances(
-        pts[is_key], radius[is_key], KEY_MARKER, geo.SHAPE_DISC + geo.OUTLINED
+        pts[is_key], radius[is_key], key_color, geo.SHAPE_DISC + geo.OUTLINED
     )
     ctl = ~is_key
     controls = geo.sprite_instances(
@@ -341,7 +347,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
         curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
         content += [drawn, np.asarray(track.curve.keys, dtype=np.float64)[:, :3]]
         edges.append(_edges(track))
-        k, c = _markers(track, crowd)
+        k, c = _markers(track, is_crowd(len(objs)))
         keys.append(k)
         controls.append(c)
         info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS)
