@@ -30,8 +30,9 @@ from viewer import geometry as geo
 from viewer import hud, overlays
 from viewer import mesh as dart
 from viewer import scene_geometry as sg
-from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Sprites, release_all
+from viewer.batches import Batch, Lines, Sprites, release_all
 from viewer.camera import OrbitCamera, gl_bytes
+from viewer.dots_layer import ALL_STRIDES, NO_WINDOW, DotsLayer
 from viewer.framebuffers import Box, ObjectLayer, clamp_samples
 from viewer.framing import fit_camera, framed_view_projection
 from viewer.layout import Layout
@@ -77,6 +78,7 @@ DOT_STRIDES = (1, 2, 3, 5, 10, 15, 30, 60, 120, 300, 600)
 MAX_WINDOWS = 64  # as in shaders/dots.vert: objects whose near dots can stand out
 OBJECT_DEPTH_BIAS = 2e-3  # the dart sits on its curve; keep it in front of the line
 LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA samples
+_NO_WINDOWS = np.tile(np.array(NO_WINDOW, np.float32), (MAX_WINDOWS, 1)).tobytes()
 _HULL = dart.hull_points()  # model-space points bounding the dart and its triad
 _INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
 
@@ -147,6 +149,8 @@ class Renderer:
         self.dot_stride_shown = 1  # last frame's stride, for tests and the HUD
         self.object_boxes: NDArray[np.float64] = np.zeros((0, 4))
         self._static: list[Batch | None] = []
+        self._dots: DotsLayer | None = None
+        self._spacing: Sprites | None = None
         self._ticks: dict[str, Sprites | None] = {}
         self._tick_ds: float | None = None
         self._tick_key: float | str | None = "unset"
@@ -172,12 +176,13 @@ class Renderer:
         self._edges = Lines.build(ctx, line, g.edges)
         self._keys = Sprites.build(ctx, sprite, self._quad, g.keys)
         self._controls = Sprites.build(ctx, sprite, self._quad, g.controls)
-        self._spacing = Sprites.build(
-            ctx, self._dots_prog, self._quad, g.dots.rows(), (DOT_FORMAT, DOT_ATTRS)
-        )
+        if self._dots is not None:
+            self._dots.release()
+        self._dots = DotsLayer(ctx, self._dots_prog, self._quad, g.dots, DOT_STRIDES)
+        self._spacing = self._dots.by_stride[1]  # every dot (tests count them)
         self._graph = Lines.build(ctx, line, g.graphs)
         self._static = [self._grid, self._axes, self._curve, self._edges, self._keys,
-                        self._controls, self._spacing, self._graph]  # fmt: skip
+                        self._controls, self._graph]  # fmt: skip
         self._build_instances(len(g.infos))
 
     def _build_instances(self, count: int) -> None:
@@ -349,9 +354,15 @@ class Renderer:
         _u(prog, "u_color").value = SPACING_DOT
         _u(prog, "u_near_color").value = NEAR_DOT
         _u(prog, "u_by_speed").value = options.dot_colors == "speed"
-        _u(prog, "u_window").write(self._near_windows(poses).tobytes())
-        assert self._spacing is not None
-        self._spacing.draw()
+        assert self._dots is not None
+        # every stride-th dot (plain), then the dots near now (larger) over them
+        _u(prog, "u_window").write(_NO_WINDOWS)
+        self._dots.draw_stride(self.dot_stride_shown)
+        windows = self._near_windows(poses)
+        self._dots.write_near(windows[: self.spacing_objects])
+        _u(prog, "u_stride").value = ALL_STRIDES
+        _u(prog, "u_window").write(windows.tobytes())
+        self._dots.draw_near()
 
     def _near_windows(self, poses: Any) -> NDArray[np.float32]:
         """(MAX_WINDOWS, 4) arc-length windows a0..a1, b0..b1 per object: where the object
@@ -515,4 +526,6 @@ class Renderer:
             obj.release()
         self._overlays.release()
         self._layer.release()
+        if self._dots is not None:
+            self._dots.release()
 
