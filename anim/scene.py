@@ -257,7 +257,7 @@ class Scene:
         return allp.min(axis=0), allp.max(axis=0)
 
     def default_camera(self) -> Camera:
-        """The camera used when the scene gives none (a viewer may frame it better)."""
+        """The camera used when the scene gives none (a drawing tool may frame it better)."""
         return self._default_camera()
 
     def _mesh_bounds(self, samples: int = MESH_BOUND_SAMPLES) -> tuple[F64, F64] | None:
