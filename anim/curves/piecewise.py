@@ -277,8 +277,12 @@ class Piecewise:
     ) -> NDArray[np.float64]:
         """`_run` for given segments and local w (1-D), in cache-sized chunks."""
         m = idx.shape[0]
-        if m <= _GATHER_MAX:  # few samples: one gather per power beats per-coordinate takes
-            blk = _gather_horner(tab.coef, idx, w).T
+        if m <= _GATHER_MAX:  # few samples: one gather for all powers and coordinates
+            c = tab.cols.take(idx, axis=2)  # (Dh, order, M): each Horner step contiguous
+            blk = c[:, 0].copy()
+            for k in range(1, tab.order):
+                blk *= w
+                blk += c[:, k]
             return np.ascontiguousarray((blk if finish is None else finish(blk)).T)
         out = np.empty((m, self.dim))
         ch = max(2048, _CHUNK_FLOATS // tab.dh)
@@ -295,6 +299,20 @@ class Piecewise:
     def deriv_at(self, idx: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
         """dP/du (M, D) at segments idx and local parameters w (quotient rule if rational)."""
         return self._run_at(self._der, idx, w, self._quotient if self.rational else None)
+
+    def deriv_rows(self, idx: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """dP/du (D, k, M) at k local parameters w (k, M) per segment idx (M,): the nodes of
+        a quadrature panel share their segment, so its coefficients are gathered once."""
+        c = self._der.cols.take(idx, axis=2)[:, :, None, :]  # (Dh, order, 1, M)
+        if c.shape[1] == 1:
+            r = np.repeat(c[:, 0], w.shape[0], axis=1)
+            return self._quotient(r) if self.rational else r
+        r = c[:, 0] * w
+        for k in range(1, c.shape[1] - 1):
+            r += c[:, k]
+            r *= w
+        r += c[:, -1]
+        return self._quotient(r) if self.rational else r
 
     @classmethod
     def stack(cls, pieces: Sequence[Piecewise]) -> Piecewise:
