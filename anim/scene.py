@@ -266,6 +266,10 @@ class Scene:
         allp = np.vstack(pts)
         return allp.min(axis=0), allp.max(axis=0)
 
+    def default_camera(self) -> Camera:
+        """The camera used when the scene gives none (a drawing tool may frame it better)."""
+        return self._default_camera()
+
     def _mesh_bounds(self, samples: int = MESH_BOUND_SAMPLES) -> tuple[F64, F64] | None:
         """Box around every mesh (node-local box corners posed at `samples` times over the
         scene), or None without meshes: the default camera frames meshes too."""

@@ -30,9 +30,11 @@ from viewer import geometry as geo
 from viewer import hud, overlays
 from viewer import mesh as dart
 from viewer import scene_geometry as sg
-from viewer.batches import DOT_ATTRS, DOT_FORMAT, Batch, Lines, Sprites, release_all
+from viewer.batches import Batch, Lines, Sprites, release_all
 from viewer.camera import OrbitCamera, gl_bytes
+from viewer.dots_layer import ALL_STRIDES, NO_WINDOW, DotsLayer
 from viewer.framebuffers import Box, ObjectLayer, clamp_samples
+from viewer.framing import fit_camera
 from viewer.layout import Layout, framed_view_projection
 from viewer.node_meshes import NodeMeshes, world_matrices
 from viewer.options import TICK_MODES, ViewOptions
@@ -80,6 +82,7 @@ LAYER_PAD = 3.0  # pixels around the darts' projected box: edge feather and MSAA
 EDIT_MARKS = 2  # the editor's rings: the selection and the hover
 HOVER_RING = (1.0, 1.0, 1.0, 0.95)
 SELECTED_RING = (1.0, 0.45, 0.2, 1.0)
+_NO_WINDOWS = np.tile(np.array(NO_WINDOW, np.float32), (MAX_WINDOWS, 1)).tobytes()
 _HULL = dart.hull_points()  # model-space points bounding the dart and its triad
 _INSTANCE_FLOATS = 19  # per object: model matrix (16), colour (3)
 
@@ -158,6 +161,8 @@ class Renderer:
         self.dot_stride_shown = 1  # last frame's stride, for tests and the HUD
         self.object_boxes: NDArray[np.float64] = np.zeros((0, 4))
         self._static: list[Batch | None] = []
+        self._dots: DotsLayer | None = None
+        self._spacing: Sprites | None = None
         self._ticks: dict[str, Sprites | None] = {}
         self._tick_ds: float | None = None
         self._tick_key: float | str | None = "unset"
@@ -183,14 +188,14 @@ class Renderer:
         self._edges = Lines.build(ctx, line, g.edges)
         self._keys = Sprites.build(ctx, sprite, self._quad, g.keys)
         self._controls = Sprites.build(ctx, sprite, self._quad, g.controls)
-        self._spacing = Sprites.build(
-            ctx, self._dots_prog, self._quad, g.dots.rows(), (DOT_FORMAT, DOT_ATTRS)
-        )
+        if self._dots is not None:
+            self._dots.release()
+        self._dots = DotsLayer(ctx, self._dots_prog, self._quad, g.dots, DOT_STRIDES)
+        self._spacing = self._dots.by_stride[1]  # every dot (tests count them)
         self._graph = Lines.build(ctx, line, g.graphs)
         self._graph_keys = Sprites.build(ctx, sprite, self._quad, g.graph_keys)
         self._static = [self._grid, self._axes, self._curve, self._edges, self._keys,
-                        self._controls, self._spacing, self._graph,
-                        self._graph_keys]  # fmt: skip
+                        self._controls, self._graph, self._graph_keys]  # fmt: skip
         self._build_instances(len(g.infos))
         if self._node_meshes is not None:
             self._node_meshes.release()
@@ -259,6 +264,13 @@ class Renderer:
             f *= min(rw / w, rh / h)
         return f
 
+    def fit_camera(self, camera: OrbitCamera, options: ViewOptions) -> None:
+        """Frame the scene's paths and keys in the part of this frame the HUD and the
+        s(t) inset leave free (`viewer.framing`); clears `camera.fit_pending`."""
+        fit_camera(camera, self.geometry.content, self.size, options.show_hud,
+                   options.show_graph)  # fmt: skip
+        camera.fit_pending = False
+
     def render(
         self, target: moderngl.Framebuffer, t: float, camera: OrbitCamera, options: ViewOptions
     ) -> None:
@@ -277,6 +289,8 @@ class Renderer:
             self.resize(target.size)
         ctx = self.ctx
         w, h = self.size
+        if camera.fit_pending:
+            self.fit_camera(camera, options)
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
         vp = self.view_projection(camera, options)
@@ -369,9 +383,15 @@ class Renderer:
         _u(prog, "u_color").value = SPACING_DOT
         _u(prog, "u_near_color").value = NEAR_DOT
         _u(prog, "u_by_speed").value = options.dot_colors == "speed"
-        _u(prog, "u_window").write(self._near_windows(poses).tobytes())
-        assert self._spacing is not None
-        self._spacing.draw()
+        assert self._dots is not None
+        # every stride-th dot (plain), then the dots near now (larger) over them
+        _u(prog, "u_window").write(_NO_WINDOWS)
+        self._dots.draw_stride(self.dot_stride_shown)
+        windows = self._near_windows(poses)
+        self._dots.write_near(windows[: self.spacing_objects])
+        _u(prog, "u_stride").value = ALL_STRIDES
+        _u(prog, "u_window").write(windows.tobytes())
+        self._dots.draw_near()
 
     def _near_windows(self, poses: Any) -> NDArray[np.float32]:
         """(MAX_WINDOWS, 4) arc-length windows a0..a1, b0..b1 per object: where the object
@@ -557,4 +577,6 @@ class Renderer:
             obj.release()
         self._overlays.release()
         self._layer.release()
+        if self._dots is not None:
+            self._dots.release()
 

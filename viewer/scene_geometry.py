@@ -42,6 +42,8 @@ GRID_WIDTH = 1.0
 AXIS_WIDTH = 2.5
 KEY_RADIUS = 5.5
 CROWD_MARKER_SCALE = 0.55  # marker radii in scenes of more than HUD_OBJECTS objects
+CROWD_KEY_SCALE = 0.45  # key disc radii in a crowd, where they also take the object's
+# colour: hundreds of gold discs would outshine the paths and darts they sit on
 CONTROL_RADIUS = 4.5
 GRAPH_KEY_RADIUS = 3.5  # a key on the s(t) graph (drag it sideways to retime the key)
 GRAPH_KEY = (0.95, 0.95, 0.97, 1.0)  # white beads: the graph's yellow is its time cursor
@@ -290,6 +292,8 @@ class SceneGeometry:
     mark_scale: float
     graph_keys: F32 = field(default_factory=lambda: np.zeros((0, geo.SPRITE_STRIDE), np.float32))
     """The first object's keys on its s(t) graph (unit square): where a key is retimed."""
+    content: F64 = field(default_factory=lambda: np.zeros((0, 3)))  # drawn paths and keys:
+    # what the automatic camera frames (`viewer.framing`)
 
     @property
     def has_controls(self) -> bool:
@@ -305,16 +309,20 @@ def _light(up: F64) -> tuple[float, float, float]:
     return float(light[0]), float(light[1]), float(light[2])
 
 
-def _markers(track: Any, crowd: float) -> tuple[F32, F32]:
-    """(key markers, control markers) of one track's control polygon."""
+def _markers(track: Any, crowd: bool) -> tuple[F32, F32]:
+    """(key markers, control markers) of one track's control polygon; in a crowd the
+    markers are smaller and the key discs take the object's own colour."""
     poly = track.curve.control_polygon()
     pts = np.asarray(poly.points, dtype=np.float64)
     is_key = np.asarray(poly.is_key, dtype=bool)
     w = np.asarray(poly.weights, dtype=np.float64)
     scale = np.clip(np.sqrt(np.where(w > 0, w, 1.0)), 0.5, 3.0)
-    radius = np.where(is_key, KEY_RADIUS, CONTROL_RADIUS) * scale * crowd + geo.OUTLINE
+    key_r, ctl_r = (KEY_RADIUS * CROWD_KEY_SCALE, CONTROL_RADIUS * CROWD_MARKER_SCALE) \
+        if crowd else (KEY_RADIUS, CONTROL_RADIUS)  # fmt: skip
+    radius = np.where(is_key, key_r, ctl_r) * scale + geo.OUTLINE
+    key_color = (*(float(c) for c in track.color[:3]), 1.0) if crowd else KEY_MARKER
     keys = geo.sprite_instances(
-        pts[is_key], radius[is_key], KEY_MARKER, geo.SHAPE_DISC + geo.OUTLINED
+        pts[is_key], radius[is_key], key_color, geo.SHAPE_DISC + geo.OUTLINED
     )
     ctl = ~is_key
     controls = geo.sprite_instances(
@@ -379,6 +387,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
     infos: list[ObjectInfo] = []
     graph_keys: list[F32] = []
     first_path = np.zeros((0, 3))
+    content: list[F64] = []
     for i, track in enumerate(objs):
         color = tuple(float(c) for c in track.color)[:3]
         drawn = world_path(scene, i, diag) if is_parented(track) else curve_samples(track, diag)
@@ -388,6 +397,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
         curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
         if is_parented(track):  # world keys only: a local control polygon means nothing here
             radius = KEY_RADIUS * crowd + geo.OUTLINE
+            content += [drawn, key_points(scene, i)]
             keys.append(geo.sprite_instances(key_points(scene, i), radius, KEY_MARKER,
                                              geo.SHAPE_DISC + geo.OUTLINED))
             info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS)
@@ -395,8 +405,9 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
                 graphs.append(graph)
             infos.append(info)
             continue
+        content += [drawn, np.asarray(track.curve.keys, dtype=np.float64)[:, :3]]
         edges.append(_edges(track))
-        k, c = _markers(track, crowd)
+        k, c = _markers(track, is_crowd(len(objs)))
         keys.append(k)
         controls.append(c)
         info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS,
@@ -421,6 +432,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
         sizes=object_sizes(scene),
         mark_scale=crowd,
         graph_keys=stack_sprites(graph_keys),
+        content=np.vstack(content) if content else np.zeros((0, 3)),
     )
 
 
