@@ -175,13 +175,22 @@ def key_frame_count(scene: Any) -> int:
 
     A key at 10.01 s at 30 fps (frame 300.3) or at 1.8 s at 24 fps (43.2) is on no frame.
     """
-    times = np.concatenate([np.asarray(o.key_times, dtype=np.float64) / o.rate
+    times = np.concatenate([np.asarray(o.path_key_times, dtype=np.float64) / o.rate
                             for o in scene.objects])
     at = times * scene.fps
     nearest = np.rint(at)
     on = np.abs(at - nearest) <= KEY_ON_FRAME * np.maximum(1.0, np.abs(at))
     frames = nearest[on & (nearest >= 0) & (nearest < scene.frame_count)]
     return int(np.unique(frames).size)
+
+
+def _is_static(scene: Any, obj: Any) -> bool:
+    """The object never moves: it and its ancestors have at most one key per channel."""
+    while obj is not None:
+        if not obj.is_constant:
+            return False
+        obj = None if obj.parent is None else scene.object(obj.parent)
+    return True
 
 
 def scene_info(scene: Any) -> dict[str, Any]:
@@ -193,8 +202,9 @@ def scene_info(scene: Any) -> dict[str, Any]:
             "name": o.name,
             "spline": o.family,
             "curve": o.curve.describe(),
-            "keys": len(o.key_times),
-            "times": [float(t) for t in o.key_times],
+            "keys": len(o.path_key_times),
+            "times": [float(t) for t in o.path_key_times],
+            "static": _is_static(scene, o),
             "timing": o.timing,
             "ease": o.ease,
             "orientation": o.orientation,
@@ -223,7 +233,9 @@ def _write_info(info: dict[str, Any], out: TextIO) -> None:
     for o in info["objects"]:
         times = ", ".join(f"{t:g}" for t in o["times"])
         out.write(f"\nobject {o['name']!r}: {o['curve']}\n")
-        out.write(f"  {o['keys']} keys at t = {times}\n")
+        out.write(f"  {o['keys']} key{'' if o['keys'] == 1 else 's'} at t = {times}\n")
+        if o["static"]:
+            out.write("  static: never moves (one key per channel, parents too)\n")
         rot = f" ({o['rotation']})" if o["orientation"] == "keys" else ""
         out.write(f"  timing {o['timing']}, ease {o['ease']}, orientation {o['orientation']}"
                   f"{rot}, loop {o['loop']}, rate {o['rate']:g}\n")
@@ -322,6 +334,11 @@ def cmd_sample(args: argparse.Namespace) -> int:
     for n in args.object or ():
         if n not in scene.names:
             raise UsageError(f"--object {n!r}: no such object; objects: {', '.join(scene.names)}")
+    static = [o.name for o in scene.objects
+              if _is_static(scene, o) and (not args.object or o.name in args.object)]
+    if static:
+        log.info("%s: static (never move, same row at every time): %s", args.scene,
+                 ", ".join(static))
     if times is not None:
         rows = sample_rows_at(scene, times, args.object)
     else:

@@ -5,8 +5,9 @@ scene file parses to (scenes/README.md, per-channel objects) — so it is loaded
 rebuilt like any scene: `anim.scene_schema.parse_scene` + `anim.scene.build_scene`.
 
 Mapping (DESIGN.md "Channels and glTF", glTF 2.0 §3.11 and Appendix C):
-- one object per animated node, named after the node (unnamed: `node<index>`), plus every
-  non-animated ancestor, so `parent` keeps the hierarchy (world = parent_world · T·R·S);
+- one object per animated node, named after the node (unnamed: `node<index>`), one per
+  static node with a mesh (constant channels: drawn at rest, so the whole model shows), plus
+  every non-animated ancestor, so `parent` keeps the hierarchy (world = parent_world · T·R·S);
 - channels translation / rotation / scale with the sampler's times and values; LINEAR
   translation/scale → "linear", LINEAR rotation → "slerp", STEP → "step", CUBICSPLINE →
   "cubicspline" with `in_tangents` / `out_tangents` exactly as stored (units per second);
@@ -98,7 +99,8 @@ def import_gltf(path: str | Path, animation: str | int | None = None,
     notes += [f'node "{h.node_name}": morph weights not supported (drawn at rest)'
               for h in clip.unsupported]
     animated = set(by_node) | {h.node for h in clip.unsupported if h.node is not None}
-    included = _with_ancestors(animated, nodes)
+    included = _with_ancestors(animated | {n.index for n in nodes if n.mesh is not None}, nodes,
+                               {n.index for n in _with_ancestors(animated, nodes)})
     objects, meshes = _objects(gf, included, nodes, by_node, notes)
     for note in notes:
         log.warning("%s: %s", gf.where, note)
@@ -164,15 +166,21 @@ def extension_notes(gf: GltfFile) -> list[str]:
     return notes
 
 
-def _with_ancestors(animated: set[int], nodes: list[NodeInfo]) -> list[NodeInfo]:
-    """Animated nodes and all their ancestors, parents before children (depth, index)."""
+def _with_ancestors(animated: set[int], nodes: list[NodeInfo],
+                    first: set[int] | None = None) -> list[NodeInfo]:
+    """The given nodes (animated ones and those with a mesh, which are drawn even when
+    static) and all their ancestors, parents before children: by depth, then those in
+    `first` (the animated nodes and their ancestors, so the HUD describes a moving
+    object first), then index."""
     keep: set[int] = set()
     for i in animated:
         j: int | None = i
         while j is not None and j not in keep:
             keep.add(j)
             j = nodes[j].parent
-    return sorted((nodes[i] for i in keep), key=lambda n: (_depth(n, nodes), n.index))
+    lead = keep if first is None else first
+    return sorted((nodes[i] for i in keep),
+                  key=lambda n: (_depth(n, nodes), n.index not in lead, n.index))
 
 
 def _depth(node: NodeInfo, nodes: list[NodeInfo]) -> int:

@@ -245,6 +245,28 @@ def _path_arrays(spec: ObjectSpec) -> tuple[F64, F64]:
     return _two_keys(tr.times, tr.values)
 
 
+def _given_keys(spec: ObjectSpec, times: F64, points: F64) -> tuple[F64, F64]:
+    """The path's keys as the file gives them: (K,) times and (K, 3) positions. Unlike
+    `key_times` (the span the curve is built on, two keys for a constant), a one-key
+    translation channel gives one key and an absent one none."""
+    if spec.keys:
+        out = times, points.copy()
+    elif spec.translation is None:
+        out = np.zeros(0), np.zeros((0, 3))
+    else:
+        out = spec.translation.times.copy(), spec.translation.values.copy()
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
+def _is_constant(spec: ObjectSpec) -> bool:
+    """True for an object given as channels of at most one key each: it never moves in its
+    parent's space (a static glTF node)."""
+    chans = (spec.translation, spec.rotation_channel, spec.scale)
+    return spec.channels and all(c is None or c.count == 1 for c in chans)
+
+
 def _quat4(q: F64) -> tuple[float, float, float, float]:
     n = float(np.linalg.norm(q))
     if not np.isfinite(q).all() or n < 1e-12:
@@ -282,6 +304,8 @@ class ObjectTrack:
         schema.check_object(schema.code_context(spec.name, TrackError), spec)  # the one check
         times, points = _path_arrays(spec)
         self.key_times = times
+        self.path_key_times, self.path_key_points = _given_keys(spec, times, points)
+        self.is_constant = _is_constant(spec)
         self.key_times.flags.writeable = False
         constant = spec.translation is not None and spec.translation.count == 1
         # A one-key channel is a constant: two equal points on a line, whatever the family

@@ -116,7 +116,7 @@ def test_export_of_a_gltf_keeps_its_channels_exact(tmp_path: Path) -> None:
 def test_check_info_and_sample_read_gltf_and_pick_clips() -> None:
     done = cli("check", BOX, LECTURE)
     assert done.returncode == 0, done.stderr
-    assert f"{BOX}: ok (3 objects" in done.stdout
+    assert f"{BOX}: ok (4 objects" in done.stdout  # the outer box is static
     info = cli("info", INTERPOLATION, "--animation", "Step Translation")
     assert info.returncode == 0, info.stderr
     assert 'animation 6 "Step Translation": 1 channels' in info.stdout
@@ -184,7 +184,7 @@ def test_ci_fails_rather_than_skips_without_the_validator() -> None:
 def test_check_applies_animation_to_gltf_files_only() -> None:
     done = cli("check", INTERPOLATION, LECTURE, "--animation", "Linear Translation")
     assert done.returncode == 0, done.stderr
-    assert f"{INTERPOLATION}: ok (1 object" in done.stdout and f"{LECTURE}: ok" in done.stdout
+    assert f"{INTERPOLATION}: ok (10 objects" in done.stdout and f"{LECTURE}: ok" in done.stdout
 
 
 def test_the_window_reloads_the_clip_it_was_opened_with() -> None:

@@ -161,7 +161,7 @@ def test_a_built_per_channel_scene_exports_its_own_channels(tmp_path: Path, clip
     data = import_gltf(INTERP, clip).data
     result = export_scene(load_gltf(INTERP, clip), tmp_path / "x.gltf")
     assert result.channels and all(c.exact for c in result.channels)
-    (obj,) = data["objects"]
+    obj = data["objects"][0]  # the clip's one animated node (the static ones follow)
     path = next(p for p in ("translation", "rotation", "scale")
                 if p in obj and len(obj[p]["times"]) > 1)
     (ch,) = result.channels

@@ -46,9 +46,13 @@ def test_box_animated_channels_keep_their_own_times(variant: str) -> None:
     imp = import_gltf(BOX / variant)
     objs = objects(imp.data)
     # node 0 translates (4 keys, 0..3.708 s), node 2 rotates (2 keys, 1.25..2.5 s); node 1
-    # is their non-animated link and comes along so node 2 keeps its parent chain.
-    assert list(objs) == ["node0", "node1", "node2"]
+    # is their non-animated link and comes along so node 2 keeps its parent chain; node 3
+    # (the outer box, a static root with a mesh) comes as a constant object after node 0.
+    assert list(objs) == ["node0", "node3", "node1", "node2"]
     assert objs["node1"]["parent"] == "node0" and objs["node2"]["parent"] == "node1"
+    assert "parent" not in objs["node3"] and "node3" in imp.meshes
+    assert all(len(objs["node3"][c]["times"]) == 1 for c in ("translation", "rotation", "scale")
+               if c in objs["node3"])
     tr, rot = objs["node0"]["translation"], objs["node2"]["rotation"]
     assert tr["interpolation"] == "linear" and rot["interpolation"] == "slerp"
     assert len(tr["times"]) == 4 and tr["times"][0] == 0.0
@@ -168,7 +172,10 @@ def test_scene_data_is_plain_and_complete() -> None:
     imp = import_gltf(INTERP, animation="CubicSpline Translation")
     assert set(imp.data) == {"title", "fps", "duration", "objects"}
     assert imp.data["title"] == "InterpolationTest: CubicSpline Translation"
-    (obj,) = imp.data["objects"]
+    # the animated node first, then the nine static cubes and the plane, one key per channel
+    obj, *static = imp.data["objects"]
+    assert len(static) == 9 and all(len(o[c]["times"]) == 1 for o in static
+                                    for c in ("translation", "rotation", "scale") if c in o)
     tr = obj["translation"]
     assert set(tr) == {"times", "values", "interpolation", "in_tangents", "out_tangents"}
     assert np.asarray(tr["in_tangents"]).shape == np.asarray(tr["values"]).shape == (5, 3)

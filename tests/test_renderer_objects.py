@@ -191,7 +191,7 @@ def test_darts_of_different_paths_differ_in_colour_and_size(ctx) -> None:
 
 
 def _fake_scene(boxes: list[np.ndarray]) -> Any:
-    objs = [SimpleNamespace(curve=SimpleNamespace(keys=k)) for k in boxes]
+    objs = [SimpleNamespace(curve=SimpleNamespace(keys=k), path_key_points=k) for k in boxes]
     return SimpleNamespace(objects=objs)
 
 

@@ -203,9 +203,10 @@ class OverlayPass:
         if not g.infos:
             return
         s_now = np.asarray(f.poses.s, dtype=np.float64).reshape(-1)
-        first = g.infos[0]
+        k = first_graphed(g)
+        first = g.infos[k]
         x = first.graph_x(f.t)
-        y = float(np.clip(s_now[0] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
+        y = float(np.clip(s_now[k] / first.length, 0.0, 1.0)) if first.length > 0 else 0.0
         if self._cursor is not None:
             _u(self._line, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, 0.0, 1.0, 1.0))))
             self._cursor.draw()
@@ -222,6 +223,12 @@ class OverlayPass:
         self.text.release()
 
 
+def first_graphed(g: SceneGeometry) -> int:
+    """Index of the first object with an s(t) curve (objects that never move have none;
+    0 if none has one): the inset's title and cursor describe it."""
+    return next((i for i, info in enumerate(g.infos) if info.graphed), 0)
+
+
 def title_choices(g: SceneGeometry) -> list[str]:
     """The s(t) panel's title, most informative first (the widest that fits is shown)."""
     if not g.infos:
@@ -229,8 +236,11 @@ def title_choices(g: SceneGeometry) -> list[str]:
     if g.graph_count > 1:
         n, total = g.graph_count, len(g.infos)
         count = f"{n} of {total} objects" if n < total else f"{n} objects"
-        return [f"s(t) / L   {count}", "s(t) / L", "s(t)"]
-    first = g.infos[0]
+        local = "   children: local s" if any(i.local and i.graphed for i in g.infos) else ""
+        return [f"s(t) / L   {count}{local}", f"s(t) / L   {count}", "s(t) / L", "s(t)"]
+    first = g.infos[first_graphed(g)]
+    if first.local:  # a child's s runs along its path in its parent's space
+        return [f"s(t) local   L = {first.length:.4g}", "s(t) local", "s(t)"]
     span = first.t_range[1] - first.t_range[0]
     pass_ = "   one pass" if first.loop != "once" else ""
     return [

@@ -83,20 +83,53 @@ def is_parented(track: Any) -> bool:
     return getattr(track, "parent", None) is not None
 
 
+def is_still(scene: Any, i: int) -> bool:
+    """Object i never moves in world space: its own path has zero length (it may still
+    turn or scale in place) and every ancestor is constant (a static glTF node). Nothing
+    but its mesh or dart is drawn for it: no path, keys, labels, dots or s(t) curve."""
+    track = scene.objects[i]
+    if float(track.length) > 0.0:
+        return False
+    while track.parent is not None:
+        track = scene.object(track.parent)
+        if not track.is_constant:
+            return False
+    return True
+
+
 def key_points(scene: Any, i: int) -> F64:
-    """(K, 3) object i's keys where they are drawn: the curve's keys, or for a parented
+    """(K, 3) object i's real keys (`path_key_points`: one for a constant channel, none
+    without a translation channel) where they are drawn: as given, or for a parented
     object its world positions at its key times."""
     track = scene.objects[i]
     if not is_parented(track):
-        return np.asarray(track.curve.keys, dtype=np.float64)[:, :3]
-    times = np.asarray(track.key_times, dtype=np.float64) / float(track.rate)
+        return np.asarray(track.path_key_points, dtype=np.float64).reshape(-1, 3)
+    return _world_at(scene, i, np.asarray(track.path_key_times, dtype=np.float64))
+
+
+def _world_at(scene: Any, i: int, key_times: F64) -> F64:
+    """(K, 3) world positions of object i at its own key times (one pass, no wrap)."""
+    if not len(key_times):
+        return np.zeros((0, 3))
+    times = key_times / float(scene.objects[i].rate)
     return np.asarray(scene.evaluate_many(times, wrap=False).positions[:, i], dtype=np.float64)
+
+
+def _bound_points(scene: Any, i: int) -> F64:
+    """Object i's keys, or where it rests if it has none (bounds and sizes need a point)."""
+    pts = key_points(scene, i)
+    if len(pts):
+        return pts
+    track = scene.objects[i]
+    if not is_parented(track):
+        return np.asarray(track.curve.keys, dtype=np.float64)[:1, :3]
+    return _world_at(scene, i, np.asarray(track.key_times, dtype=np.float64)[:1])
 
 
 def key_bounds(scene: Any) -> tuple[F64, F64]:
     """Box around every object's keys: grid, axes and object size depend on it, and not on
     the spline family, so switching families changes only the curve-dependent pixels."""
-    pts = [key_points(scene, i) for i in range(len(scene.objects))]
+    pts = [_bound_points(scene, i) for i in range(len(scene.objects))]
     if not pts:
         lo, hi = scene.bounds()
         return np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
@@ -118,7 +151,7 @@ def object_sizes(scene: Any) -> tuple[F64, F64]:
         return np.zeros(0), np.zeros(0)
     lo, hi = key_bounds(scene)
     diag = float(np.linalg.norm(hi - lo)) or 1.0
-    keys = [key_points(scene, i) for i in range(len(objs))]
+    keys = [_bound_points(scene, i) for i in range(len(objs))]
     own_lo = np.array([k.min(axis=0) for k in keys])
     own_hi = np.array([k.max(axis=0) for k in keys])
     own = np.linalg.norm(own_hi - own_lo, axis=1)
@@ -167,6 +200,8 @@ class ObjectInfo:
     color: tuple[float, float, float]
     rate: float = 1.0
     loop: str = "once"
+    local: bool = False  # s is along the object's own path in its parent's space (parented)
+    graphed: bool = False  # it has an s(t) curve in the inset
 
     def graph_x(self, t: float) -> float:
         """Where clock time t falls on the s(t) graph's x axis (0..1), loops wrapped by
@@ -191,7 +226,7 @@ class Dots:
     obj: F64 = field(default_factory=lambda: np.zeros(0))  # object index
     s: F64 = field(default_factory=lambda: np.zeros(0))  # arc length of the dot
     speed: F64 = field(default_factory=lambda: np.zeros(0))  # speed / the object's fastest
-    objects: int = 0  # how many objects have dots
+    objects: int = 0  # dots belong to the first this many objects (still ones have none)
     gap: float = 0.0  # world distance between consecutive dots: the DOT_GAP_PERCENTILE
 
     def rows(self) -> F32:
@@ -207,18 +242,14 @@ def frame_dots(scene: Any, budget: int) -> Dots:
     compared with to pick the dots near the current time)."""
     parts: list[tuple[F64, F64, F64, F64, F64]] = []
     placed, gaps = 0, []
+    objects = 0
     for i, track in enumerate(scene.objects):
         if placed >= budget:
             break
-        if is_parented(track):  # world positions at the frames of one pass
-            times = np.asarray(track.frame_times(scene.fps), dtype=np.float64)
-            p = np.asarray(scene.evaluate_many(times, wrap=False).positions[:, i], np.float64)
-        else:
-            p = np.asarray(track.spacing(scene.fps), dtype=np.float64).reshape(-1, 3)
+        if is_still(scene, i) or (is_parented(track) and not float(track.length) > 0.0):
+            continue  # still, or only carried by its parent: its own s never changes
+        p, s = _dot_positions(scene, i)
         step = np.linalg.norm(np.diff(p, axis=0), axis=1)
-        chord = np.concatenate([[0.0], np.cumsum(step)])
-        length = float(track.length)
-        s = chord * (length / chord[-1]) if chord[-1] > 0 else chord
         speed = np.concatenate([step[:1], np.maximum(step[:-1], step[1:]), step[-1:]])[: len(p)]
         if len(step) == 0:
             speed = np.zeros(len(p))
@@ -226,6 +257,7 @@ def frame_dots(scene: Any, budget: int) -> Dots:
         frac = speed / top if top > 0 else np.zeros(len(p))
         n = len(p)
         parts.append((p, np.arange(n, dtype=np.float64), np.full(n, float(i)), s, frac))
+        objects = i + 1
         if (step > 0).any():
             gaps.append(float(np.percentile(step[step > 0], DOT_GAP_PERCENTILE)))
         placed += n
@@ -233,7 +265,25 @@ def frame_dots(scene: Any, budget: int) -> Dots:
         return Dots()
     cols = [np.concatenate([part[k] for part in parts]) for k in range(5)]
     gap = float(np.median(gaps)) if gaps else 0.0
-    return Dots(cols[0], cols[1], cols[2], cols[3], cols[4], len(parts), gap)
+    return Dots(cols[0], cols[1], cols[2], cols[3], cols[4], objects, gap)
+
+
+def _dot_positions(scene: Any, i: int) -> tuple[F64, F64]:
+    """Object i's frame dots: positions (F, 3) and the arc length s (F,) the renderer
+    compares with `poses.s` to find the dots near now. A parented object's dots lie on its
+    world path but carry its own (local) s at each frame, so exactly the frames near now
+    light up, as in the (local) s(t) inset; others' s is the chord along the dots scaled
+    to the path length."""
+    track = scene.objects[i]
+    if is_parented(track):
+        times = np.asarray(track.frame_times(scene.fps), dtype=np.float64)
+        poses = scene.evaluate_many(times, wrap=False)
+        return (np.asarray(poses.positions[:, i], np.float64),
+                np.asarray(poses.s[:, i], np.float64))
+    p = np.asarray(track.spacing(scene.fps), dtype=np.float64).reshape(-1, 3)
+    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    length = float(track.length)
+    return p, chord * (length / chord[-1]) if chord[-1] > 0 else chord
 
 
 @dataclass
@@ -250,8 +300,10 @@ def key_labels(scene: Any, path_points: F64) -> KeyLabels:
     if not objs or is_crowd(len(objs)):
         return KeyLabels()
     track = objs[0]
+    if is_still(scene, 0):
+        return KeyLabels()
     keys = key_points(scene, 0)[:LABEL_KEYS]
-    times = np.asarray(track.key_times, dtype=np.float64)[: len(keys)]
+    times = np.asarray(track.path_key_times, dtype=np.float64)[: len(keys)]
     diag = float(np.linalg.norm(np.ptp(keys, axis=0))) if len(keys) else 0.0
     groups: list[list[int]] = []
     for k in range(len(times)):
@@ -330,13 +382,14 @@ def _info(track: Any, color: tuple[float, ...], with_graph: bool) -> tuple[Objec
     """The object's HUD info and, if asked, its s(t) graph polyline (unit square)."""
     t_range = (0.0, 0.0)
     graph = None
-    if with_graph:
+    if with_graph and float(track.length) > 0.0:  # a flat s = 0 tells nothing
         gt, gsv = track.distance_graph()
         t_range = (float(np.min(gt)), float(np.max(gt)))
         g = geo.thin_polyline(hud.graph_points(gt, gsv), 1e-3, 0.1)
         graph = geo.polyline_vertices(g, 2.0, color)
     rate, loop = float(getattr(track, "rate", 1.0)), str(getattr(track, "loop", "once"))
-    info = ObjectInfo(float(track.length), t_range, (color[0], color[1], color[2]), rate, loop)
+    info = ObjectInfo(float(track.length), t_range, (color[0], color[1], color[2]), rate, loop,
+                      graphed=graph is not None)
     return info, graph
 
 
@@ -359,25 +412,27 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
     first_path = np.zeros((0, 3))
     for i, track in enumerate(objs):
         color = tuple(float(c) for c in track.color)[:3]
-        drawn = world_path(scene, i, diag) if is_parented(track) else curve_samples(track, diag)
-        if i == 0:
+        still = is_still(scene, i)
+        drawn = (np.zeros((0, 3)) if still else
+                 world_path(scene, i, diag) if is_parented(track) else curve_samples(track, diag))
+        if i == 0 and len(drawn):
             idx = np.linspace(0, len(drawn) - 1, min(len(drawn), LABEL_PATH_SAMPLES))
             first_path = drawn[np.rint(idx).astype(int)]
-        curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
-        if is_parented(track):  # world keys only: a local control polygon means nothing here
+        if len(drawn):
+            curves.append(geo.polyline_vertices(drawn, CURVE_WIDTH, curve_color(color)))
+        if still or is_parented(track) or track.is_constant:
+            # world keys only: a local control polygon means nothing here (still: none)
             radius = KEY_RADIUS * crowd + geo.OUTLINE
-            keys.append(geo.sprite_instances(key_points(scene, i), radius, KEY_MARKER,
+            pts = np.zeros((0, 3)) if still else key_points(scene, i)
+            keys.append(geo.sprite_instances(pts, radius, KEY_MARKER,
                                              geo.SHAPE_DISC + geo.OUTLINED))
-            info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS)
-            if graph is not None:
-                graphs.append(graph)
-            infos.append(info)
-            continue
-        edges.append(_edges(track))
-        k, c = _markers(track, crowd)
-        keys.append(k)
-        controls.append(c)
-        info, graph = _info(track, color, len(graphs) < GRAPH_OBJECTS)
+        else:
+            edges.append(_edges(track))
+            k, c = _markers(track, crowd)
+            keys.append(k)
+            controls.append(c)
+        info, graph = _info(track, color, not still and len(graphs) < GRAPH_OBJECTS)
+        info.local = is_parented(track)
         if graph is not None:
             graphs.append(graph)
         infos.append(info)

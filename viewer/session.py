@@ -57,7 +57,8 @@ def _timing_names() -> tuple[str, ...]:
 
 def _key_times(scene: Scene) -> np.ndarray:
     """Sorted distinct key times of all objects: where Up/Down jump to."""
-    times = [np.asarray(obj.key_times, dtype=np.float64).reshape(-1) for obj in scene.objects]
+    times = [np.asarray(obj.path_key_times, dtype=np.float64).reshape(-1)
+             for obj in scene.objects]  # the real keys (no placeholder for a constant)
     if not times:
         return np.zeros(0)
     return np.unique(np.concatenate(times))
