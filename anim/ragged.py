@@ -4,7 +4,9 @@ Key times, segment breaks and arc-length panels of many objects live in one flat
 (memory O(total entries), never O(objects × longest table)). `RaggedTable.search` answers
 `np.searchsorted(table_o, x, side)` for many (object, value) pairs with one global binary
 search on shifted copies plus an exact correction on the unshifted values, so the answer is
-the same bit for bit whichever other objects share the table.
+the same bit for bit whichever other objects share the table. When every row is short
+(< 128 entries: key times, segment breaks and arc-length panels of typical objects) a
++inf-padded copy is searched instead by a branchless binary search, a few gathers per pair.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
 
 __all__ = ["RaggedTable"]
+
+_PAD_MAX_WIDTH = 128  # rows up to 127 entries are searched in a padded copy
 
 
 class RaggedTable:
@@ -37,6 +41,18 @@ class RaggedTable:
         start = np.concatenate([[0.0], np.cumsum(width + 1.0)[:-1]])
         self.shift = start - self.lo
         self._shifted = self.values + np.repeat(self.shift, self.n)
+        self._padded = self._pad_rows()
+
+    def _pad_rows(self) -> tuple[F64, int] | None:
+        """Rows padded with +inf to one power-of-two width W, flat (O·W,), when every row is
+        short (then a branchless binary search of log2 W gathers beats a global search)."""
+        width = 1 << int(self.n.max()).bit_length()  # > n: every row ends in +inf
+        if self.n.shape[0] == 1 or width > _PAD_MAX_WIDTH:
+            return None
+        pad = np.full((self.n.shape[0], width), np.inf)
+        pad[np.repeat(np.arange(self.n.shape[0]), self.n),
+            np.arange(self.values.size) - np.repeat(self.off, self.n)] = self.values
+        return pad.reshape(-1), width
 
     def row(self, o: int) -> F64:
         """Row o (a view)."""
@@ -50,7 +66,9 @@ class RaggedTable:
     def search(self, oi: I64, x: F64, side: str = "right") -> I64:
         """Local np.searchsorted(row_oi, x, side) for each pair, exactly."""
         if self.n.shape[0] == 1:  # one row: no shifting needed
-            return np.searchsorted(self.values, x, side=side)  # type: ignore[call-overload]
+            return self.values.searchsorted(x, side=side)  # type: ignore[call-overload]
+        if self._padded is not None:
+            return self._search_padded(oi, x, side)
         lo, hi = self.lo[oi], self.hi[oi]
         xs = np.minimum(np.maximum(x, lo), hi) + self.shift[oi]
         off = self.off[oi]
@@ -59,15 +77,31 @@ class RaggedTable:
         j = np.where(x < lo, 0, np.where(x > hi, n, np.minimum(np.maximum(j, 0), n)))
         v = self.values
         last = v.size - 1
-        while True:  # exact on the unshifted values; rounding moves a search a step or two
-            prev = v[np.maximum(off + j - 1, 0)]
-            here = v[np.minimum(off + j, last)]
-            if side == "right":
-                up = (j < n) & (here <= x)
-                down = (j > 0) & (prev > x)
-            else:
-                up = (j < n) & (here < x)
-                down = (j > 0) & (prev >= x)
-            if not (up.any() or down.any()):
+        # Adding the same shift rounds monotonically (a <= b ⇒ fl(a + c) <= fl(b + c)), so
+        # the shifted search can only count a few values that tie with x after rounding:
+        # 'right' may land past them (step down), 'left' before them (step up).
+        if side == "right":
+            while True:
+                down = (j > 0) & (v[np.maximum(off + j - 1, 0)] > x)
+                if not down.any():
+                    return j.astype(np.intp)
+                j = j - down
+        while True:
+            up = (j < n) & (v[np.minimum(off + j, last)] < x)
+            if not up.any():
                 return j.astype(np.intp)
-            j = j + up - down
+            j = j + up
+
+    def _search_padded(self, oi: I64, x: F64, side: str) -> I64:
+        """`search` in the padded rows: pos walks down the powers of two, stepping past
+        entries that are <= x ('right') or < x ('left'); exact, O(log W) per pair."""
+        assert self._padded is not None
+        flat, width = self._padded
+        pos = oi * width - 1  # index of the last entry known to be passed
+        step = width >> 1
+        while step:
+            here = flat[pos + step]
+            go = (here <= x) if side == "right" else (here < x)
+            pos += go * step
+            step >>= 1
+        return (pos - (oi * width - 1)).astype(np.intp)
