@@ -272,7 +272,11 @@ def test_gltf_to_scene_data_to_gltf_is_lossless(tmp_path: Path, clip: str) -> No
             a, b = obj[path], back[obj["name"]][path]
             assert a["interpolation"] == b["interpolation"], (clip, path)
             for key in ("times", "values", "in_tangents", "out_tangents"):
-                if key in a:
+                if key in a and len(a["times"]) == 1:  # a static node's rest value: its
+                    # rotation is normalised in float64 on each import (last-bit changes)
+                    np.testing.assert_allclose(a[key], b[key], rtol=0, atol=1e-15,
+                                               err_msg=f"{clip} {key}")
+                elif key in a:
                     np.testing.assert_array_equal(a[key], b[key], err_msg=f"{clip} {key}")
 
 
