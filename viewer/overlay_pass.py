@@ -99,14 +99,16 @@ class OverlayPass:
         g: SceneGeometry,
         graphs: Lines | None,
         hud_lines: Sequence[hud.TextLine],
+        graph_keys: Sprites | None = None,
     ) -> None:
-        """The inset, the labels' leader lines, then every text quad in one draw."""
+        """The inset (with the first object's keys on its s(t) curve, `graph_keys`), the
+        labels' leader lines, then every text quad in one draw."""
         layout = Layout(f.size)
         ortho = hud.ortho_pixels(f.size)
         quads: list[NDArray[np.float32]] = []
         text = layout.has_text
         if f.options.show_graph and graphs is not None:
-            self._draw_graph(f, g, graphs, layout, ortho)
+            self._draw_graph(f, g, graphs, layout, ortho, graph_keys)
             if text:
                 quads.append(self._caption(g, layout))
         self.label_boxes = np.zeros((0, 4))
@@ -190,9 +192,11 @@ class OverlayPass:
         self._leaders.draw()
 
     def _draw_graph(
-        self, f: OverlayFrame, g: SceneGeometry, graphs: Lines, layout: Layout, ortho: Any
+        self, f: OverlayFrame, g: SceneGeometry, graphs: Lines, layout: Layout, ortho: Any,
+        graph_keys: Sprites | None = None,
     ) -> None:
-        """The s(t) inset: panel, axes, every object's s(t) curve, the first one's cursor."""
+        """The s(t) inset: panel, axes, every object's s(t) curve, the first one's keys
+        and cursor."""
         unit = ortho @ hud.rect_matrix(layout.graph_rect())
         _u(self._sprite, "u_mvp").write(gl_bytes(ortho))
         self._panel.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
@@ -200,6 +204,9 @@ class OverlayPass:
         for batch in (self._axes, graphs):
             if batch is not None:
                 batch.draw()
+        if graph_keys is not None:
+            _u(self._sprite, "u_mvp").write(gl_bytes(unit))
+            graph_keys.draw()
         if not g.infos:
             return
         s_now = np.asarray(f.poses.s, dtype=np.float64).reshape(-1)
