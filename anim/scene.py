@@ -270,14 +270,14 @@ class Scene:
         """The camera used when the scene gives none (a drawing tool may frame it better)."""
         return self._default_camera()
 
-    def _mesh_bounds(self, samples: int = MESH_BOUND_SAMPLES) -> tuple[F64, F64] | None:
-        """Box around every mesh (node-local box corners posed at `samples` times over the
-        scene), or None without meshes: the default camera frames meshes too."""
+    def mesh_corners(self, samples: int = MESH_BOUND_SAMPLES) -> F64:
+        """(n, 3) world points bounding every mesh over the scene: each mesh's node-local box
+        corners posed at `samples` times ((0, 3) without meshes). What framing must show."""
         index = {n: i for i, n in enumerate(self.names)}
         drawn = [(index[n], m) for n, m in self.meshes.items()
                  if n in index and len(m.triangles)]
         if not drawn:
-            return None
+            return np.zeros((0, 3))
         r = self.evaluate_many(np.linspace(0.0, self.duration, samples))
         mats = r.matrices if r.matrices is not None else local_matrices(
             r.positions, r.quaternions, r.scale if r.scale is not None
@@ -290,14 +290,13 @@ class Scene:
             m = mats[:, o]
             pts.append((np.einsum("tij,cj->tci", m[:, :3, :3], corners)
                         + m[:, None, :3, 3]).reshape(-1, 3))
-        allp = np.vstack(pts)
-        return allp.min(axis=0), allp.max(axis=0)
+        return np.vstack(pts)
 
     def _default_camera(self) -> Camera:
         lo, hi = self.bounds()
-        mesh = self._mesh_bounds()
-        if mesh is not None:
-            lo, hi = np.minimum(lo, mesh[0]), np.maximum(hi, mesh[1])
+        mesh = self.mesh_corners()
+        if len(mesh):
+            lo, hi = np.minimum(lo, mesh.min(axis=0)), np.maximum(hi, mesh.max(axis=0))
         centre = (lo + hi) / 2
         radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-3)
         eye = centre + np.array([0.0, 0.5, 1.0]) / np.sqrt(1.25) * radius * 2.8

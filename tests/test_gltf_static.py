@@ -87,7 +87,7 @@ def test_box_animated_imports_the_static_outer_box() -> None:
     assert sg.is_still(box, i) and not g.infos[i].graphed and i not in set(g.dots.obj)
     # keys: node0's four, the links' one each (at node0's start), none for the outer box
     assert len(g.keys) == 4 + 1 + 1
-    assert g.labels.texts == ["P1  0 s, P4  3.70833 s", "P2  1.25 s, P3  2.5 s"]
+    assert g.labels.texts == ["P1  0 s, P4  3.708 s", "P2  1.25 s, P3  2.5 s"]
 
 
 def test_info_lists_real_keys_and_static_objects() -> None:

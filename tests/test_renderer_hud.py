@@ -241,3 +241,10 @@ def test_keys_at_one_point_share_one_label(ctx) -> None:
     times = scene.objects[0].key_times
     assert len(texts) == n - 1
     assert texts[0] == f"P1  {times[0]:g} s, P{n}  {times[-1]:g} s"
+
+
+def test_key_label_times_are_rounded_to_milliseconds() -> None:
+    from viewer.scene_geometry import label_seconds
+
+    got = [label_seconds(t) for t in (0.0, 10.0, 3.7083333, 1.25, 60.0, -0.0001, -0.5)]
+    assert got == ["0", "10", "3.708", "1.25", "60", "0", "-0.5"]

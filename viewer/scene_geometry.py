@@ -318,7 +318,7 @@ def key_labels(scene: Any, path_points: F64) -> KeyLabels:
             same.append(k)
         else:
             groups.append([k])
-    texts = [", ".join(f"P{k + 1}  {times[k]:g} s" for k in g) for g in groups]
+    texts = [", ".join(f"P{k + 1}  {label_seconds(times[k])} s" for k in g) for g in groups]
     anchors = np.array([keys[g[0]] for g in groups]).reshape(-1, 3)
     return KeyLabels(texts, anchors, path_points)
 
@@ -359,6 +359,12 @@ def _light(up: F64) -> tuple[float, float, float]:
     light[ax] = 0.85 * float(np.sign(up[ax]) or 1.0)
     light /= np.linalg.norm(light)
     return float(light[0]), float(light[1]), float(light[2])
+
+
+def label_seconds(t: float) -> str:
+    """A key time for its label: at most milliseconds, no trailing zeros ("3.708", "10")."""
+    text = f"{t:.3f}".rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
 
 
 def _markers(track: Any, crowd: bool) -> tuple[F32, F32]:
@@ -487,7 +493,7 @@ def build_geometry(scene: Any, spacing_budget: int = SPACING_BUDGET) -> SceneGeo
         sizes=object_sizes(scene),
         mark_scale=crowd,
         graph_keys=stack_sprites(graph_keys),
-        content=np.vstack(content) if content else np.zeros((0, 3)),
+        content=np.vstack([*content, scene.mesh_corners()]),
     )
 
 
