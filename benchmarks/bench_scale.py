@@ -122,7 +122,8 @@ def run_worker(case: dict[str, Any], pythonpath: str) -> dict[str, Any] | None:
         return None
     if r.returncode != 0:
         return None
-    return json.loads(r.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
+    out: dict[str, Any] = json.loads(r.stdout.strip().splitlines()[-1])
+    return None if out.get("rc", 0) != 0 else out  # a refused command has no time to report
 
 
 def old_tree(commit: str, where: Path) -> Path | None:
