@@ -35,8 +35,8 @@ from anim.edit_data import (
     with_keys,
     with_object,
 )
-from anim.edit_tolerances import HANDLE_COLLINEAR_SINE
 from anim.errors import AnimError
+from anim.tolerances import HANDLE_COLLINEAR_SINE
 
 F64 = NDArray[np.float64]
 

@@ -36,8 +36,8 @@ from anim.edit_data import (
     with_keys,
     with_object,
 )
-from anim.edit_tolerances import DEVIATION_SAMPLES, INSERT_MIN_DU, NEAREST_NEWTON_STEPS
 from anim.quaternion import from_euler, slerp
+from anim.tolerances import DEVIATION_SAMPLES, INSERT_MIN_DU, NEAREST_NEWTON_STEPS
 
 F64 = NDArray[np.float64]
 

@@ -9,7 +9,7 @@ slerp and squad are written here (not taken from pyrr, whose slerp neither negat
 consistently in its lerp branch nor renormalises). slerp takes θ from atan2 (accurate at
 every angle) and its weights as sin(uθ)/sin θ, which is exact for every θ > 0, so there is
 no lerp fallback for small angles; the result is renormalised anyway. The same `squad_eval`
-serves the batched per-frame path (anim.track_engine), so there is one slerp in the project.
+serves the batched per-frame path (anim.engine), so there is one slerp in the project.
 """
 
 from __future__ import annotations

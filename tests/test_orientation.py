@@ -176,8 +176,8 @@ def test_batched_key_orientation_is_anim_quaternion_and_scipy_slerp() -> None:
     Slerp over the key times, open and closed."""
     from scipy.spatial.transform import Slerp
 
+    from anim.engine import Engine
     from anim.quaternion import squad
-    from anim.track_engine import Engine
 
     times = np.array([0.0, 1.0, 2.5, 3.0, 4.5])
     pts = np.array([[0, 0, 0], [2, 1, 0], [3, 2, 1], [1, 3, 2], [-1, 1, 1]], float)
