@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from PIL import Image
 from test_gltf_export import validate  # noqa: F401  (the module's validator fixture)
-from test_window import _viewer_env, display  # noqa: F401  (the module's Xvfb fixture)
+from test_window import _viewer_env
 
 from anim.curves import FAMILIES
 from anim.gltf import import_gltf
@@ -161,7 +161,7 @@ def test_render_a_gltf_offscreen(tmp_path: Path) -> None:
     assert img.shape == (90, 160, 3) and np.ptp(img.reshape(-1, 3), axis=0).max() > 40
 
 
-def test_view_opens_a_glb_in_a_real_window(tmp_path: Path, display: str) -> None:  # noqa: F811
+def test_view_opens_a_glb_in_a_real_window(tmp_path: Path, display: str) -> None:
     shot = tmp_path / "box.png"
     done = subprocess.run([sys.executable, "-m", "inbetween", "view", str(BOX), "--animation",
                            "0", "--size", "160x90", "--no-watch", "--screenshot", str(shot)],

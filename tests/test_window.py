@@ -19,38 +19,16 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
-from xvfb import Xvfb
 
 from viewer.window import NO_DISPLAY
 
 SIZE = (480, 270)
 TIMEOUT = 30.0  # per expected line; generous for a loaded 2-core CI machine
-CI = bool(os.environ.get("CI"))
-
-
-def _require(tool: str) -> None:
-    if shutil.which(tool) is None:
-        if CI:
-            pytest.fail(f"{tool} is required for the window tests in CI (.ci/run installs it)")
-        pytest.skip(f"{tool} is not installed")
-
-
-@pytest.fixture(scope="module")
-def display() -> Iterator[str]:
-    """A DISPLAY to open windows on: the one set, else a private Xvfb for this module."""
-    _require("xdotool")
-    if os.environ.get("DISPLAY"):
-        yield os.environ["DISPLAY"]
-        return
-    _require("Xvfb")
-    with Xvfb() as name:
-        yield name
 
 
 def _viewer_env(display: str | None) -> dict[str, str]:

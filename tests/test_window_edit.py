@@ -10,35 +10,21 @@ where the mouse let go. No Xvfb / xdotool: skipped locally, a failure when CI is
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
 import subprocess
 import time
 import tomllib
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
-from test_window import Viewer, _require, _viewer_env
-from xvfb import Xvfb
+from test_window import Viewer, _viewer_env
 
 SIZE = (640, 360)
 KEY = 1  # P2, at t = 10 s (0-based index, as the HUD counts)
 DROP = np.array([70.0, -40.0])  # pixels the mouse moves the key by
 STEPS = 6
-
-
-@pytest.fixture(scope="module")
-def display() -> Iterator[str]:
-    _require("xdotool")
-    if os.environ.get("DISPLAY"):
-        yield os.environ["DISPLAY"]
-        return
-    _require("Xvfb")
-    with Xvfb() as name:
-        yield name
 
 
 @pytest.fixture

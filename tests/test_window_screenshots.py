@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_window import _viewer_env, display  # noqa: F401  (the module's Xvfb fixture)
+from test_window import _viewer_env
 
 from anim.scene import DEFAULT_SCENE
 from viewer.window import screenshot_folder
@@ -55,7 +55,7 @@ def _press_s_and_quit(server: str, args: list[str], cwd: Path) -> str:
 
 
 def test_s_saves_beside_the_scene_file_and_prints_the_path(
-    display: str, tmp_path: Path  # noqa: F811
+    display: str, tmp_path: Path
 ) -> None:
     scenes, elsewhere = tmp_path / "scenes", tmp_path / "elsewhere"
     scenes.mkdir()
