@@ -204,8 +204,13 @@ class ArcLength:
         return b
 
     def _speed(self, u: F64) -> F64:
+        """|P'(u)|; squares summed column by column, left to right (numpy's reduction over
+        a short last axis costs several times more, and rounds the same for D ≤ 3)."""
         d = np.asarray(self._curve.derivative(u), dtype=np.float64)
-        return np.sqrt(np.sum(d * d, axis=-1))
+        sq = d[..., 0] * d[..., 0]
+        for i in range(1, d.shape[-1]):
+            sq += d[..., i] * d[..., i]
+        return np.sqrt(sq)
 
     def _panel_speed(self, rows: I64, u: F64) -> F64:
         """SpeedFn of one curve: the curve finds each u's segment itself."""
