@@ -53,6 +53,7 @@ P2 = (-6.0, 3.0, -6.0)
 
 
 def _pixel(path: Path, p: object) -> np.ndarray:
+    """Where `p` shows in the window of a scene with its own camera (the lecture)."""
     scene = load_scene(path)
     cam = OrbitCamera.from_scene(scene.camera)  # type: ignore[arg-type]
     vp = framed_view_projection(cam, SIZE, True)
@@ -83,7 +84,8 @@ def move_row(path: Path, key: int, moves: int) -> tuple[float, float, float, flo
     r.render(fbo, 1.5, s.camera, s.options)
     vp = framed_view_projection(s.camera, SIZE, True)
     view = EditView(vp, SIZE, np.asarray(s.camera.target) - s.camera.eye)
-    start = _pixel(path, s.editor.data["objects"][0]["keys"][key]["p"])
+    p = np.asarray(s.editor.data["objects"][0]["keys"][key]["p"], dtype=np.float64)
+    start = project(p.reshape(1, 3), vp, SIZE)[0][0]  # through the camera as rendered (fitted)
     assert s.press(start, view), "the key is not where the benchmark looks"
     step = iter(range(1, 10**9))
     stages: list[list[float]] = [[], [], []]
