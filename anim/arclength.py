@@ -9,17 +9,18 @@ Two methods:
   are built: a panel is accepted when the 8-point rule on it agrees with the rule on its two
   halves to its share of the tolerance (1e-10 of L), and the halves are kept. A smooth
   segment needs one or two panels, so the table is O(keys) in memory and build time.
-  s(u) is the panel's start plus the 8-point rule on [panel start, u]; u(s) starts from a
-  monotone cubic guess inside the panel and runs safeguarded Newton steps on that s(u)
-  (a bracket is kept, so it never leaves the panel) until |s(u) − s| is far below the
-  tolerance.
+  Each panel then carries polynomial fits of s(u) and of u(s), checked against the
+  quadrature to 1 % of the tolerance (anim.panels: panels are halved until they pass), so
+  a lookup is one binary search and one Horner pass either way. Panels whose fits never
+  pass fall back to the 8-point rule on [panel start, u] for s(u) and to safeguarded Newton
+  steps on it (a bracket is kept, so it never leaves the panel) for u(s).
 
 The same kernels serve `ArcLengthStack`, which puts many objects' panels side by side for
 the batched per-frame engine (anim.engine): one table per object, one lookup for all.
 
 Degenerate geometry never divides by zero: panels that do not move (repeated keys,
-zero-length spans) are kept as flat entries, and where |P'| = 0 (cusps) Newton falls back
-to bisection inside the bracket. On a flat stretch (s stops growing) u(s) is the *first*
+zero-length spans) are kept as flat entries, and where |P'| = 0 (cusps) the fits are
+checked in s (|δu|·|P'|), so positions stay exact where u(s) is ill-conditioned. On a flat stretch (s stops growing) u(s) is the *first*
 u reaching s. The table remembers the curve's `version` and is rebuilt on the next call
 after any `curve.update`, so it cannot serve stale lengths.
 """
@@ -34,27 +35,21 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim.errors import ArcLengthError
+from anim.panels import W01, X01, PanelFits, PanelTable, fit_panels
 from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
-# |P'| at parameters u (k, M) of the panels `rows` (M,): the one thing a table asks of a curve.
-SpeedFn = Callable[[I64, F64], F64]
 
 __all__ = ["METHODS", "ArcLength", "ArcLengthStack"]
 
 METHODS: tuple[str, ...] = ("gauss", "forward")
 
-_GL_ORDER = 8  # Gauss-Legendre points per panel
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(_GL_ORDER)
-_X01 = 0.5 * (_GL_X + 1.0)  # nodes on [0, 1]
-_W01 = 0.5 * _GL_W
 _FORWARD_PER_SEGMENT = 32  # default table intervals per piece (forward)
 _MAX_ROUNDS = 60  # halvings; 2^-60 of a segment is far below any useful width
 _MAX_TICKS = 10_000_000
 _TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
 _MAX_PENDING = 2_000_000  # safety net: never refine more panels than this in one round
-_NEWTON_MAX = 60  # safeguarded steps; bisection alone halves the bracket each time
 _NEWTON_SHARPEN = 1.0  # Newton stops at |s(u) − s| <= this × the table's tolerance (then
 # takes one more step)
 
@@ -69,66 +64,6 @@ class _CurveLike(Protocol):
     def evaluate(self, u: ArrayLike) -> F64: ...
     def derivative(self, u: ArrayLike) -> F64: ...
     def breakpoints(self) -> F64: ...
-
-
-# ---------------------------------------------------------------------- kernels
-
-
-def partial_lengths(speed: SpeedFn, rows: I64, a: F64, u: F64) -> tuple[F64, F64]:
-    """∫_a^u |P'| by the 8-point rule (M,), and |P'| at u (M,), for panels `rows`.
-
-    Nodes are laid out node-major (k, M), so every step is one contiguous pass over the
-    panels and the weighted sum runs node by node in a fixed order (a numpy reduction's
-    order would depend on M, and one object must round exactly as in a batch)."""
-    h = u - a
-    nodes = np.empty((_GL_ORDER + 1, a.shape[0]))
-    np.multiply(_X01[:, None], h, out=nodes[:_GL_ORDER])
-    nodes[:_GL_ORDER] += a
-    nodes[_GL_ORDER] = u
-    sp = speed(rows, nodes)
-    acc = sp[0] * _W01[0]
-    for i in range(1, _GL_ORDER):
-        acc += sp[i] * _W01[i]
-    return acc * h, sp[_GL_ORDER]
-
-
-def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
-                   guess: F64, tol: F64) -> F64:
-    """u in [pa, pe] with ps + ∫_pa^u |P'| = s: safeguarded Newton from `guess`.
-
-    Each entry iterates on its own (the active set only shrinks), so a result does not
-    depend on which other entries were solved with it.
-    """
-    u = np.minimum(np.maximum(guess, pa), pe)
-    lo, hi = pa.copy(), pe.copy()
-    act = np.arange(u.shape[0])
-    for _ in range(_NEWTON_MAX):
-        if act.size == 0:
-            break
-        ua, la, ha = u[act], lo[act], hi[act]
-        part, sp = partial_lengths(speed, rows[act], pa[act], ua)
-        f = ps[act] + part - s[act]
-        busy = np.abs(f) > tol[act]
-        la = np.where(f < 0, ua, la)
-        ha = np.where(f > 0, ua, ha)
-        ok = sp > 1e-300
-        step = ua - f / np.where(ok, sp, 1.0)
-        inside = ok & (step > la) & (step < ha)
-        nxt = np.where(inside, step, 0.5 * (la + ha))
-        lo[act], hi[act] = la, ha
-        # a converged entry still takes its (already computed) Newton step when that is a
-        # small correction inside the bracket: |f| <= tol becomes about tol² for free
-        small = inside & (np.abs(step - ua) <= 1e-6 * (pe[act] - pa[act]))
-        u[act] = np.where(busy, nxt, np.where(small, step, ua))
-        act = act[busy & (ha > la)]
-    return u
-
-
-def _guess_u(cols: tuple[F64, F64, F64, F64], j: I64, s: F64, ps: F64, inv_ds: F64) -> F64:
-    """Monotone cubic first guess of u(s) inside panel j (t is the fraction of its s)."""
-    t = np.minimum(np.maximum((s - ps) * inv_ds, 0.0), 1.0)
-    d0, d1, d2, d3 = cols
-    return d0[j] + t * (d1[j] + t * (d2[j] + t * d3[j]))
 
 
 # ---------------------------------------------------------------------- one curve
@@ -188,7 +123,8 @@ class ArcLength:
         """Rebuild if the curve changed since the table was built."""
         v = self._curve.version
         if v != self._version:
-            if self.method == "forward":
+            self._linear = self.method == "forward"
+            if self._linear:
                 self._build_forward()
             else:
                 self._build_gauss()
@@ -224,14 +160,15 @@ class ArcLength:
         p = np.asarray(self._curve.evaluate(u), dtype=np.float64)
         chords = np.sqrt(np.sum(np.diff(p, axis=0) ** 2, axis=-1))
         s = np.concatenate([[0.0], np.cumsum(chords)])
-        self._set_table(u, s, None, None)
+        self._set_table(u, s)
+        self._linear = True
         self._tol_abs = 0.0
 
     def _rule(self, a: F64, e: F64) -> F64:
         """8-point Gauss–Legendre length of each panel [a, e]."""
         h = e - a
-        nodes = a[:, None] + h[:, None] * _X01[None, :]
-        return np.sum(self._speed(nodes.reshape(-1)).reshape(nodes.shape) * _W01, axis=1) * h
+        nodes = a[:, None] + h[:, None] * X01[None, :]
+        return np.sum(self._speed(nodes.reshape(-1)).reshape(nodes.shape) * W01, axis=1) * h
 
     def _build_gauss(self) -> None:
         """Adaptive panels: accept [a, e] when one rule on it matches the rule on its halves."""
@@ -273,26 +210,21 @@ class ArcLength:
         order = np.argsort(aa, kind="stable")
         u = np.concatenate([aa[order], b[-1:]])
         s = np.concatenate([[0.0], np.cumsum(lens[order])])
-        sp_a = self._speed(u[:-1])
-        sp_e = self._speed(np.nextafter(u[1:], u[:-1]))  # left limit at the panel's end
-        self._set_table(u, s, sp_a, sp_e)
+        fits = fit_panels(self._panel_speed, u, s, tol_s, min_width, still_speed)
+        self._set_table(fits.u, fits.s)
+        self._fits: PanelFits | None = fits
+        self._panels = PanelTable([fits])
         self._tol_abs = _NEWTON_SHARPEN * tol_s
 
-    def _set_table(self, u: F64, s: F64, sp_a: F64 | None, sp_e: F64 | None) -> None:
-        """Store panel ends and the monotone cubic guess of u(s) per panel."""
-        du = np.diff(u)
-        ds = np.diff(s)
+    def _set_table(self, u: F64, s: F64) -> None:
+        """Store the table's nodes (u, s) and its length."""
         self._u_nodes = u
         self._s_nodes = s
         self._length = float(s[-1])
-        self._linear = sp_a is None
-        if sp_a is None or sp_e is None:
-            au = bu = np.ones_like(du)
-        else:
-            au, bu = _slopes_u(du, ds, sp_a, sp_e)
-        self._tu = _cubic_columns(u[:-1], du, au, bu)
+        ds = np.diff(s)
         self._inv_ds = np.where(ds > 0.0, 1.0 / np.where(ds > 0.0, ds, 1.0), 0.0)
         self._last = u.size - 2  # index of the last panel
+        self._fits = None
 
     # ------------------------------------------------------------------ public API
 
@@ -309,11 +241,12 @@ class ArcLength:
         return self._u_nodes.copy(), self._s_nodes.copy()
 
     @property
-    def panels(self) -> tuple[F64, F64, F64, tuple[F64, F64, F64, F64], float]:
-        """(u nodes, s nodes, 1/Δs per panel, guess cubic columns, |s| tolerance): what
-        ArcLengthStack stacks (read-only views)."""
+    def panels(self) -> tuple[PanelFits, float]:
+        """(fitted panels, Newton's |s| tolerance): what ArcLengthStack stacks (gauss only)."""
         self._fresh()
-        return self._u_nodes, self._s_nodes, self._inv_ds, self._tu, self._tol_abs
+        if self._fits is None:
+            raise ArcLengthError("a forward-differencing table has no fitted panels")
+        return self._fits, self._tol_abs
 
     @overload
     def s(self, u: float) -> float: ...
@@ -328,9 +261,8 @@ class ArcLength:
         if self._linear:
             out = np.interp(flat, self._u_nodes, self._s_nodes)
         else:
-            j = np.minimum(np.searchsorted(self._u_nodes, flat, side="right") - 1, self._last)
-            out = self._s_nodes[j] + partial_lengths(
-                self._panel_speed, j, self._u_nodes[j], flat)[0]
+            j = np.searchsorted(self._u_nodes, flat, side="right") - 1  # u1: the sentinel
+            out = self._panels.s(self._panel_speed, j, flat)
         return float(out[0]) if scalar else out.reshape(uu.shape)
 
     @overload
@@ -344,16 +276,14 @@ class ArcLength:
         ss = _as_values(s, "arc length s")
         flat = np.clip(ss.reshape(-1), 0.0, self._length)
         j = np.maximum(np.searchsorted(self._s_nodes, flat, side="left") - 1, 0)
-        j = np.minimum(j, self._last)
-        s0 = self._s_nodes[j]
         if self._linear:  # the seed's lookup: binary search + linear interpolation
+            j = np.minimum(j, self._last)
+            s0 = self._s_nodes[j]
             t = np.minimum((flat - s0) * self._inv_ds[j], 1.0)
             out = self._u_nodes[j] + t * (self._u_nodes[j + 1] - self._u_nodes[j])
         else:
-            guess = _guess_u(self._tu, j, flat, s0, self._inv_ds[j])
             tol = np.full(flat.shape, self._tol_abs)
-            out = invert_lengths(self._panel_speed, j, flat, self._u_nodes[j],
-                                 self._u_nodes[j + 1], s0, guess, tol)
+            out = self._panels.u(self._panel_speed, j, flat, tol)
         return float(out[0]) if scalar else out.reshape(ss.shape)
 
     def speed(self, u: ArrayLike) -> F64:
@@ -406,9 +336,10 @@ class ArcLength:
 class ArcLengthStack:
     """Several curves' gauss tables side by side: s(u) and u(s) for (object, value) pairs.
 
-    `speed(panel_rows, u)` gives |P'| for the stacked panels (the engine evaluates every
-    object's derivative table at once); the panels, their guesses and tolerances are each
-    table's own, so an object's answer does not depend on the others in the stack.
+    `speed(owner, panel_rows, u)` gives |P'| for the stacked panels (the engine evaluates
+    every object's derivative table at once; only inexact panels ask for it); the panels,
+    their fits and tolerances are each table's own, so an object's answer does not depend on
+    the others in the stack.
     """
 
     def __init__(self, tables: Sequence[ArcLength],
@@ -416,18 +347,26 @@ class ArcLengthStack:
         if any(t.method != "gauss" for t in tables):
             raise ArcLengthError("ArcLengthStack stacks gauss tables only")
         parts = [t.panels for t in tables]
-        self._u = RaggedTable([p[0][:-1] for p in parts])  # panel starts in u
-        self._s = RaggedTable([p[1][:-1] for p in parts])  # panel starts in s
-        self._u_end = np.concatenate([p[0][1:] for p in parts])
-        self._inv_ds = np.concatenate([p[2] for p in parts])
-        c0, c1, c2, c3 = (np.concatenate([p[3][c] for p in parts]) for c in range(4))
-        self._tu = (c0, c1, c2, c3)
-        self._tol = np.array([p[4] for p in parts])
-        self.length = np.array([float(p[1][-1]) for p in parts])
-        self.u0 = np.array([float(p[0][0]) for p in parts])
-        self.u1 = np.array([float(p[0][-1]) for p in parts])
+        fits = [p[0] for p in parts]
+        self._table = PanelTable(fits)
+        self._u = RaggedTable([f.u for f in fits])  # panel starts in u, then u1 (sentinel)
+        self._s = RaggedTable([f.s for f in fits])  # panel starts in s, then L (sentinel)
+        self._tol = np.array([p[1] for p in parts])
+        self.length = np.array([float(f.s[-1]) for f in fits])
+        self.u0 = np.array([float(f.u[0]) for f in fits])
+        self.u1 = np.array([float(f.u[-1]) for f in fits])
         self._owner = np.repeat(np.arange(len(parts), dtype=np.intp), self._u.n)
         self._speed3 = speed
+
+    @property
+    def owner(self) -> I64:
+        """Object of each stacked panel row (sentinels included)."""
+        return self._owner
+
+    @property
+    def starts(self) -> F64:
+        """u at the start of each stacked panel row."""
+        return self._u.values
 
     def _speed(self, rows: I64, u: F64) -> F64:
         return self._speed3(self._owner[rows], rows, u)
@@ -435,25 +374,18 @@ class ArcLengthStack:
     def s(self, oi: I64, u: F64) -> F64:
         """s(u) of object oi (u clamped to its domain)."""
         uc = np.minimum(np.maximum(u, self.u0[oi]), self.u1[oi])
-        j = np.minimum(self._u.search(oi, uc, "right") - 1, self._u.n[oi] - 1)
-        rows = self._u.off[oi] + np.maximum(j, 0)
-        return self._s.values[rows] + partial_lengths(self._speed, rows, self._u.values[rows],
-                                                      uc)[0]
+        rows = self._u.off[oi] + (self._u.search(oi, uc, "right") - 1)
+        return self._table.s(self._speed, rows, uc)
 
     def u(self, oi: I64, s: F64) -> F64:
         """The first u of object oi at distance s (s clamped to [0, L])."""
         sc = np.minimum(np.maximum(s, 0.0), self.length[oi])
-        j = np.minimum(np.maximum(self._s.search(oi, sc, "left") - 1, 0), self._s.n[oi] - 1)
-        rows = self._s.off[oi] + j
-        s0 = self._s.values[rows]
-        guess = _guess_u(self._tu, rows, sc, s0, self._inv_ds[rows])
-        return invert_lengths(self._speed, rows, sc, self._u.values[rows], self._u_end[rows],
-                              s0, guess, self._tol[oi])
+        rows = self._s.off[oi] + np.maximum(self._s.search(oi, sc, "left") - 1, 0)
+        return self._table.u(self._speed, rows, sc, self._tol[oi])
 
     def panel_segment(self, breaks: RaggedTable) -> I64:
         """Segment (local index in each object's breaks) holding each panel's start."""
-        starts = self._u.values
-        return np.minimum(breaks.search(self._owner, starts, "right") - 1,
+        return np.minimum(breaks.search(self._owner, self._u.values, "right") - 1,
                           breaks.n[self._owner] - 2)
 
 
@@ -468,26 +400,3 @@ def _as_values(x: ArrayLike, what: str) -> F64:
     if arr.size and np.isnan(arr).any():
         raise ArcLengthError(f"{what} contains NaN; give finite values")
     return arr
-
-
-def _slopes_u(du: F64, ds: F64, sp_a: F64, sp_e: F64) -> tuple[F64, F64]:
-    """End slopes of u(s) in secant units: (du/ds)/(Δu/Δs) = Δs/(Δu·|P'|), limited to 3.
-
-    The limit (Fritsch–Carlson) keeps u(s) monotone and finite where |P'| = 0 (cusps,
-    stops); flat intervals (Δs = 0) get 0.
-    """
-    cap = ds / 3.0
-    with np.errstate(invalid="ignore", divide="ignore"):
-        a = np.where(ds > 0.0, ds / np.maximum(du * sp_a, cap), 0.0)
-        b = np.where(ds > 0.0, ds / np.maximum(du * sp_e, cap), 0.0)
-    return a, b
-
-
-def _cubic_columns(start: F64, span: F64, alpha: F64, beta: F64) -> tuple[F64, F64, F64, F64]:
-    """Power columns (t⁰ … t³) of start + span·y(t), each contiguous for np.take."""
-    return (
-        np.ascontiguousarray(start),
-        np.ascontiguousarray(span * alpha),
-        np.ascontiguousarray(span * (3.0 - 2.0 * alpha - beta)),
-        np.ascontiguousarray(span * (alpha + beta - 2.0)),
-    )

@@ -160,7 +160,7 @@ class Engine:
         self.u0 = np.array([p.u0 for p in pieces])
         self.u1 = np.array([p.u1 for p in pieces])
         self.arc = ArcLengthStack([t.arclength for t in tracks], self._panel_speed)
-        self._panel_seg = self.seg_off[self.arc._owner] + self.arc.panel_segment(self.breaks)
+        self._panel_seg = self.seg_off[self.arc.owner] + self.arc.panel_segment(self.breaks)
         self.length = self.arc.length
 
     def _build_timing(self, tracks: Sequence[EngineTrack]) -> None:

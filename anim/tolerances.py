@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 __all__ = [
+    "ARC_FIT_SHARE",
     "DEVIATION_SAMPLES",
     "HANDLE_COLLINEAR_SINE",
     "INSERT_MIN_DU",
@@ -10,6 +11,11 @@ __all__ = [
     "KEY_ON_FRAME",
     "NEAREST_NEWTON_STEPS",
 ]
+
+ARC_FIT_SHARE = 1e-2
+"""An arc-length panel answers s(u) and u(s) by its polynomial fits when both agree with the
+8-point quadrature to ARC_FIT_SHARE of the table's tolerance (in s) at the check points
+between the fit's nodes (anim.panels); otherwise the panel is halved and refitted."""
 
 KEY_ON_FRAME = 1e-9
 """A key time sits on frame n when |t·fps − n| ≤ KEY_ON_FRAME · max(1, t·fps) (rounding only)."""

@@ -417,3 +417,81 @@ def test_errors_are_clear(call: object, needle: str) -> None:
         call()  # type: ignore[operator]
     assert needle in str(info.value)
     assert isinstance(info.value, AnimError)
+
+
+# ------------------------------------------------------------------ per-panel fits
+
+
+def _reference(a: ArcLength, u: np.ndarray) -> np.ndarray:
+    """s(u) by the table's own quadrature: the panel's start plus the 8-point rule."""
+    from anim.panels import partial_lengths
+
+    un, sn = a.table
+    j = np.minimum(np.searchsorted(un, u, side="right") - 1, un.size - 2)
+    return sn[j] + partial_lengths(lambda rows, x: a.speed(x), j, un[j], u)[0]
+
+
+@given(family=st.sampled_from(FAMILIES), keys=point_rows,
+       fr=st.lists(st.floats(0, 1), min_size=1, max_size=40))
+def test_fits_agree_with_the_quadrature_to_their_share(family: str, keys: np.ndarray,
+                                                        fr: list[float]) -> None:
+    """s(u) and u(s) come from each panel's polynomial fits; both stay within
+    ARC_FIT_SHARE of the table's tolerance of the quadrature they replace."""
+    from anim.tolerances import ARC_FIT_SHARE
+
+    c = _curve(family, keys)
+    a = ArcLength(c)
+    u0, u1 = c.domain
+    u = u0 + (u1 - u0) * np.array(fr)
+    tol = ARC_FIT_SHARE * max(1e-10 * a.length, 64 * np.finfo(float).eps
+                              * float(np.abs(keys).max()))
+    ref = _reference(a, u)
+    assert np.abs(a.s(u) - ref).max() <= 4 * tol
+    back = a.u(ref)  # the first u reaching s: on a plateau any u of it gives the same s
+    assert np.abs(_reference(a, back) - ref).max() <= 4 * tol
+
+
+def test_fits_pass_their_check_on_smooth_curves_and_end_exactly() -> None:
+    rng = np.random.default_rng(7)
+    keys = np.cumsum(rng.normal(size=(60, 3)), axis=0)
+    for family in FAMILIES:
+        a = ArcLength(_curve(family, keys))
+        fits, _ = a.panels
+        assert fits.exact.all(), family  # no panel of a smooth curve falls back to Newton
+        u0, u1 = a.curve.domain
+        assert a.s(u1) == a.length and a.u(a.length) == u1 and a.u(0.0) == u0
+        un, sn = a.table
+        assert np.array_equal(a.s(un), sn)  # every panel start is its table value
+
+
+def test_cusp_keeps_positions_exact() -> None:
+    """At a cusp (|P'| = 0 inside the curve) u(s) has a square-root singularity; the fits
+    are checked in s (|δu|·|P'|), so panels there are halved until positions are exact."""
+    c = make_curve("bezier", np.array([[0, 0, 0], [1, 1, 0], [0, 1, 0], [1, 0, 0.0]]))
+    a = ArcLength(c)
+    oracle = QuadOracle(c)
+    us = np.linspace(0.0, 1.0, 41)
+    ref = np.array([oracle.s(float(x)) for x in us])
+    np.testing.assert_allclose(a.s(us), ref, atol=1e-9 * oracle.length)
+    np.testing.assert_allclose(c.evaluate(a.u(ref)), c.evaluate(us), atol=1e-8)
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_inexact_panels_fall_back_to_the_quadrature(family: str,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """Panels whose fits miss after every halving are solved by the quadrature and Newton:
+    forced here (no halvings, an unreachable share) and checked against scipy."""
+    import anim.panels
+
+    monkeypatch.setattr(anim.panels, "_FIT_ROUNDS", 0)
+    monkeypatch.setattr(anim.panels, "ARC_FIT_SHARE", 1e-9)
+    c = _curve(family)
+    a = ArcLength(c)
+    fits, _ = a.panels
+    assert not fits.exact.any()
+    oracle = QuadOracle(c)
+    u0, u1 = c.domain
+    us = np.linspace(u0, u1, 23)
+    ref = np.array([oracle.s(float(x)) for x in us])
+    np.testing.assert_allclose(a.s(us), ref, atol=1e-9 * oracle.length)
+    np.testing.assert_allclose(a.u(ref), us, atol=1e-9 * (u1 - u0))

@@ -1,0 +1,316 @@
+"""Kernels of the adaptive arc-length table (anim.arclength): the 8-point Gauss–Legendre rule
+on part of a panel, its safeguarded Newton inverse, and the per-panel polynomial fits that
+answer s(u) and u(s) without either.
+
+A panel [u_a, u_e] of the table is accepted when the 8-point rule on it matches the rule on
+its two halves to its share of the table's tolerance (anim.arclength). Inside such a panel
+s(u) = s_a + ∫_{u_a}^u |P'| is smooth, and so is its inverse where |P'| stays away from 0.
+`fit_panels` interpolates both at FIT_DEGREE + 1 Chebyshev–Lobatto points of the panel
+
+    s(u) ≈ Σ_k c_k x^k,   x = (u − u_a)/(u_e − u_a),
+    u(s) ≈ Σ_k d_k t^k,   t = (s − s_a)/(s_e − s_a),
+
+where the node values are the quadrature itself (`partial_lengths`), and checks both fits
+against the quadrature at the FIT_DEGREE points between the nodes. A panel whose fits miss
+by more than ARC_FIT_SHARE of the table's tolerance is halved and refitted (the error of a
+degree-7 interpolant falls by about 2⁸ per halving); panels that still miss after
+_FIT_ROUNDS halvings (a cusp, where u(s) has a square-root singularity) are marked inexact,
+and only their samples fall back to the quadrature and Newton. A lookup is then one search
+and one Horner pass (`horner_rows`), bit for bit the same whichever other samples are
+evaluated with it.
+
+References: L. N. Trefethen, *Approximation Theory and Approximation Practice*, SIAM 2013
+(ch. 2–8: interpolation in Chebyshev points, its convergence for smooth functions); the
+check-between-nodes rule follows Chebfun's practice of sampling an interpolant on a finer
+grid.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from anim.tolerances import ARC_FIT_SHARE
+
+F64 = NDArray[np.float64]
+I64 = NDArray[np.intp]
+B = NDArray[np.bool_]
+# |P'| at parameters u (k, M) of the panels `rows` (M,): the one thing a table asks of a curve.
+SpeedFn = Callable[[I64, F64], F64]
+
+__all__ = ["FIT_DEGREE", "PanelFits", "PanelTable", "fit_panels", "horner_rows", "invert_lengths",
+           "partial_lengths"]
+
+GL_ORDER = 8  # Gauss-Legendre points per panel
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(GL_ORDER)
+X01 = 0.5 * (_GL_X + 1.0)  # nodes on [0, 1]
+W01 = 0.5 * _GL_W
+_NEWTON_MAX = 60  # safeguarded steps; bisection alone halves the bracket each time
+
+FIT_DEGREE = 9
+_NODES = 0.5 - 0.5 * np.cos(np.pi * np.arange(FIT_DEGREE + 1) / FIT_DEGREE)  # 0 … 1
+_CHECKS = 0.5 - 0.5 * np.cos(np.pi * (np.arange(FIT_DEGREE) + 0.5) / FIT_DEGREE)
+_VANDER_INV = np.linalg.inv(np.vander(_NODES, increasing=True))
+_FIT_ROUNDS = 8  # halvings of a panel whose fits miss (2⁻⁸ of its width at most)
+_MIN_NODE_GAP = 1e-9  # t nodes closer than this (|P'| ~ 0 in the panel): no u(s) fit
+_SAMPLES = 24  # |P'| samples per panel (Chebyshev points of the first kind: no panel end)
+
+
+def _chebyshev_maps() -> tuple[F64, F64, F64]:
+    """Linear maps from |P'| at the _SAMPLES Chebyshev points of a panel (x in (0, 1)) to
+    ∫₀ˣ of its interpolant at the fit's inner nodes, its check points and x = 1 (in units
+    of the panel's Δu), and to the interpolant itself at the check points."""
+    cheb = np.polynomial.chebyshev
+    z = -np.cos(np.pi * (np.arange(_SAMPLES) + 0.5) / _SAMPLES)  # increasing in (-1, 1)
+    coef = np.linalg.inv(cheb.chebvander(z, _SAMPLES - 1))  # values -> coefficients
+    integral = cheb.chebint(coef, lbnd=-1.0, scl=0.5)  # d/dz = ½ d/dx
+    where = np.concatenate([_NODES[1:-1], _CHECKS, [1.0]]) * 2.0 - 1.0
+    # chebval(x, c) of a 2-D c is (columns of c, x): transpose to (x, samples)
+    return (np.asarray(cheb.chebval(where, integral).T, dtype=np.float64),
+            np.asarray(cheb.chebval(_CHECKS * 2.0 - 1.0, coef).T, dtype=np.float64),
+            0.5 * (z + 1.0))
+
+
+_INTEGRATE, _INTERPOLATE, _SAMPLE_X = _chebyshev_maps()
+
+
+# ---------------------------------------------------------------------- quadrature
+
+
+def partial_lengths(speed: SpeedFn, rows: I64, a: F64, u: F64) -> tuple[F64, F64]:
+    """∫_a^u |P'| by the 8-point rule (M,), and |P'| at u (M,), for panels `rows`.
+
+    Nodes are laid out node-major (k, M), so every step is one contiguous pass over the
+    panels and the weighted sum runs node by node in a fixed order (a numpy reduction's
+    order would depend on M, and one object must round exactly as in a batch)."""
+    h = u - a
+    nodes = np.empty((GL_ORDER + 1, a.shape[0]))
+    np.multiply(X01[:, None], h, out=nodes[:GL_ORDER])
+    nodes[:GL_ORDER] += a
+    nodes[GL_ORDER] = u
+    sp = speed(rows, nodes)
+    acc = sp[0] * W01[0]
+    for i in range(1, GL_ORDER):
+        acc += sp[i] * W01[i]
+    return acc * h, sp[GL_ORDER]
+
+
+def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
+                   guess: F64, tol: F64) -> F64:
+    """u in [pa, pe] with ps + ∫_pa^u |P'| = s: safeguarded Newton from `guess`.
+
+    Each entry iterates on its own (the active set only shrinks), so a result does not
+    depend on which other entries were solved with it.
+    """
+    u = np.minimum(np.maximum(guess, pa), pe)
+    lo, hi = pa.copy(), pe.copy()
+    act = np.arange(u.shape[0])
+    for _ in range(_NEWTON_MAX):
+        if act.size == 0:
+            break
+        ua, la, ha = u[act], lo[act], hi[act]
+        part, sp = partial_lengths(speed, rows[act], pa[act], ua)
+        f = ps[act] + part - s[act]
+        busy = np.abs(f) > tol[act]
+        la = np.where(f < 0, ua, la)
+        ha = np.where(f > 0, ua, ha)
+        ok = sp > 1e-300
+        step = ua - f / np.where(ok, sp, 1.0)
+        inside = ok & (step > la) & (step < ha)
+        nxt = np.where(inside, step, 0.5 * (la + ha))
+        lo[act], hi[act] = la, ha
+        # a converged entry still takes its (already computed) Newton step when that is a
+        # small correction inside the bracket: |f| <= tol becomes about tol² for free
+        small = inside & (np.abs(step - ua) <= 1e-6 * (pe[act] - pa[act]))
+        u[act] = np.where(busy, nxt, np.where(small, step, ua))
+        act = act[busy & (ha > la)]
+    return u
+
+
+# ---------------------------------------------------------------------- fits
+
+
+_GATHER_MAX = 256  # up to this many samples gather whole rows (fewer calls), then columns
+
+
+def horner_rows(coef: F64, cols: F64, j: I64, x: F64) -> F64:
+    """Σ_k coef[j, k] x^k per sample (Horner, elementwise: no reduction whose order could
+    depend on the number of samples). `cols` is coef's transpose, contiguous: many samples
+    take each column (cache-friendly), few gather their rows at once; same arithmetic."""
+    if j.shape[0] <= _GATHER_MAX:
+        c = coef[j]
+        r = c[:, FIT_DEGREE].copy()
+        for k in range(FIT_DEGREE - 1, -1, -1):
+            r *= x
+            r += c[:, k]
+        return r
+    r = cols[FIT_DEGREE].take(j)
+    for k in range(FIT_DEGREE - 1, -1, -1):
+        r *= x
+        r += cols[k].take(j)
+    return r
+
+
+def _horner_cols(coef: F64, x: F64) -> F64:
+    """Σ_k coef[k, p] x[i, p]^k for columns p of a (K, P) coefficient block, x (I, P)."""
+    r = np.broadcast_to(coef[FIT_DEGREE], x.shape).copy()
+    for k in range(FIT_DEGREE - 1, -1, -1):
+        r *= x
+        r += coef[k]
+    return r
+
+
+@dataclass(frozen=True)
+class PanelFits:
+    """A table's panels (ends u, s: (P + 1,)) with both fits per panel, absolute: s(u) is
+    Σ s_coef[j, k] x^k and u(s) is Σ u_coef[j, k] t^k (c₀ = the panel's start). `exact`
+    marks panels whose fits passed their check; `tol` is the check's bound in s."""
+
+    u: F64
+    s: F64
+    s_coef: F64  # (P, FIT_DEGREE + 1)
+    u_coef: F64
+    inv_du: F64  # (P,) 1/Δu, 0 for empty panels
+    inv_ds: F64  # (P,) 1/Δs, 0 for flat panels
+    exact: B
+    tol: float
+
+
+def _inverse(x: F64, where: B) -> F64:
+    return np.where(where, 1.0 / np.where(where, x, 1.0), 0.0)
+
+
+def _fit_round(speed: SpeedFn, a: F64, e: F64, sa: F64, se: F64, tol: float,
+               still_speed: float) -> tuple[F64, F64, B]:
+    """Fit both polynomials on panels [a, e] (s from sa to se); (s_coef, u_coef) as
+    (P, K) fractions of the panel's Δs and Δu, and which panels passed the check.
+
+    The reference s inside a panel is the integral of the Chebyshev interpolant of |P'|
+    at _SAMPLES points (spectrally accurate where |P'| is smooth); it must reproduce the
+    table's own Δs (the 8-point rule on the panel's halves) to the fit's tolerance, so two
+    independent quadratures agree before either fit is trusted. A panel that (all but)
+    stands still — Δs at most still_speed · Δu, rounding noise — gets the straight line from
+    (u_a, s_a) to (u_e, s_e) both ways."""
+    p = a.shape[0]
+    du, ds = e - a, se - sa
+    sp = speed(np.zeros(p, dtype=np.intp), a[None, :] + du[None, :] * _SAMPLE_X[:, None])
+    ref = (_INTEGRATE @ sp) * du  # s − s_a at inner nodes, check points, panel end
+    sp_chk = _INTERPOLATE @ sp
+    inner = FIT_DEGREE - 1
+    sv = np.empty((FIT_DEGREE + 1, p))
+    sv[0], sv[1:FIT_DEGREE], sv[FIT_DEGREE] = 0.0, ref[:inner], ds
+    s_chk = ref[inner:-1]
+    moving = ds > 0.0
+    inv_ds = _inverse(ds, moving)
+    s_frac: F64 = (_VANDER_INV @ sv) * inv_ds  # s − s_a = Δs · Σ c_k x^k
+    s_err = np.abs(_horner_cols(s_frac, np.broadcast_to(_CHECKS[:, None], (FIT_DEGREE, p)))
+                   * ds - s_chk).max(axis=0)
+    s_err = np.maximum(s_err, np.abs(ref[-1] - ds))
+    t = sv * inv_ds  # the nodes' s fractions, increasing from 0 to 1 where s moves
+    spread = moving & (np.diff(t, axis=0).min(axis=0) > _MIN_NODE_GAP)
+    vander = np.empty((p, FIT_DEGREE + 1, FIT_DEGREE + 1))
+    vander[:, :, 0] = 1.0
+    tt = np.where(spread, t, _NODES[:, None]).T  # a panel without a u(s) fit: any nodes
+    for k in range(1, FIT_DEGREE + 1):
+        np.multiply(vander[:, :, k - 1], tt, out=vander[:, :, k])
+    solved = np.linalg.solve(vander, np.broadcast_to(_NODES[None, :, None],
+                                                     (p, FIT_DEGREE + 1, 1)))
+    u_frac: F64 = np.where(spread, np.asarray(solved, dtype=np.float64)[:, :, 0].T, 0.0)
+    u_fit = _horner_cols(u_frac, np.clip(s_chk * inv_ds, 0.0, 1.0))
+    u_err = (np.abs(u_fit - _CHECKS[:, None]) * du * np.abs(sp_chk)).max(axis=0)
+    still = ds <= still_speed * du
+    line = np.zeros((FIT_DEGREE + 1, p))
+    line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
+    s_frac = np.where(still, line, s_frac)
+    u_frac = np.where(still, line, u_frac)
+    ok: B = still | (spread & (s_err <= tol) & (u_err <= tol))
+    return s_frac.T, u_frac.T, ok
+
+
+def fit_panels(speed: SpeedFn, u: F64, s: F64, tol_s: float, min_width: float,
+               still_speed: float) -> PanelFits:
+    """Fits of s(u) and u(s) on every panel of the table (u, s), halving panels whose fits
+    miss ARC_FIT_SHARE · tol_s until they pass, are narrower than `min_width`, or
+    _FIT_ROUNDS halvings are spent (then they are marked inexact). Panels slower than
+    `still_speed` on average stand still (straight-line fits)."""
+    tol = ARC_FIT_SHARE * tol_s
+    a, e, sa, se = u[:-1], u[1:], s[:-1], s[1:]
+    parts: list[tuple[F64, ...]] = []
+    for r in range(_FIT_ROUNDS + 1):
+        sf, uf, ok = _fit_round(speed, a, e, sa, se, tol, still_speed)
+        keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
+        parts.append((a[keep], sa[keep], sf[keep], uf[keep], ok[keep].astype(np.float64)))
+        bad = ~keep
+        if not bad.any():
+            break
+        a, e, sa, se = a[bad], e[bad], sa[bad], se[bad]
+        m = 0.5 * (a + e)
+        sm = sa + partial_lengths(speed, np.zeros(m.size, dtype=np.intp), a, m)[0]
+        sm = np.minimum(np.maximum(sm, sa), se)  # rounding never breaks s's order
+        a, e = np.concatenate([a, m]), np.concatenate([m, e])
+        sa, se = np.concatenate([sa, sm]), np.concatenate([sm, se])
+    pa, psa, psf, puf, pok = (np.concatenate([q[i] for q in parts]) for i in range(5))
+    order = np.argsort(pa, kind="stable")
+    uu = np.concatenate([pa[order], u[-1:]])
+    ss = np.concatenate([psa[order], s[-1:]])
+    du, ds = np.diff(uu), np.diff(ss)
+    s_coef = psf[order] * ds[:, None]
+    s_coef[:, 0] = ss[:-1]
+    u_coef = puf[order] * du[:, None]
+    u_coef[:, 0] = uu[:-1]
+    return PanelFits(uu, ss, np.ascontiguousarray(s_coef), np.ascontiguousarray(u_coef),
+                     _inverse(du, du > 0.0), _inverse(ds, ds > 0.0), pok[order] > 0.5, tol)
+
+
+class PanelTable:
+    """Fitted panels of one or more tables side by side, each table followed by a sentinel
+    row at its end (s(u₁) = L and u(L) = u₁ exactly). Callers find the rows (a search over
+    `u_start` with side='right' for s(u), over `s_start` with side='left' for u(s): the
+    first u reaching s); the lookups are the same for one curve and for many objects."""
+
+    def __init__(self, fits: list[PanelFits]) -> None:
+        def cat(rows: list[F64]) -> F64:
+            return np.concatenate(rows)
+
+        self.u_start = cat([f.u for f in fits])
+        self.u_end = cat([np.concatenate([f.u[1:], f.u[-1:]]) for f in fits])
+        self.s_start = cat([f.s for f in fits])
+        pad = np.zeros(FIT_DEGREE)
+        self.s_coef = np.concatenate([np.vstack([f.s_coef, [f.s[-1], *pad]]) for f in fits])
+        self.u_coef = np.concatenate([np.vstack([f.u_coef, [f.u[-1], *pad]]) for f in fits])
+        self.s_cols = np.ascontiguousarray(self.s_coef.T)
+        self.u_cols = np.ascontiguousarray(self.u_coef.T)
+        self.inv_du = cat([np.append(f.inv_du, 0.0) for f in fits])
+        self.inv_ds = cat([np.append(f.inv_ds, 0.0) for f in fits])
+        self.exact: B = np.concatenate([np.append(f.exact, True) for f in fits]).astype(bool)
+        self.rows = np.array([f.u.size for f in fits], dtype=np.intp)  # per table, sentinel incl.
+        self.any_inexact = not bool(self.exact.all())
+
+    def s(self, speed: SpeedFn, rows: I64, u: F64) -> F64:
+        """s at u inside panels `rows` (the panel's fit; the quadrature where it is inexact)."""
+        x = (u - self.u_start[rows]) * self.inv_du[rows]
+        out = horner_rows(self.s_coef, self.s_cols, rows, x)
+        if self.any_inexact:
+            bad = np.flatnonzero(~self.exact[rows])
+            if bad.size:
+                r = rows[bad]
+                out[bad] = self.s_start[r] + partial_lengths(speed, r, self.u_start[r],
+                                                             u[bad])[0]
+        return out
+
+    def u(self, speed: SpeedFn, rows: I64, s: F64, tol: F64) -> F64:
+        """u at s inside panels `rows` (the fit; Newton from it where the fit is inexact,
+        to |s(u) − s| <= tol per sample)."""
+        t = np.minimum((s - self.s_start[rows]) * self.inv_ds[rows], 1.0)
+        out = horner_rows(self.u_coef, self.u_cols, rows, t)
+        out = np.where(t >= 1.0, self.u_end[rows], out)
+        if self.any_inexact:
+            bad = np.flatnonzero(~self.exact[rows])
+            if bad.size:
+                r = rows[bad]
+                out[bad] = invert_lengths(speed, r, s[bad], self.u_start[r], self.u_end[r],
+                                          self.s_start[r], out[bad], tol[bad])
+        return out
