@@ -179,6 +179,24 @@ class PanelFits:
     tol: float
 
 
+def _interpolate(t: F64, y: F64) -> F64:
+    """Power coefficients (K, P) of the polynomial through (t[:, p], y[:, p]) per column:
+    Newton's divided differences, then the Newton form expanded (O(K²) array steps; a
+    batched linear solve costs more than the whole fit)."""
+    n = t.shape[0]
+    a = y.copy()
+    for j in range(1, n):
+        a[j:] = (a[j:] - a[j - 1 : -1]) / (t[j:] - t[: n - j])
+    c = np.zeros_like(a)
+    c[0] = a[n - 1]
+    for k in range(n - 2, -1, -1):  # c(t) ← c(t)·(t − t_k) + a_k
+        nxt = -t[k] * c
+        nxt[1:] += c[:-1]
+        nxt[0] += a[k]
+        c = nxt
+    return c
+
+
 def _inverse(x: F64, where: B) -> F64:
     return np.where(where, 1.0 / np.where(where, x, 1.0), 0.0)
 
@@ -211,14 +229,9 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, sa: F64, se: F64, tol: float,
     s_err = np.maximum(s_err, np.abs(ref[-1] - ds))
     t = sv * inv_ds  # the nodes' s fractions, increasing from 0 to 1 where s moves
     spread = moving & (np.diff(t, axis=0).min(axis=0) > _MIN_NODE_GAP)
-    vander = np.empty((p, FIT_DEGREE + 1, FIT_DEGREE + 1))
-    vander[:, :, 0] = 1.0
-    tt = np.where(spread, t, _NODES[:, None]).T  # a panel without a u(s) fit: any nodes
-    for k in range(1, FIT_DEGREE + 1):
-        np.multiply(vander[:, :, k - 1], tt, out=vander[:, :, k])
-    solved = np.linalg.solve(vander, np.broadcast_to(_NODES[None, :, None],
-                                                     (p, FIT_DEGREE + 1, 1)))
-    u_frac: F64 = np.where(spread, np.asarray(solved, dtype=np.float64)[:, :, 0].T, 0.0)
+    tt = np.where(spread, t, _NODES[:, None])  # a panel without a u(s) fit: any nodes
+    u_frac = np.where(spread, _interpolate(tt, np.broadcast_to(_NODES[:, None], tt.shape)),
+                      0.0)
     u_fit = _horner_cols(u_frac, np.clip(s_chk * inv_ds, 0.0, 1.0))
     u_err = (np.abs(u_fit - _CHECKS[:, None]) * du * np.abs(sp_chk)).max(axis=0)
     still = ds <= still_speed * du
