@@ -383,6 +383,10 @@ class ArcLengthStack:
         rows = self._s.off[oi] + np.maximum(self._s.search(oi, sc, "left") - 1, 0)
         return self._table.u(self._speed, rows, sc, self._tol[oi])
 
+    def s_in_rows(self, oi: I64, rows: I64, u: F64) -> F64:
+        """s(u) of object oi where the caller found the panel rows (u inside its domain)."""
+        return self._table.s(self._speed, rows, u)
+
     def panel_segment(self, breaks: RaggedTable) -> I64:
         """Segment (local index in each object's breaks) holding each panel's start."""
         return np.minimum(breaks.search(self._owner, self._u.values, "right") - 1,

@@ -162,6 +162,12 @@ class Engine:
         self.arc = ArcLengthStack([t.arclength for t in tracks], self._panel_speed)
         self._panel_seg = self.seg_off[self.arc.owner] + self.arc.panel_segment(self.breaks)
         self.length = self.arc.length
+        # Each segment's own panels (the last one's end sentinel included): s(u) of a sample
+        # whose segment is known searches only those (short rows: a padded binary search).
+        order = np.argsort(self._panel_seg, kind="stable")  # already sorted; stable by row
+        cut = np.searchsorted(self._panel_seg[order], np.arange(self.pp.segments + 1))
+        self._seg_panel_row = cut[:-1].astype(np.intp)
+        self._seg_panels = RaggedTable(np.split(self.arc.starts[order], cut[1:-1]))
 
     def _build_timing(self, tracks: Sequence[EngineTrack]) -> None:
         self.keys = RaggedTable([t.timing_times for t in tracks])
@@ -261,6 +267,11 @@ class Engine:
         w = (u - self.pp.breaks[g]) * self.pp.inv_h[g]
         d = self.pp.deriv_rows(g, w)
         return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+
+    def _s_in_segments(self, oi: I64, gseg: I64, u: F64) -> F64:
+        """s at clamped u of objects oi whose global segments gseg are known."""
+        rows = self._seg_panel_row[gseg] + self._seg_panels.search(gseg, u, "right") - 1
+        return self.arc.s_in_rows(oi, rows, u)
 
     def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
         """Local segment, global segment and local w of clamped parameters u of objects oi."""
@@ -365,15 +376,17 @@ class Engine:
             s, u = y, self.arc.u(oi, y)
         elif self._arc == "none":
             u = clip(y, self.u0[oi], self.u1[oi])
-            s = self.arc.s(oi, u)
         else:
             ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
             u = y.copy()
             s = y.copy()
             u[ac] = self.arc.u(oi[ac], y[ac])
             u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
-            s[nc] = self.arc.s(oi[nc], u[nc])
         _, gseg, w = self.locate(oi, u)
+        if self._arc == "none":
+            s = self._s_in_segments(oi, gseg, u)
+        elif self._arc == "some":
+            s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
         p = self.pp.value_at(gseg, w)
         d = self.pp.deriv_at(gseg, w)
         speed = self._select("_arc", arc, lambda: np.abs(dydt),

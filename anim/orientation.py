@@ -55,7 +55,7 @@ def cross3(a: F64, b: F64) -> F64:
     """Cross product of (…, 3) arrays (np.cross without its axis bookkeeping: hot path)."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
     out[..., 0] = a1 * b2 - a2 * b1
     out[..., 1] = a2 * b0 - a0 * b2
     out[..., 2] = a0 * b1 - a1 * b0
@@ -111,10 +111,11 @@ def _quat_from_columns(c0: F64, c1: F64, c2: F64) -> F64:
     k[..., 0, 3] = k[..., 3, 0] = m21 - m12
     k[..., 1, 3] = k[..., 3, 1] = m02 - m20
     k[..., 2, 3] = k[..., 3, 2] = m10 - m01
-    d = np.einsum("...ii->...i", k)
+    flat = k.reshape(-1, 4, 4)
+    d = np.einsum("...ii->...i", flat)
     i = np.argmax(d, axis=-1)
-    row = np.take_along_axis(k, i[..., None, None], axis=-2)[..., 0, :]
-    q = row / np.sqrt(np.take_along_axis(d, i[..., None], axis=-1))
+    at = np.arange(flat.shape[0])
+    q = (flat[at, i] / np.sqrt(d[at, i])[:, None]).reshape(k.shape[:-1])
     q *= np.where(q[..., 3:4] < 0, -1.0, 1.0)
     return _unit(q)
 
