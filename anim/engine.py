@@ -235,11 +235,10 @@ class Engine:
                 ra.append(a if t.rotation == "squad" else q)  # squad with a = q is slerp
         self.rq = np.concatenate(rq)
         self.ra = np.concatenate(ra)
-        # squad's ends and arcs per flat key index ki (the interval ki → ki + 1), once
+        # squad's ends and arcs per flat key index ki (the interval ki → ki + 1), once, as
+        # (2, K, …): a frame takes column ki of each (one call, contiguous result)
         nxt = np.roll(np.arange(self.rq.shape[0]), -1)
-        # flat as (2K, …): a frame gathers rows ki and K + ki, contiguous for its math
-        self.squad_ends = tuple(np.ascontiguousarray(a.reshape(-1, *a.shape[2:])) for a in
-                                orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt]))
+        self.squad_ends = orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt])
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
 
     def _path_tables(self) -> tuple[I64, I64, F64, F64]:
@@ -441,9 +440,7 @@ class Engine:
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
         h = np.where(self.rot_eased[oi] & ~np.isnan(g), g, f)
-        rows = np.concatenate([ki, ki + self.rq.shape[0]])
-        m = ki.shape[0]
-        start, end, theta, inv = (a[rows].reshape(2, m, *a.shape[1:]) for a in self.squad_ends)
+        start, end, theta, inv = (a.take(ki, axis=1) for a in self.squad_ends)
         q = orient.squad_at(start, end, theta, inv, h)
         if self.rot_curves.any:
             c = np.flatnonzero(self.rot_curves.has[oi])

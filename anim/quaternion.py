@@ -286,12 +286,18 @@ def angle_between(q0: ArrayLike, q1: ArrayLike) -> F64:
 # --------------------------------------------------------------------------- slerp
 
 
+_REDUCE_MAX = 256  # rows up to which one add.reduce beats column-by-column sums
+
+
 def _dot(a: F64, b: F64) -> F64:
-    """Dot products of (…, 4) rows, summed left to right column by column (a reduction over
-    a length-4 axis costs numpy a loop per row, and einsum's order depends on the array's
-    size, while a batched evaluation must round exactly like one object alone)."""
-    return ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]) + a[..., 2] * b[..., 2]
-            + a[..., 3] * b[..., 3])
+    """Dot products of (…, 4) rows, summed left to right: numpy reduces an axis shorter
+    than 8 in order, which is also the column-by-column sum used for many rows (a reduction
+    costs numpy a loop per row there, and einsum's order depends on the array's size, while
+    a batched evaluation must round exactly like one object alone)."""
+    p = a * b
+    if p.size <= 4 * _REDUCE_MAX:
+        return np.add.reduce(p, axis=-1)
+    return (p[..., 0] + p[..., 1]) + p[..., 2] + p[..., 3]
 
 
 def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:
@@ -419,9 +425,20 @@ def squad_ends(q0: F64, q1: F64, a0: F64, a1: F64) -> tuple[F64, F64, F64, F64]:
 
 def squad_at(start: F64, end: F64, theta: F64, inv: F64, h: F64) -> F64:
     """squad at h (…) from `squad_ends`: the outer and inner slerp in one pass, then the
-    slerp between them at 2h(1−h)."""
-    both = _slerp_arc(start, end, h, theta, inv)
-    return _slerp(both[0], both[1], 2.0 * h * (1.0 - h), shortest=False)
+    slerp between them at 2h(1−h) (the inner results are unit up to rounding, so only the
+    result is normalised)."""
+    ht = h * theta
+    inner = ((np.sin(theta - ht) * inv)[..., None] * start
+             + (np.sin(ht) * inv)[..., None] * end)
+    q, a = inner[0], inner[1]
+    d = np.stack([a - q, a + q])
+    n = np.sqrt(_dot(d, d))
+    arc = np.maximum(2.0 * np.arctan2(n[0], n[1]), 1e-300)  # as in slerp_arc
+    inv_arc = 1.0 / np.sin(arc)  # weights → 1 − k and k as arc → 0 (no underflow)
+    kt = 2.0 * h * (1.0 - h) * arc
+    out = ((np.sin(arc - kt) * inv_arc)[..., None] * q
+           + (np.sin(kt) * inv_arc)[..., None] * a)
+    return out / np.sqrt(_dot(out, out))[..., None]
 
 
 def squad(keys: ArrayLike, u: ArrayLike, closed: bool = False) -> F64:
