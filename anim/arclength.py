@@ -20,9 +20,10 @@ the batched per-frame engine (anim.engine): one table per object, one lookup for
 
 Degenerate geometry never divides by zero: panels that do not move (repeated keys,
 zero-length spans) are kept as flat entries, and where |P'| = 0 (cusps) the fits are
-checked in s (|δu|·|P'|), so positions stay exact where u(s) is ill-conditioned. On a flat stretch (s stops growing) u(s) is the *first*
-u reaching s. The table remembers the curve's `version` and is rebuilt on the next call
-after any `curve.update`, so it cannot serve stale lengths.
+checked in s (|δu|·|P'|), so positions stay exact where u(s) is ill-conditioned. On a flat
+stretch (s stops growing) u(s) is the *first* u reaching s. The table remembers the curve's
+`version` and is rebuilt on the next call after any `curve.update`, so it cannot serve stale
+lengths.
 """
 
 from __future__ import annotations

@@ -268,7 +268,10 @@ class Engine:
         return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
     def _s_in_segments(self, oi: I64, gseg: I64, u: F64) -> F64:
-        """s at clamped u of objects oi whose global segments gseg are known."""
+        """s at clamped u of objects oi whose global segments gseg are known (one object:
+        its single table is one plain binary search, cheaper than any split)."""
+        if self.n == 1:
+            return self.arc.s(oi, u)
         rows = self._seg_panel_row[gseg] + self._seg_panels.search(gseg, u, "right") - 1
         return self.arc.s_in_rows(oi, rows, u)
 
