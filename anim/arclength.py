@@ -210,8 +210,7 @@ class ArcLength:
         lens = np.concatenate(done_ds)
         order = np.argsort(aa, kind="stable")
         u = np.concatenate([aa[order], b[-1:]])
-        s = np.concatenate([[0.0], np.cumsum(lens[order])])
-        fits = fit_panels(self._panel_speed, u, s, tol_s, min_width, still_speed)
+        fits = fit_panels(self._panel_speed, u, lens[order], tol_s, min_width, still_speed)
         self._set_table(fits.u, fits.s)
         self._fits: PanelFits | None = fits
         self._panels = PanelTable([fits])

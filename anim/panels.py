@@ -53,7 +53,6 @@ _NEWTON_MAX = 60  # safeguarded steps; bisection alone halves the bracket each t
 FIT_DEGREE = 9
 _NODES = 0.5 - 0.5 * np.cos(np.pi * np.arange(FIT_DEGREE + 1) / FIT_DEGREE)  # 0 … 1
 _CHECKS = 0.5 - 0.5 * np.cos(np.pi * (np.arange(FIT_DEGREE) + 0.5) / FIT_DEGREE)
-_VANDER_INV = np.linalg.inv(np.vander(_NODES, increasing=True))
 _FIT_ROUNDS = 8  # halvings of a panel whose fits miss (2⁻⁸ of its width at most)
 _MIN_NODE_GAP = 1e-9  # t nodes closer than this (|P'| ~ 0 in the panel): no u(s) fit
 _SAMPLES = 24  # |P'| samples per panel (Chebyshev points of the first kind: no panel end)
@@ -75,6 +74,7 @@ def _chebyshev_maps() -> tuple[F64, F64, F64]:
 
 
 _INTEGRATE, _INTERPOLATE, _SAMPLE_X = _chebyshev_maps()
+_WHERE = np.concatenate([_NODES[1:-1], _CHECKS])  # the x of _INTEGRATE's rows but the last
 
 
 # ---------------------------------------------------------------------- quadrature
@@ -201,37 +201,41 @@ def _inverse(x: F64, where: B) -> F64:
     return np.where(where, 1.0 / np.where(where, x, 1.0), 0.0)
 
 
-def _fit_round(speed: SpeedFn, a: F64, e: F64, sa: F64, se: F64, tol: float,
-               still_speed: float) -> tuple[F64, F64, B]:
-    """Fit both polynomials on panels [a, e] (s from sa to se); (s_coef, u_coef) as
+def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
+               tol_per_u: float, still_speed: float) -> tuple[F64, F64, B]:
+    """Fit both polynomials on panels [a, e] of lengths ds; (s_coef, u_coef) as
     (P, K) fractions of the panel's Δs and Δu, and which panels passed the check.
 
     The reference s inside a panel is the integral of the Chebyshev interpolant of |P'|
     at _SAMPLES points (spectrally accurate where |P'| is smooth); it must reproduce the
-    table's own Δs (the 8-point rule on the panel's halves) to the fit's tolerance, so two
-    independent quadratures agree before either fit is trusted. A panel that (all but)
+    table's own Δs (the 8-point rule on the panel's halves) to the panel's share of the
+    table's tolerance (tol_per_u · Δu, the rule the table was built by), so two independent
+    quadratures agree before either fit is trusted. The fits are then checked against the
+    reference tilted linearly onto the table's ends (that difference is the table's own,
+    accepted, error). A panel that (all but)
     stands still — Δs at most still_speed · Δu, rounding noise — gets the straight line from
     (u_a, s_a) to (u_e, s_e) both ways."""
     p = a.shape[0]
-    du, ds = e - a, se - sa
+    du = e - a
     sp = speed(np.zeros(p, dtype=np.intp), a[None, :] + du[None, :] * _SAMPLE_X[:, None])
     ref = (_INTEGRATE @ sp) * du  # s − s_a at inner nodes, check points, panel end
     sp_chk = _INTERPOLATE @ sp
     inner = FIT_DEGREE - 1
+    tilt = ds - ref[-1]
+    ref = ref[:-1] + _WHERE[:, None] * tilt
     sv = np.empty((FIT_DEGREE + 1, p))
     sv[0], sv[1:FIT_DEGREE], sv[FIT_DEGREE] = 0.0, ref[:inner], ds
-    s_chk = ref[inner:-1]
+    s_chk = ref[inner:]
     moving = ds > 0.0
     inv_ds = _inverse(ds, moving)
-    s_frac: F64 = (_VANDER_INV @ sv) * inv_ds  # s − s_a = Δs · Σ c_k x^k
+    nodes = np.broadcast_to(_NODES[:, None], sv.shape)
+    s_frac: F64 = _interpolate(nodes, sv) * inv_ds  # s − s_a = Δs · Σ c_k x^k
     s_err = np.abs(_horner_cols(s_frac, np.broadcast_to(_CHECKS[:, None], (FIT_DEGREE, p)))
                    * ds - s_chk).max(axis=0)
-    s_err = np.maximum(s_err, np.abs(ref[-1] - ds))
     t = sv * inv_ds  # the nodes' s fractions, increasing from 0 to 1 where s moves
     spread = moving & (np.diff(t, axis=0).min(axis=0) > _MIN_NODE_GAP)
     tt = np.where(spread, t, _NODES[:, None])  # a panel without a u(s) fit: any nodes
-    u_frac = np.where(spread, _interpolate(tt, np.broadcast_to(_NODES[:, None], tt.shape)),
-                      0.0)
+    u_frac = np.where(spread, _interpolate(tt, nodes), 0.0)
     u_fit = _horner_cols(u_frac, np.clip(s_chk * inv_ds, 0.0, 1.0))
     u_err = (np.abs(u_fit - _CHECKS[:, None]) * du * np.abs(sp_chk)).max(axis=0)
     still = ds <= still_speed * du
@@ -239,37 +243,44 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, sa: F64, se: F64, tol: float,
     line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
     s_frac = np.where(still, line, s_frac)
     u_frac = np.where(still, line, u_frac)
-    ok: B = still | (spread & (s_err <= tol) & (u_err <= tol))
+    agree = np.abs(tilt) <= 2.0 * tol_per_u * du + tol
+    ok: B = still | (spread & agree & (s_err <= tol) & (u_err <= tol))
     return s_frac.T, u_frac.T, ok
 
 
-def fit_panels(speed: SpeedFn, u: F64, s: F64, tol_s: float, min_width: float,
+def fit_panels(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: float,
                still_speed: float) -> PanelFits:
-    """Fits of s(u) and u(s) on every panel of the table (u, s), halving panels whose fits
-    miss ARC_FIT_SHARE · tol_s until they pass, are narrower than `min_width`, or
-    _FIT_ROUNDS halvings are spent (then they are marked inexact). Panels slower than
-    `still_speed` on average stand still (straight-line fits)."""
+    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (its 8-point
+    `lengths`), halving panels whose fits miss ARC_FIT_SHARE · tol_s — or whose length the
+    independent Chebyshev quadrature disputes — until they pass, are narrower than
+    `min_width`, or _FIT_ROUNDS halvings are spent (then they are marked inexact). A halved
+    panel's two lengths are measured afresh (8 points each), so the table's s, summed from
+    the final panels, is corrected where the adaptive rule's error estimate was fooled.
+    Panels slower than `still_speed` on average stand still (straight-line fits)."""
     tol = ARC_FIT_SHARE * tol_s
-    a, e, sa, se = u[:-1], u[1:], s[:-1], s[1:]
+    tol_per_u = tol_s / float(u[-1] - u[0])  # the table's rule: a panel's share is ∝ Δu
+    a, e, ds = u[:-1], u[1:], lengths
     parts: list[tuple[F64, ...]] = []
+    zero = np.zeros(0, dtype=np.intp)
     for r in range(_FIT_ROUNDS + 1):
-        sf, uf, ok = _fit_round(speed, a, e, sa, se, tol, still_speed)
+        sf, uf, ok = _fit_round(speed, a, e, ds, tol, tol_per_u, still_speed)
         keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
-        parts.append((a[keep], sa[keep], sf[keep], uf[keep], ok[keep].astype(np.float64)))
+        parts.append((a[keep], ds[keep], sf[keep], uf[keep], ok[keep].astype(np.float64)))
         bad = ~keep
         if not bad.any():
             break
-        a, e, sa, se = a[bad], e[bad], sa[bad], se[bad]
+        a, e = a[bad], e[bad]
         m = 0.5 * (a + e)
-        sm = sa + partial_lengths(speed, np.zeros(m.size, dtype=np.intp), a, m)[0]
-        sm = np.minimum(np.maximum(sm, sa), se)  # rounding never breaks s's order
         a, e = np.concatenate([a, m]), np.concatenate([m, e])
-        sa, se = np.concatenate([sa, sm]), np.concatenate([sm, se])
-    pa, psa, psf, puf, pok = (np.concatenate([q[i] for q in parts]) for i in range(5))
+        if zero.size != a.size:
+            zero = np.zeros(a.size, dtype=np.intp)
+        ds = np.maximum(partial_lengths(speed, zero, a, e)[0], 0.0)
+    pa, pds, psf, puf, pok = (np.concatenate([q[i] for q in parts]) for i in range(5))
     order = np.argsort(pa, kind="stable")
     uu = np.concatenate([pa[order], u[-1:]])
-    ss = np.concatenate([psa[order], s[-1:]])
-    du, ds = np.diff(uu), np.diff(ss)
+    ds = pds[order]
+    ss = np.concatenate([[0.0], np.cumsum(ds)])
+    du = np.diff(uu)
     s_coef = psf[order] * ds[:, None]
     s_coef[:, 0] = ss[:-1]
     u_coef = puf[order] * du[:, None]
@@ -291,6 +302,10 @@ class PanelTable:
         self.u_start = cat([f.u for f in fits])
         self.u_end = cat([np.concatenate([f.u[1:], f.u[-1:]]) for f in fits])
         self.s_start = cat([f.s for f in fits])
+        s_end = cat([np.concatenate([f.s[1:], f.s[-1:]]) for f in fits])
+        # where u(s) snaps to the panel's end: s at its end, never on a flat panel (there
+        # the first u reaching s is the start)
+        self.s_snap = np.where(s_end > self.s_start, s_end, np.inf)
         pad = np.zeros(FIT_DEGREE)
         self.s_coef = np.concatenate([np.vstack([f.s_coef, [f.s[-1], *pad]]) for f in fits])
         self.u_coef = np.concatenate([np.vstack([f.u_coef, [f.u[-1], *pad]]) for f in fits])
@@ -319,7 +334,7 @@ class PanelTable:
         to |s(u) − s| <= tol per sample)."""
         t = np.minimum((s - self.s_start[rows]) * self.inv_ds[rows], 1.0)
         out = horner_rows(self.u_coef, self.u_cols, rows, t)
-        out = np.where(t >= 1.0, self.u_end[rows], out)
+        out = np.where(s >= self.s_snap[rows], self.u_end[rows], out)
         if self.any_inexact:
             bad = np.flatnonzero(~self.exact[rows])
             if bad.size:

@@ -495,3 +495,20 @@ def test_inexact_panels_fall_back_to_the_quadrature(family: str,
     ref = np.array([oracle.s(float(x)) for x in us])
     np.testing.assert_allclose(a.s(us), ref, atol=1e-9 * oracle.length)
     np.testing.assert_allclose(a.u(ref), us, atol=1e-9 * (u1 - u0))
+
+
+def test_a_fooled_error_estimate_is_caught_by_the_second_quadrature() -> None:
+    """On this curve the adaptive rule accepts panel [2, 2.25] (its whole-vs-halves
+    estimate cancels by chance) although its length is off by 2e-10·L, twice the table's
+    tolerance; the fits' independent Chebyshev quadrature disputes it, the panel is halved
+    and measured afresh, and every node is then within 1e-10·L of scipy's quad."""
+    keys = np.array([[0.1676, 0.222043, -1.173014], [-0.595263, -0.297944, -0.88127],
+                     [-0.402044, 0.105106, -1.670686], [-1.313745, -0.134815, -0.681499],
+                     [-1.14139, 0.257367, -0.796052], [-1.093619, -1.339097, -0.19867],
+                     [-1.634419, -1.01023, 0.690674], [-1.24551, -1.196683, 1.146572]])
+    c = make_curve("catmull-rom", keys)
+    a = ArcLength(c)
+    oracle = QuadOracle(c)
+    un, sn = a.table
+    ref = np.array([oracle.s(float(x)) for x in un])
+    assert np.abs(sn - ref).max() <= 1e-10 * oracle.length
