@@ -140,6 +140,13 @@ def horner_rows(coef: F64, cols: F64, j: I64, x: F64) -> F64:
     """Σ_k coef[j, k] x^k per sample (Horner, elementwise: no reduction whose order could
     depend on the number of samples). `cols` is coef's transpose, contiguous: many samples
     take each column (cache-friendly), few gather their rows at once; same arithmetic."""
+    if j.shape[0] == 1:  # one sample: the same steps on numpy scalars (same rounding)
+        row = coef[j[0]]
+        acc = row[FIT_DEGREE]
+        x0 = x[0]
+        for k in range(FIT_DEGREE - 1, -1, -1):
+            acc = acc * x0 + row[k]
+        return np.array([acc])
     if j.shape[0] <= _GATHER_MAX:
         c = coef[j]
         r = c[:, FIT_DEGREE].copy()

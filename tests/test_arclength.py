@@ -512,3 +512,20 @@ def test_a_fooled_error_estimate_is_caught_by_the_second_quadrature() -> None:
     un, sn = a.table
     ref = np.array([oracle.s(float(x)) for x in un])
     assert np.abs(sn - ref).max() <= 1e-10 * oracle.length
+
+
+def test_horner_paths_round_alike() -> None:
+    """One sample (numpy scalars), few (gathered rows) and many (taken columns) evaluate a
+    panel fit by the same steps: bit for bit the same answers, whatever the batch."""
+    from anim.panels import horner_rows
+
+    rng = np.random.default_rng(1)
+    coef = rng.normal(size=(50, 10))
+    cols = np.ascontiguousarray(coef.T)
+    j = rng.integers(0, 50, 400)
+    x = rng.random(400)
+    many = horner_rows(coef, cols, j, x)
+    few = horner_rows(coef, cols, j[:200], x[:200])
+    one = np.concatenate([horner_rows(coef, cols, j[i : i + 1], x[i : i + 1])
+                          for i in range(400)])
+    assert np.array_equal(many, one) and np.array_equal(many[:200], few)
