@@ -25,12 +25,12 @@ from anim.edit_data import (
     HANDLE_TYPES,
     EditError,
     SceneData,
+    checked,
     key_count,
     key_data,
     object_curve,
     object_data,
     object_label,
-    validate,
     with_key,
     with_keys,
     with_object,
@@ -75,8 +75,8 @@ def _vec3(value: ArrayLike, what: str) -> F64:
 
 
 def _checked(data: dict[str, Any]) -> dict[str, Any]:
-    validate(data)
-    return data
+    """The edited data, validated (it carries its spec into the rebuild)."""
+    return checked(data)
 
 
 def move_key(data: SceneData, obj: int, key: int, p: ArrayLike) -> dict[str, Any]:

@@ -24,9 +24,11 @@ SceneData = Mapping[str, Any]
 
 __all__ = [
     "HANDLE_TYPES",
+    "CheckedData",
     "EditError",
     "SceneData",
     "build",
+    "checked",
     "key_count",
     "key_data",
     "object_curve",
@@ -124,24 +126,42 @@ def with_key(data: SceneData, obj: int, key: int, fields: Mapping[str, Any],
     return with_keys(data, obj, keys)
 
 
-class _LastSpec:
-    """The spec of the data validated last: an edit validates its result and the rebuild that
-    follows reuses the spec instead of parsing the same (immutable) data twice."""
+class CheckedData(dict[str, Any]):
+    """Scene data that passed `validate`, with the spec it parsed to: the rebuild after an
+    edit reuses it instead of parsing the same data twice (no cache anywhere else). Edits
+    never change data in place, they make new data (`with_object`, `with_key`…), so the top
+    level refuses changes and the spec cannot go stale."""
 
-    data: SceneData | None = None
-    spec: SceneSpec | None = None
+    __slots__ = ("spec",)
+
+    def __init__(self, data: SceneData, spec: SceneSpec) -> None:
+        super().__init__(data)
+        self.spec = spec
+
+    def _read_only(self, *args: Any, **kwargs: Any) -> Any:
+        raise TypeError("checked scene data is read-only: edits make new data "
+                        "(anim.edit_data.with_object / with_key)")
+
+    __setitem__ = __delitem__ = update = pop = popitem = clear = setdefault = _read_only
+    __ior__ = _read_only
+
+    def __reduce__(self) -> tuple[Any, ...]:  # copies and pickles rebuild through __init__
+        return (CheckedData, (dict(self), self.spec))
 
 
 def validate(data: SceneData, where: str = "<edit>") -> SceneSpec:
     """Check edited data exactly as a file is checked; AnimError -> EditError."""
-    if _LastSpec.data is data and _LastSpec.spec is not None:
-        return _LastSpec.spec  # valid under any name: `where` only shapes error messages
+    if isinstance(data, CheckedData):
+        return data.spec  # valid under any name: `where` only shapes error messages
     try:
-        spec = parse_scene(data, where)
+        return parse_scene(data, where)
     except AnimError as exc:
         raise EditError(str(exc)) from None
-    _LastSpec.data, _LastSpec.spec = data, spec
-    return spec
+
+
+def checked(data: SceneData, where: str = "<edit>") -> CheckedData:
+    """`data` validated, carrying its spec (what every edit returns)."""
+    return data if isinstance(data, CheckedData) else CheckedData(data, validate(data, where))
 
 
 def build(data: SceneData, where: str = "<edit>") -> Scene:

@@ -27,12 +27,12 @@ from anim.edit import bezier_handles, family
 from anim.edit_data import (
     EditError,
     SceneData,
+    checked,
     key_data,
     object_curve,
     object_data,
     object_label,
     plain,
-    validate,
     with_keys,
     with_object,
 )
@@ -164,7 +164,7 @@ def insert_key(data: SceneData, obj: int, u: float) -> Insertion:
     out = with_keys(data, obj, keys)
     if fam == "nurbs":
         out = _with_knot(out, obj, u)
-    validate(out)
+    out = checked(out)
     local = not (fam == "nurbs" and object_data(data, obj).get("knots") is None)
     dev = _deviation(curve, object_curve(out, obj), slot.index, local)
     return Insertion(out, slot.index, fam in EXACT_FAMILIES, dev,

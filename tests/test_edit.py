@@ -299,3 +299,32 @@ def test_handles_are_inferred_free_when_not_collinear() -> None:
     d = lecture("bezier")
     keys_of(d)[1]["handles"] = [[-7.0, 3.0, -6.0], [-6.0, 4.0, -6.0]]
     assert handle_type(d, 0, 1) == "free"
+
+
+def test_an_edit_carries_its_spec_into_the_rebuild(data: dict[str, Any],
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    """An edit parses its result once; the rebuild reuses that spec (carried by the data,
+    no cache elsewhere), and the carrying data refuses changes, so the spec cannot go
+    stale."""
+    import anim.edit_data as ed
+
+    calls: list[int] = []
+    real = ed.parse_scene
+
+    def counting(d: Any, where: str) -> Any:
+        calls.append(1)
+        return real(d, where)
+
+    monkeypatch.setattr(ed, "parse_scene", counting)
+    moved = move_key(data, 0, 1, [0.0, 1.0, 2.0])
+    assert len(calls) == 1
+    scene = ed.build(moved, "<test>")
+    assert len(calls) == 1 and scene.objects[0].curve.keys[1].tolist() == [0.0, 1.0, 2.0]
+    ed.build(data, "<test>")  # plain data is parsed every time
+    assert len(calls) == 2
+    with pytest.raises(TypeError, match="read-only"):
+        moved["title"] = "changed"  # type: ignore[index]
+    with pytest.raises(TypeError, match="read-only"):
+        moved.update(title="changed")
+    twin = copy.deepcopy(moved)
+    assert twin == moved and twin.spec is not None
