@@ -208,6 +208,20 @@ class Engine:
                    t.interval_ease_funcs]
             ints.append([*ids, ids[0]])  # one entry per key (the last is never an interval)
         self.ease_int = np.concatenate(ints).astype(np.intp)
+        self._ease_groups = self._static_ease_groups(ints)
+
+    def _static_ease_groups(self, ints: list[list[int]]) -> list[tuple[int, I64]] | None:
+        """(easing id, objects) when every object eases all its samples one way (its
+        whole-track easing, or the same easing on every interval): the groups are then
+        fixed at build and a frame eases each group by index, not by a mask per easing."""
+        one = []
+        for o in range(self.n):
+            ids = set(ints[o][:-1]) if self.interval_based[o] else {int(self.ease_glob[o])}
+            if len(ids) != 1:
+                return None
+            one.append(ids.pop())
+        per = np.array(one, dtype=np.intp)
+        return [(int(e), np.flatnonzero(per == e)) for e in np.unique(per)]
 
     def _build_rotations(self, tracks: Sequence[EngineTrack]) -> None:
         self.orient = np.array([ORIENT_CODES[t.orientation] for t in tracks], dtype=np.intp)
@@ -355,8 +369,12 @@ class Engine:
         span = self.span[oi]
         x = sel("_ib", ib, lambda: f,
                 lambda: clip((tw - self.t0[oi]) / span, 0.0, 1.0))
-        ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
-        g, dg = self.eases.apply(ids, x)
+        if self._ease_groups is not None:
+            g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O))
+            g, dg = g2.reshape(-1), dg2.reshape(-1)
+        else:
+            ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
+            g, dg = self.eases.apply(ids, x)
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
