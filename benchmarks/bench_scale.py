@@ -88,10 +88,11 @@ def worker(case: dict[str, Any]) -> dict[str, Any]:
             runs.append((time.perf_counter() - a) / times.size)
         out["seconds"] = float(np.median(runs))
     elif kind == "cli":
-        try:  # the console script today; the old code kept it in anim
-            from inbetween import cli
+        try:  # the old code kept the console script in anim (and the new `inbetween`
+            # package, installed editable, would import the new code's names from it)
+            from anim import cli  # type: ignore[attr-defined]
         except ImportError:
-            from anim import cli  # type: ignore[attr-defined,no-redef]
+            from inbetween import cli  # type: ignore[no-redef]
 
         argv = [case["command"], case["file"], *case.get("args", [])]
         devnull = open(os.devnull, "w")
