@@ -5,19 +5,23 @@ answer s(u) and u(s) without either.
 A panel [u_a, u_e] of the table is accepted when the 8-point rule on it matches the rule on
 its two halves to its share of the table's tolerance (anim.arclength). Inside such a panel
 s(u) = s_a + ∫_{u_a}^u |P'| is smooth, and so is its inverse where |P'| stays away from 0.
-`fit_panels` interpolates both at FIT_DEGREE + 1 Chebyshev–Lobatto points of the panel
+`fit_panels` interpolates both at the FIT_DEGREE + 1 Chebyshev–Lobatto points of the panel
 
     s(u) ≈ Σ_k c_k x^k,   x = (u − u_a)/(u_e − u_a),
     u(s) ≈ Σ_k d_k t^k,   t = (s − s_a)/(s_e − s_a),
 
-where the node values are the quadrature itself (`partial_lengths`), and checks both fits
-against the quadrature at the FIT_DEGREE points between the nodes. A panel whose fits miss
-by more than ARC_FIT_SHARE of the table's tolerance is halved and refitted (the error of a
-degree-7 interpolant falls by about 2⁸ per halving); panels that still miss after
-_FIT_ROUNDS halvings (a cusp, where u(s) has a square-root singularity) are marked inexact,
-and only their samples fall back to the quadrature and Newton. A lookup is then one search
-and one Horner pass (`horner_rows`), bit for bit the same whichever other samples are
-evaluated with it.
+(Newton's divided differences, then the power form). The reference values come from a
+second, independent quadrature: the integral of the Chebyshev interpolant of |P'| at
+_SAMPLES points of the panel. It must reproduce the panel's 8-point length to the panel's
+share of the tolerance — the adaptive rule's error estimate can be fooled by cancellation,
+and this catches it — and both fits must match it to ARC_FIT_SHARE of the tolerance at the
+FIT_DEGREE points between the nodes. A panel that fails is halved, its halves measured
+afresh (the error of a degree-9 interpolant falls by about 2¹⁰ per halving, the 8-point
+rule's by 2¹⁷) and refitted; panels that still fail after _FIT_ROUNDS halvings are marked
+inexact, and only their samples fall back to the quadrature and Newton. The fits are
+checked in s (|δu|·|P'| for u(s)), so at a cusp, where u(s) has a square-root singularity,
+positions stay exact. A lookup is one search and one Horner pass (`horner_rows`), bit for
+bit the same whichever other samples are evaluated with it.
 
 References: L. N. Trefethen, *Approximation Theory and Approximation Practice*, SIAM 2013
 (ch. 2–8: interpolation in Chebyshev points, its convergence for smooth functions); the
