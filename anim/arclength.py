@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim.errors import ArcLengthError
-from anim.panels import W01, X01, PanelFits, PanelTable, fit_panels
+from anim.panels import W01, X01, PanelTable, fit_panels
 from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
@@ -210,10 +210,9 @@ class ArcLength:
         lens = np.concatenate(done_ds)
         order = np.argsort(aa, kind="stable")
         u = np.concatenate([aa[order], b[-1:]])
-        fits = fit_panels(self._panel_speed, u, lens[order], tol_s, min_width, still_speed)
-        self._set_table(fits.u, fits.s)
-        self._fits: PanelFits | None = fits
-        self._panels = PanelTable([fits])
+        table = fit_panels(self._panel_speed, u, lens[order], tol_s, min_width, still_speed)
+        self._set_table(table.u_start, table.s_start)
+        self._panels: PanelTable | None = table
         self._tol_abs = _NEWTON_SHARPEN * tol_s
 
     def _set_table(self, u: F64, s: F64) -> None:
@@ -224,7 +223,7 @@ class ArcLength:
         ds = np.diff(s)
         self._inv_ds = np.where(ds > 0.0, 1.0 / np.where(ds > 0.0, ds, 1.0), 0.0)
         self._last = u.size - 2  # index of the last panel
-        self._fits = None
+        self._panels = None
 
     # ------------------------------------------------------------------ public API
 
@@ -241,12 +240,12 @@ class ArcLength:
         return self._u_nodes.copy(), self._s_nodes.copy()
 
     @property
-    def panels(self) -> tuple[PanelFits, float]:
+    def panels(self) -> tuple[PanelTable, float]:
         """(fitted panels, Newton's |s| tolerance): what ArcLengthStack stacks (gauss only)."""
         self._fresh()
-        if self._fits is None:
+        if self._panels is None:
             raise ArcLengthError("a forward-differencing table has no fitted panels")
-        return self._fits, self._tol_abs
+        return self._panels, self._tol_abs
 
     @overload
     def s(self, u: float) -> float: ...
@@ -262,6 +261,7 @@ class ArcLength:
             out = np.interp(flat, self._u_nodes, self._s_nodes)
         else:
             j = np.searchsorted(self._u_nodes, flat, side="right") - 1  # u1: the sentinel
+            assert self._panels is not None
             out = self._panels.s(self._panel_speed, j, flat)
         return float(out[0]) if scalar else out.reshape(uu.shape)
 
@@ -283,6 +283,7 @@ class ArcLength:
             out = self._u_nodes[j] + t * (self._u_nodes[j + 1] - self._u_nodes[j])
         else:
             tol = np.full(flat.shape, self._tol_abs)
+            assert self._panels is not None
             out = self._panels.u(self._panel_speed, j, flat, tol)
         return float(out[0]) if scalar else out.reshape(ss.shape)
 
@@ -348,13 +349,13 @@ class ArcLengthStack:
             raise ArcLengthError("ArcLengthStack stacks gauss tables only")
         parts = [t.panels for t in tables]
         fits = [p[0] for p in parts]
-        self._table = PanelTable(fits)
-        self._u = RaggedTable([f.u for f in fits])  # panel starts in u, then u1 (sentinel)
-        self._s = RaggedTable([f.s for f in fits])  # panel starts in s, then L (sentinel)
+        self._table = PanelTable.stack(fits)
+        self._u = RaggedTable([f.u_start for f in fits])  # panel starts in u, then u1
+        self._s = RaggedTable([f.s_start for f in fits])  # panel starts in s, then L
         self._tol = np.array([p[1] for p in parts])
-        self.length = np.array([float(f.s[-1]) for f in fits])
-        self.u0 = np.array([float(f.u[0]) for f in fits])
-        self.u1 = np.array([float(f.u[-1]) for f in fits])
+        self.length = np.array([f.length for f in fits])
+        self.u0 = np.array([float(f.u_start[0]) for f in fits])
+        self.u1 = np.array([float(f.u_start[-1]) for f in fits])
         self._owner = np.repeat(np.arange(len(parts), dtype=np.intp), self._u.n)
         self._speed3 = speed
 

@@ -32,7 +32,6 @@ grid.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,7 +44,7 @@ B = NDArray[np.bool_]
 # |P'| at parameters u (k, M) of the panels `rows` (M,): the one thing a table asks of a curve.
 SpeedFn = Callable[[I64, F64], F64]
 
-__all__ = ["FIT_DEGREE", "PanelFits", "PanelTable", "fit_panels", "horner_rows", "invert_lengths",
+__all__ = ["FIT_DEGREE", "PanelTable", "fit_panels", "horner_rows", "invert_lengths",
            "partial_lengths"]
 
 GL_ORDER = 8  # Gauss-Legendre points per panel
@@ -137,26 +136,27 @@ def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
 # ---------------------------------------------------------------------- fits
 
 
-_GATHER_MAX = 256  # up to this many samples gather whole rows (fewer calls), then columns
+_GATHER_MAX = 256  # up to this many samples gather their rows at once, then by column
 
 
-def horner_rows(coef: F64, cols: F64, j: I64, x: F64) -> F64:
-    """Σ_k coef[j, k] x^k per sample (Horner, elementwise: no reduction whose order could
-    depend on the number of samples). `cols` is coef's transpose, contiguous: many samples
-    take each column (cache-friendly), few gather their rows at once; same arithmetic."""
-    if j.shape[0] == 1:  # one sample: the same steps on numpy scalars (same rounding)
-        row = coef[j[0]]
+def horner_rows(cols: F64, j: I64, x: F64) -> F64:
+    """Σ_k cols[k, j] x^k per sample, for a table of coefficient columns (K, P) (Horner,
+    elementwise: no reduction whose order could depend on the number of samples). Many
+    samples take each column (cache-friendly), a few take all their columns at once, one
+    runs on numpy scalars: the same steps, so the same rounding, in every case."""
+    if j.shape[0] == 1:
+        row = cols[:, j[0]]
         acc = row[FIT_DEGREE]
         x0 = x[0]
         for k in range(FIT_DEGREE - 1, -1, -1):
             acc = acc * x0 + row[k]
         return np.array([acc])
     if j.shape[0] <= _GATHER_MAX:
-        c = coef[j]
-        r = c[:, FIT_DEGREE].copy()
+        c = cols.take(j, axis=1)
+        r = c[FIT_DEGREE].copy()
         for k in range(FIT_DEGREE - 1, -1, -1):
             r *= x
-            r += c[:, k]
+            r += c[k]
         return r
     r = cols[FIT_DEGREE].take(j)
     for k in range(FIT_DEGREE - 1, -1, -1):
@@ -172,22 +172,6 @@ def _horner_cols(coef: F64, x: F64) -> F64:
         r *= x
         r += coef[k]
     return r
-
-
-@dataclass(frozen=True)
-class PanelFits:
-    """A table's panels (ends u, s: (P + 1,)) with both fits per panel, absolute: s(u) is
-    Σ s_coef[j, k] x^k and u(s) is Σ u_coef[j, k] t^k (c₀ = the panel's start). `exact`
-    marks panels whose fits passed their check; `tol` is the check's bound in s."""
-
-    u: F64
-    s: F64
-    s_coef: F64  # (P, FIT_DEGREE + 1)
-    u_coef: F64
-    inv_du: F64  # (P,) 1/Δu, 0 for empty panels
-    inv_ds: F64  # (P,) 1/Δs, 0 for flat panels
-    exact: B
-    tol: float
 
 
 def _interpolate(t: F64, y: F64) -> F64:
@@ -215,7 +199,7 @@ def _inverse(x: F64, where: B) -> F64:
 def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
                tol_per_u: float, still_speed: float) -> tuple[F64, F64, B]:
     """Fit both polynomials on panels [a, e] of lengths ds; (s_coef, u_coef) as
-    (P, K) fractions of the panel's Δs and Δu, and which panels passed the check.
+    (K, P) fractions of the panel's Δs and Δu, and which panels passed the check.
 
     The reference s inside a panel is the integral of the Chebyshev interpolant of |P'|
     at _SAMPLES points (spectrally accurate where |P'| is smooth); it must reproduce the
@@ -256,11 +240,25 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
     u_frac = np.where(still, line, u_frac)
     agree = np.abs(tilt) <= 2.0 * tol_per_u * du + tol
     ok: B = still | (spread & agree & (s_err <= tol) & (u_err <= tol))
-    return s_frac.T, u_frac.T, ok
+    return s_frac, u_frac, ok
+
+
+_CHUNK = 8192  # panels fitted per pass (bounded temporaries: ~30 rows of this many floats)
+
+
+def _fit_chunked(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float, tol_per_u: float,
+                 still_speed: float) -> tuple[F64, F64, B]:
+    """`_fit_round` over panels in chunks of _CHUNK."""
+    if a.size <= _CHUNK:
+        return _fit_round(speed, a, e, ds, tol, tol_per_u, still_speed)
+    parts = [_fit_round(speed, a[i : i + _CHUNK], e[i : i + _CHUNK], ds[i : i + _CHUNK], tol,
+                        tol_per_u, still_speed) for i in range(0, a.size, _CHUNK)]
+    return (np.concatenate([q[0] for q in parts], axis=1),
+            np.concatenate([q[1] for q in parts], axis=1), np.concatenate([q[2] for q in parts]))
 
 
 def fit_panels(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: float,
-               still_speed: float) -> PanelFits:
+               still_speed: float) -> PanelTable:
     """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (its 8-point
     `lengths`), halving panels whose fits miss ARC_FIT_SHARE · tol_s — or whose length the
     independent Chebyshev quadrature disputes — until they pass, are narrower than
@@ -271,67 +269,84 @@ def fit_panels(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: fl
     tol = ARC_FIT_SHARE * tol_s
     tol_per_u = tol_s / float(u[-1] - u[0])  # the table's rule: a panel's share is ∝ Δu
     a, e, ds = u[:-1], u[1:], lengths
-    parts: list[tuple[F64, ...]] = []
-    zero = np.zeros(0, dtype=np.intp)
+    parts: list[tuple[F64, F64, F64, F64, B]] = []
     for r in range(_FIT_ROUNDS + 1):
-        sf, uf, ok = _fit_round(speed, a, e, ds, tol, tol_per_u, still_speed)
+        sf, uf, ok = _fit_chunked(speed, a, e, ds, tol, tol_per_u, still_speed)
         keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
-        parts.append((a[keep], ds[keep], sf[keep], uf[keep], ok[keep].astype(np.float64)))
-        bad = ~keep
-        if not bad.any():
+        if keep.all():
+            parts.append((a, ds, sf, uf, ok))
             break
-        a, e = a[bad], e[bad]
+        parts.append((a[keep], ds[keep], sf[:, keep], uf[:, keep], ok[keep]))
+        a, e = a[~keep], e[~keep]
         m = 0.5 * (a + e)
         a, e = np.concatenate([a, m]), np.concatenate([m, e])
-        if zero.size != a.size:
-            zero = np.zeros(a.size, dtype=np.intp)
-        ds = np.maximum(partial_lengths(speed, zero, a, e)[0], 0.0)
-    pa, pds, psf, puf, pok = (np.concatenate([q[i] for q in parts]) for i in range(5))
-    order = np.argsort(pa, kind="stable")
-    uu = np.concatenate([pa[order], u[-1:]])
-    ds = pds[order]
-    ss = np.concatenate([[0.0], np.cumsum(ds)])
-    du = np.diff(uu)
-    s_coef = psf[order] * ds[:, None]
-    s_coef[:, 0] = ss[:-1]
-    u_coef = puf[order] * du[:, None]
-    u_coef[:, 0] = uu[:-1]
-    return PanelFits(uu, ss, np.ascontiguousarray(s_coef), np.ascontiguousarray(u_coef),
-                     _inverse(du, du > 0.0), _inverse(ds, ds > 0.0), pok[order] > 0.5, tol)
+        ds = np.maximum(partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, e)[0], 0.0)
+    if len(parts) == 1:  # every panel passed at once: already in order
+        pa, pds, psf, puf, pok = parts[0]
+    else:
+        pa = np.concatenate([q[0] for q in parts])
+        order = np.argsort(pa, kind="stable")
+        pa = pa[order]
+        pds = np.concatenate([q[1] for q in parts])[order]
+        psf = np.concatenate([q[2] for q in parts], axis=1).take(order, axis=1)
+        puf = np.concatenate([q[3] for q in parts], axis=1).take(order, axis=1)
+        pok = np.concatenate([q[4] for q in parts])[order]
+    uu = np.concatenate([pa, u[-1:]])
+    ss = np.concatenate([[0.0], np.cumsum(pds)])
+    return PanelTable(uu, ss, psf, puf, pok)
 
 
 class PanelTable:
-    """Fitted panels of one or more tables side by side, each table followed by a sentinel
-    row at its end (s(u₁) = L and u(L) = u₁ exactly). Callers find the rows (a search over
-    `u_start` with side='right' for s(u), over `s_start` with side='left' for u(s): the
-    first u reaching s); the lookups are the same for one curve and for many objects."""
+    """Fitted panels of one table, or of several side by side (`stack`), each table followed
+    by a sentinel row at its end (s(u₁) = L and u(L) = u₁ exactly). Coefficients are kept
+    absolute, by column (K, rows): s(u) = Σ s_cols[k, j] x^k, u(s) = Σ u_cols[k, j] t^k.
+    Callers find the rows (a search over `u_start` with side='right' for s(u), over `s_start`
+    with side='left' for u(s): the first u reaching s); the lookups are the same for one
+    curve and for many objects."""
 
-    def __init__(self, fits: list[PanelFits]) -> None:
-        def cat(rows: list[F64]) -> F64:
-            return np.concatenate(rows)
-
-        self.u_start = cat([f.u for f in fits])
-        self.u_end = cat([np.concatenate([f.u[1:], f.u[-1:]]) for f in fits])
-        self.s_start = cat([f.s for f in fits])
-        s_end = cat([np.concatenate([f.s[1:], f.s[-1:]]) for f in fits])
+    def __init__(self, u: F64, s: F64, s_frac: F64, u_frac: F64, exact: B) -> None:
+        """One table from its panel ends u, s (P + 1,) and fits as fractions (K, P)."""
+        du, ds = np.diff(u), np.diff(s)
+        p = du.size
+        self.s_cols = np.zeros((FIT_DEGREE + 1, p + 1))
+        np.multiply(s_frac, ds, out=self.s_cols[:, :p])
+        self.s_cols[0] = s  # c₀: the panel's start (the sentinel's: L)
+        self.u_cols = np.zeros((FIT_DEGREE + 1, p + 1))
+        np.multiply(u_frac, du, out=self.u_cols[:, :p])
+        self.u_cols[0] = u
+        self.u_start, self.s_start = u, s
+        self.u_end = np.append(u[1:], u[-1])
+        s_end = np.append(s[1:], s[-1])
         # where u(s) snaps to the panel's end: s at its end, never on a flat panel (there
         # the first u reaching s is the start)
-        self.s_snap = np.where(s_end > self.s_start, s_end, np.inf)
-        pad = np.zeros(FIT_DEGREE)
-        self.s_coef = np.concatenate([np.vstack([f.s_coef, [f.s[-1], *pad]]) for f in fits])
-        self.u_coef = np.concatenate([np.vstack([f.u_coef, [f.u[-1], *pad]]) for f in fits])
-        self.s_cols = np.ascontiguousarray(self.s_coef.T)
-        self.u_cols = np.ascontiguousarray(self.u_coef.T)
-        self.inv_du = cat([np.append(f.inv_du, 0.0) for f in fits])
-        self.inv_ds = cat([np.append(f.inv_ds, 0.0) for f in fits])
-        self.exact: B = np.concatenate([np.append(f.exact, True) for f in fits]).astype(bool)
-        self.rows = np.array([f.u.size for f in fits], dtype=np.intp)  # per table, sentinel incl.
+        self.s_snap = np.where(s_end > s, s_end, np.inf)
+        self.inv_du = np.append(_inverse(du, du > 0.0), 0.0)
+        self.inv_ds = np.append(_inverse(ds, ds > 0.0), 0.0)
+        self.exact: B = np.append(exact, True).astype(bool)
         self.any_inexact = not bool(self.exact.all())
+
+    @property
+    def length(self) -> float:
+        """L: s at the table's end (the last table's, for a stack)."""
+        return float(self.s_start[-1])
+
+    @classmethod
+    def stack(cls, tables: list[PanelTable]) -> PanelTable:
+        """Several tables' rows one after another (one table: itself, no copy)."""
+        if len(tables) == 1:
+            return tables[0]
+        out = cls.__new__(cls)
+        for name in ("u_start", "s_start", "u_end", "s_snap", "inv_du", "inv_ds", "exact"):
+            setattr(out, name, np.concatenate([getattr(t, name) for t in tables]))
+        out.s_cols = np.hstack([t.s_cols for t in tables])
+        out.u_cols = np.hstack([t.u_cols for t in tables])
+        out.any_inexact = any(t.any_inexact for t in tables)
+        return out
 
     def s(self, speed: SpeedFn, rows: I64, u: F64) -> F64:
         """s at u inside panels `rows` (the panel's fit; the quadrature where it is inexact)."""
         x = (u - self.u_start[rows]) * self.inv_du[rows]
-        out = horner_rows(self.s_coef, self.s_cols, rows, x)
+        out = horner_rows(self.s_cols, rows, x)
         if self.any_inexact:
             bad = np.flatnonzero(~self.exact[rows])
             if bad.size:
@@ -344,7 +359,7 @@ class PanelTable:
         """u at s inside panels `rows` (the fit; Newton from it where the fit is inexact,
         to |s(u) − s| <= tol per sample)."""
         t = np.minimum((s - self.s_start[rows]) * self.inv_ds[rows], 1.0)
-        out = horner_rows(self.u_coef, self.u_cols, rows, t)
+        out = horner_rows(self.u_cols, rows, t)
         out = np.where(s >= self.s_snap[rows], self.u_end[rows], out)
         if self.any_inexact:
             bad = np.flatnonzero(~self.exact[rows])

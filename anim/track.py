@@ -135,6 +135,9 @@ def curve_options(spec: ObjectSpec, points: F64, times: F64 | None = None) -> di
     return {}
 
 
+_NEAREST_CHUNK = 2048  # keys searched per block
+
+
 def nearest_parameters(curve: Curve, greville: F64) -> F64:
     """u of the curve point nearest each key, for curves that do not pass through their keys.
 
@@ -153,9 +156,14 @@ def nearest_parameters(curve: Curve, greville: F64) -> F64:
     hi = np.concatenate([[u0], g[2:], [u1]])
     ia = np.searchsorted(u, lo, side="left")
     ib = np.maximum(np.searchsorted(u, hi, side="right"), ia + 1)
-    idx = np.minimum(ia[:, None] + np.arange(int((ib - ia).max()))[None, :], (ib - 1)[:, None])
-    d = p[idx] - np.asarray(curve.keys, dtype=np.float64)[:, None, :]
-    best = idx[np.arange(idx.shape[0]), np.argmin(np.einsum("kwd,kwd->kw", d, d), axis=1)]
+    width = np.arange(int((ib - ia).max()))[None, :]
+    keys = np.asarray(curve.keys, dtype=np.float64)
+    best = np.empty(keys.shape[0], dtype=np.intp)
+    for a in range(0, keys.shape[0], _NEAREST_CHUNK):  # (keys × window × 3) in bounded blocks
+        z = slice(a, a + _NEAREST_CHUNK)
+        idx = np.minimum(ia[z, None] + width, (ib[z] - 1)[:, None])
+        d = p[idx] - keys[z, None, :]
+        best[z] = idx[np.arange(idx.shape[0]), np.argmin(np.einsum("kwd,kwd->kw", d, d), axis=1)]
     out = u[best]
     out[0], out[-1] = u0, u1
     # A key whose nearest point is the curve's own end (an open B-spline's second key) would

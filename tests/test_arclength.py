@@ -488,7 +488,7 @@ def test_inexact_panels_fall_back_to_the_quadrature(family: str,
     c = _curve(family)
     a = ArcLength(c)
     fits, _ = a.panels
-    assert not fits.exact.any()
+    assert not fits.exact[:-1].any()  # the last row is the end sentinel
     oracle = QuadOracle(c)
     u0, u1 = c.domain
     us = np.linspace(u0, u1, 23)
@@ -520,12 +520,10 @@ def test_horner_paths_round_alike() -> None:
     from anim.panels import horner_rows
 
     rng = np.random.default_rng(1)
-    coef = rng.normal(size=(50, 10))
-    cols = np.ascontiguousarray(coef.T)
+    cols = rng.normal(size=(10, 50))
     j = rng.integers(0, 50, 400)
     x = rng.random(400)
-    many = horner_rows(coef, cols, j, x)
-    few = horner_rows(coef, cols, j[:200], x[:200])
-    one = np.concatenate([horner_rows(coef, cols, j[i : i + 1], x[i : i + 1])
-                          for i in range(400)])
+    many = horner_rows(cols, j, x)
+    few = horner_rows(cols, j[:200], x[:200])
+    one = np.concatenate([horner_rows(cols, j[i : i + 1], x[i : i + 1]) for i in range(400)])
     assert np.array_equal(many, one) and np.array_equal(many[:200], few)
