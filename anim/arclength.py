@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim.errors import ArcLengthError
-from anim.panels import W01, X01, PanelTable, fit_panels
+from anim.panels import W01, X01, PanelTable, checked_lengths, fit_panels
 from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
@@ -111,6 +111,10 @@ class ArcLength:
         self.tolerance = float(tolerance)
         self._version: int | None = None
         self.rebuilds = 0  # how many tables were built (tests and the HUD can watch it)
+        self._u_nodes: F64 = np.zeros(2)
+        self._s_nodes: F64 = np.zeros(2)
+        self._panels: PanelTable | None = None  # gauss: the fitted panels, on first lookup
+        self._fit_args: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self._fresh()
 
     # ------------------------------------------------------------------ building
@@ -210,10 +214,23 @@ class ArcLength:
         lens = np.concatenate(done_ds)
         order = np.argsort(aa, kind="stable")
         u = np.concatenate([aa[order], b[-1:]])
-        table = fit_panels(self._panel_speed, u, lens[order], tol_s, min_width, still_speed)
-        self._set_table(table.u_start, table.s_start)
-        self._panels: PanelTable | None = table
+        u, lens = checked_lengths(self._panel_speed, u, lens[order], tol_s, min_width,
+                                  still_speed)
+        self._set_table(u, np.concatenate([[0.0], np.cumsum(lens)]))
+        self._fit_args = (tol_s, min_width, still_speed)
         self._tol_abs = _NEWTON_SHARPEN * tol_s
+
+    def _fitted(self) -> PanelTable:
+        """The panels with their fits, built on the first lookup (a length alone needs
+        none); s at every node and L are the same before and after."""
+        if self._panels is None:
+            tol_s, min_width, still_speed = self._fit_args
+            table = fit_panels(self._panel_speed, self._u_nodes, self._s_nodes, tol_s,
+                               min_width, still_speed)
+            self._u_nodes, self._s_nodes = table.u_start, table.s_start
+            self._last = self._u_nodes.size - 2
+            self._panels = table
+        return self._panels
 
     def _set_table(self, u: F64, s: F64) -> None:
         """Store the table's nodes (u, s) and its length."""
@@ -237,15 +254,17 @@ class ArcLength:
     def table(self) -> tuple[F64, F64]:
         """(u nodes, s nodes) of the current table (copies; for plots and benchmarks)."""
         self._fresh()
+        if not self._linear:
+            self._fitted()
         return self._u_nodes.copy(), self._s_nodes.copy()
 
     @property
     def panels(self) -> tuple[PanelTable, float]:
         """(fitted panels, Newton's |s| tolerance): what ArcLengthStack stacks (gauss only)."""
         self._fresh()
-        if self._panels is None:
+        if self._linear:
             raise ArcLengthError("a forward-differencing table has no fitted panels")
-        return self._panels, self._tol_abs
+        return self._fitted(), self._tol_abs
 
     @overload
     def s(self, u: float) -> float: ...
@@ -260,9 +279,9 @@ class ArcLength:
         if self._linear:
             out = np.interp(flat, self._u_nodes, self._s_nodes)
         else:
-            j = np.searchsorted(self._u_nodes, flat, side="right") - 1  # u1: the sentinel
-            assert self._panels is not None
-            out = self._panels.s(self._panel_speed, j, flat)
+            table = self._fitted()
+            j = np.searchsorted(table.u_start, flat, side="right") - 1  # u1: the sentinel
+            out = table.s(self._panel_speed, j, flat)
         return float(out[0]) if scalar else out.reshape(uu.shape)
 
     @overload
@@ -275,16 +294,16 @@ class ArcLength:
         scalar = isinstance(s, float | int) and not isinstance(s, bool)
         ss = _as_values(s, "arc length s")
         flat = np.clip(ss.reshape(-1), 0.0, self._length)
-        j = np.maximum(np.searchsorted(self._s_nodes, flat, side="left") - 1, 0)
-        if self._linear:  # the seed's lookup: binary search + linear interpolation
+        if not self._linear:
+            table = self._fitted()
+            j = np.maximum(np.searchsorted(table.s_start, flat, side="left") - 1, 0)
+            out = table.u(self._panel_speed, j, flat, np.full(flat.shape, self._tol_abs))
+        else:  # the seed's lookup: binary search + linear interpolation
+            j = np.maximum(np.searchsorted(self._s_nodes, flat, side="left") - 1, 0)
             j = np.minimum(j, self._last)
             s0 = self._s_nodes[j]
             t = np.minimum((flat - s0) * self._inv_ds[j], 1.0)
             out = self._u_nodes[j] + t * (self._u_nodes[j + 1] - self._u_nodes[j])
-        else:
-            tol = np.full(flat.shape, self._tol_abs)
-            assert self._panels is not None
-            out = self._panels.u(self._panel_speed, j, flat, tol)
         return float(out[0]) if scalar else out.reshape(ss.shape)
 
     def speed(self, u: ArrayLike) -> F64:

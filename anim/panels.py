@@ -10,18 +10,20 @@ s(u) = s_a + ∫_{u_a}^u |P'| is smooth, and so is its inverse where |P'| stays 
     s(u) ≈ Σ_k c_k x^k,   x = (u − u_a)/(u_e − u_a),
     u(s) ≈ Σ_k d_k t^k,   t = (s − s_a)/(s_e − s_a),
 
-(Newton's divided differences, then the power form). The reference values come from a
-second, independent quadrature: the integral of the Chebyshev interpolant of |P'| at
-_SAMPLES points of the panel. It must reproduce the panel's 8-point length to the panel's
-share of the tolerance — the adaptive rule's error estimate can be fooled by cancellation,
-and this catches it — and both fits must match it to ARC_FIT_SHARE of the tolerance at the
-FIT_DEGREE points between the nodes. A panel that fails is halved, its halves measured
-afresh (the error of a degree-9 interpolant falls by about 2¹⁰ per halving, the 8-point
-rule's by 2¹⁷) and refitted; panels that still fail after _FIT_ROUNDS halvings are marked
-inexact, and only their samples fall back to the quadrature and Newton. The fits are
-checked in s (|δu|·|P'| for u(s)), so at a cusp, where u(s) has a square-root singularity,
-positions stay exact. A lookup is one search and one Horner pass (`horner_rows`), bit for
-bit the same whichever other samples are evaluated with it.
+(Newton's divided differences, then the power form). It is done in two passes. At build,
+`checked_lengths` measures every panel a second, independent way — the integral of the
+Chebyshev interpolant of |P'| at _SAMPLES points of the panel — and halves and remeasures
+panels where that disputes the 8-point length by more than the panel's share of the
+tolerance (the adaptive rule's error estimate can be fooled by cancellation): this fixes s
+and L. On the first lookup, `fit_panels` fits both polynomials, checks them against the
+Chebyshev reference (tilted onto the panel's ends) at the FIT_DEGREE points between the
+nodes to ARC_FIT_SHARE of the tolerance, and halves panels that miss (the error of a
+degree-9 interpolant falls by about 2¹⁰ per halving) without moving any existing node's s;
+panels that still miss after _FIT_ROUNDS halvings are marked inexact, and only their samples
+fall back to the quadrature and Newton. The fits are checked in s (|δu|·|P'| for u(s)), so
+at a cusp, where u(s) has a square-root singularity, positions stay exact. A lookup is one
+search and one Horner pass (`horner_rows`), bit for bit the same whichever other samples are
+evaluated with it. A length alone (`ArcLength.length`) needs only the first pass.
 
 References: L. N. Trefethen, *Approximation Theory and Approximation Practice*, SIAM 2013
 (ch. 2–8: interpolation in Chebyshev points, its convergence for smooth functions); the
@@ -44,8 +46,8 @@ B = NDArray[np.bool_]
 # |P'| at parameters u (k, M) of the panels `rows` (M,): the one thing a table asks of a curve.
 SpeedFn = Callable[[I64, F64], F64]
 
-__all__ = ["FIT_DEGREE", "PanelTable", "fit_panels", "horner_rows", "invert_lengths",
-           "partial_lengths"]
+__all__ = ["FIT_DEGREE", "PanelTable", "checked_lengths", "fit_panels", "horner_rows",
+           "invert_lengths", "partial_lengths"]
 
 GL_ORDER = 8  # Gauss-Legendre points per panel
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GL_ORDER)
@@ -197,19 +199,15 @@ def _inverse(x: F64, where: B) -> F64:
 
 
 def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
-               tol_per_u: float, still_speed: float) -> tuple[F64, F64, B]:
+               still_speed: float) -> tuple[F64, F64, B]:
     """Fit both polynomials on panels [a, e] of lengths ds; (s_coef, u_coef) as
     (K, P) fractions of the panel's Δs and Δu, and which panels passed the check.
 
     The reference s inside a panel is the integral of the Chebyshev interpolant of |P'|
-    at _SAMPLES points (spectrally accurate where |P'| is smooth); it must reproduce the
-    table's own Δs (the 8-point rule on the panel's halves) to the panel's share of the
-    table's tolerance (tol_per_u · Δu, the rule the table was built by), so two independent
-    quadratures agree before either fit is trusted. The fits are then checked against the
-    reference tilted linearly onto the table's ends (that difference is the table's own,
-    accepted, error). A panel that (all but)
-    stands still — Δs at most still_speed · Δu, rounding noise — gets the straight line from
-    (u_a, s_a) to (u_e, s_e) both ways."""
+    at _SAMPLES points (spectrally accurate where |P'| is smooth), tilted linearly onto the
+    table's ends (that difference is the table's own error, which `checked_lengths` has
+    bounded). A panel that (all but) stands still — Δs at most still_speed · Δu, rounding
+    noise — gets the straight line from (u_a, s_a) to (u_e, s_e) both ways."""
     p = a.shape[0]
     du = e - a
     sp = speed(np.zeros(p, dtype=np.intp), a[None, :] + du[None, :] * _SAMPLE_X[:, None])
@@ -238,62 +236,102 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
     line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
     s_frac = np.where(still, line, s_frac)
     u_frac = np.where(still, line, u_frac)
-    agree = np.abs(tilt) <= 2.0 * tol_per_u * du + tol
-    ok: B = still | (spread & agree & (s_err <= tol) & (u_err <= tol))
+    ok: B = still | (spread & (s_err <= tol) & (u_err <= tol))
     return s_frac, u_frac, ok
 
 
 _CHUNK = 8192  # panels fitted per pass (bounded temporaries: ~30 rows of this many floats)
 
 
-def _fit_chunked(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float, tol_per_u: float,
+def _reference_lengths(speed: SpeedFn, a: F64, e: F64) -> F64:
+    """Panel lengths by the Chebyshev quadrature (the second, independent rule)."""
+    du = e - a
+    out = np.empty(a.size)
+    for i in range(0, a.size, _CHUNK):
+        z = slice(i, i + _CHUNK)
+        sp = speed(np.zeros(du[z].size, dtype=np.intp),
+                   a[None, z] + du[None, z] * _SAMPLE_X[:, None])
+        out[z] = (_INTEGRATE[-1] @ sp) * du[z]
+    return out
+
+
+def checked_lengths(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: float,
+                    still_speed: float) -> tuple[F64, F64]:
+    """Panel ends and lengths where the 8-point lengths agree with the Chebyshev quadrature
+    to the panel's share of the tolerance: a panel they dispute (the adaptive rule's error
+    estimate fooled by cancellation) is halved and its halves measured afresh, until they
+    agree or _FIT_ROUNDS halvings are spent. This fixes s and L; the fits come later."""
+    tol = ARC_FIT_SHARE * tol_s
+    tol_per_u = tol_s / float(u[-1] - u[0])  # the table's rule: a panel's share is ∝ Δu
+    a, e, ds = u[:-1], u[1:], lengths
+    keep_a: list[F64] = []
+    keep_ds: list[F64] = []
+    for r in range(_FIT_ROUNDS + 1):
+        du = e - a
+        ok = (np.abs(_reference_lengths(speed, a, e) - ds) <= 2.0 * tol_per_u * du + tol)
+        ok |= (ds <= still_speed * du) | (du <= 2.0 * min_width) | (r == _FIT_ROUNDS)
+        keep_a.append(a[ok])
+        keep_ds.append(ds[ok])
+        if ok.all():
+            break
+        a, e = a[~ok], e[~ok]
+        m = 0.5 * (a + e)
+        a, e = np.concatenate([a, m]), np.concatenate([m, e])
+        ds = np.maximum(partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, e)[0], 0.0)
+    if len(keep_a) == 1:
+        return u, lengths
+    aa = np.concatenate(keep_a)
+    order = np.argsort(aa, kind="stable")
+    return np.concatenate([aa[order], u[-1:]]), np.concatenate(keep_ds)[order]
+
+
+def _fit_chunked(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
                  still_speed: float) -> tuple[F64, F64, B]:
     """`_fit_round` over panels in chunks of _CHUNK."""
     if a.size <= _CHUNK:
-        return _fit_round(speed, a, e, ds, tol, tol_per_u, still_speed)
+        return _fit_round(speed, a, e, ds, tol, still_speed)
     parts = [_fit_round(speed, a[i : i + _CHUNK], e[i : i + _CHUNK], ds[i : i + _CHUNK], tol,
-                        tol_per_u, still_speed) for i in range(0, a.size, _CHUNK)]
+                        still_speed) for i in range(0, a.size, _CHUNK)]
     return (np.concatenate([q[0] for q in parts], axis=1),
             np.concatenate([q[1] for q in parts], axis=1), np.concatenate([q[2] for q in parts]))
 
 
-def fit_panels(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: float,
+def fit_panels(speed: SpeedFn, u: F64, s: F64, tol_s: float, min_width: float,
                still_speed: float) -> PanelTable:
-    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (its 8-point
-    `lengths`), halving panels whose fits miss ARC_FIT_SHARE · tol_s — or whose length the
-    independent Chebyshev quadrature disputes — until they pass, are narrower than
-    `min_width`, or _FIT_ROUNDS halvings are spent (then they are marked inexact). A halved
-    panel's two lengths are measured afresh (8 points each), so the table's s, summed from
-    the final panels, is corrected where the adaptive rule's error estimate was fooled.
-    Panels slower than `still_speed` on average stand still (straight-line fits)."""
+    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (u, s), halving panels
+    whose fits miss ARC_FIT_SHARE · tol_s — its lengths passed `checked_lengths` first —
+    until they pass, are narrower than `min_width`, or _FIT_ROUNDS halvings are spent (then
+    they are marked inexact). A halved panel keeps its ends: s at the new middle node is the
+    start's plus the 8-point rule on the left half, so s at every existing node, and L, stay
+    exactly as given. Panels slower than `still_speed` on average stand still
+    (straight-line fits)."""
     tol = ARC_FIT_SHARE * tol_s
-    tol_per_u = tol_s / float(u[-1] - u[0])  # the table's rule: a panel's share is ∝ Δu
-    a, e, ds = u[:-1], u[1:], lengths
+    a, e, sa, se = u[:-1], u[1:], s[:-1], s[1:]
     parts: list[tuple[F64, F64, F64, F64, B]] = []
     for r in range(_FIT_ROUNDS + 1):
-        sf, uf, ok = _fit_chunked(speed, a, e, ds, tol, tol_per_u, still_speed)
+        sf, uf, ok = _fit_chunked(speed, a, e, se - sa, tol, still_speed)
         keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
         if keep.all():
-            parts.append((a, ds, sf, uf, ok))
+            parts.append((a, sa, sf, uf, ok))
             break
-        parts.append((a[keep], ds[keep], sf[:, keep], uf[:, keep], ok[keep]))
-        a, e = a[~keep], e[~keep]
+        parts.append((a[keep], sa[keep], sf[:, keep], uf[:, keep], ok[keep]))
+        a, e, sa, se = a[~keep], e[~keep], sa[~keep], se[~keep]
         m = 0.5 * (a + e)
+        sm = sa + partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, m)[0]
+        sm = np.minimum(np.maximum(sm, sa), se)  # rounding never breaks s's order
         a, e = np.concatenate([a, m]), np.concatenate([m, e])
-        ds = np.maximum(partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, e)[0], 0.0)
+        sa, se = np.concatenate([sa, sm]), np.concatenate([sm, se])
     if len(parts) == 1:  # every panel passed at once: already in order
-        pa, pds, psf, puf, pok = parts[0]
+        pa, psa, psf, puf, pok = parts[0]
     else:
         pa = np.concatenate([q[0] for q in parts])
         order = np.argsort(pa, kind="stable")
         pa = pa[order]
-        pds = np.concatenate([q[1] for q in parts])[order]
+        psa = np.concatenate([q[1] for q in parts])[order]
         psf = np.concatenate([q[2] for q in parts], axis=1).take(order, axis=1)
         puf = np.concatenate([q[3] for q in parts], axis=1).take(order, axis=1)
         pok = np.concatenate([q[4] for q in parts])[order]
-    uu = np.concatenate([pa, u[-1:]])
-    ss = np.concatenate([[0.0], np.cumsum(pds)])
-    return PanelTable(uu, ss, psf, puf, pok)
+    return PanelTable(np.append(pa, u[-1]), np.append(psa, s[-1]), psf, puf, pok)
 
 
 class PanelTable:
