@@ -141,7 +141,7 @@ class ArcLength:
         u0, u1 = (float(x) for x in self._curve.domain)
         if not (math.isfinite(u0) and math.isfinite(u1) and u1 > u0):
             raise ArcLengthError(f"curve domain must be finite with u1 > u0, got ({u0}, {u1})")
-        b = np.unique(np.clip(np.concatenate([[u0, u1], b]), u0, u1))
+        b = _distinct(np.clip(np.concatenate([[u0, u1], b]), u0, u1))
         return b
 
     def _speed(self, u: F64) -> F64:
@@ -179,7 +179,7 @@ class ArcLength:
         """Adaptive panels: accept [a, e] when one rule on it matches the rule on its halves."""
         b = self._breaks()
         width = float(b[-1] - b[0])
-        nodes = b if self.samples is None else np.unique(
+        nodes = b if self.samples is None else _distinct(
             np.concatenate([b, np.linspace(b[0], b[-1], self.samples + 1)]))
         a, e = nodes[:-1], nodes[1:]
         min_width = 1e-13 * width
@@ -414,6 +414,13 @@ class ArcLengthStack:
 
 
 # ---------------------------------------------------------------------- helpers
+
+
+def _distinct(x: F64) -> F64:
+    """The sorted distinct values of x (np.unique's first call imports numpy.ma: ~10–20 ms
+    of a first frame)."""
+    v = np.sort(x)
+    return v[np.concatenate([[True], v[1:] > v[:-1]])]
 
 
 def _as_values(x: ArrayLike, what: str) -> F64:

@@ -221,7 +221,7 @@ class Engine:
                 return None
             one.append(ids.pop())
         per = np.array(one, dtype=np.intp)
-        return [(int(e), np.flatnonzero(per == e)) for e in np.unique(per)]
+        return [(e, np.flatnonzero(per == e)) for e in sorted(set(one))]
 
     def _build_rotations(self, tracks: Sequence[EngineTrack]) -> None:
         self.orient = np.array([ORIENT_CODES[t.orientation] for t in tracks], dtype=np.intp)

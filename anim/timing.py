@@ -65,7 +65,7 @@ def wrap_time(
     testing for them on every call.
     """
     if modes is None:
-        modes = frozenset(np.unique(loop).tolist())
+        modes = frozenset(np.asarray(loop).reshape(-1).tolist())
     x = t[:, None] * rate
     rel = x - t0
     period = t1 - t0

@@ -85,9 +85,11 @@ def _max_interior_multiplicity(t: NDArray[np.float64], n: int, p: int) -> tuple[
     inner = inner[(inner > t[p]) & (inner < t[n])]
     if not inner.size:
         return float("nan"), 1
-    vals, counts = np.unique(inner, return_counts=True)
+    v = np.sort(inner)  # distinct values and counts (np.unique imports numpy.ma at first use)
+    starts = np.flatnonzero(np.concatenate([[True], v[1:] > v[:-1]]))
+    counts = np.diff(np.append(starts, v.size))
     j = int(np.argmax(counts))
-    return float(vals[j]), int(counts[j])
+    return float(v[starts[j]]), int(counts[j])
 
 
 def _basis_polynomials(
