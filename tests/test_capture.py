@@ -641,3 +641,33 @@ def test_summary_counts_one_frame_in_the_singular(tmp_path: Path) -> None:
 
     assert result(700, 700).summary().startswith("wrote 1 frame (frame 700) to ")
     assert result(5, 6).summary().startswith("wrote 2 frames (frames 5-6) to ")
+
+
+class RgbaSource(FakeSource):
+    """A source that can also render RGBA frames (as the offscreen renderer can)."""
+
+    def __init__(self, size: tuple[int, int] = (W, H)) -> None:
+        super().__init__(size)
+        self.rgba: list[int] = []
+
+    def render_rgba_into(self, n: int, out: NDArray[np.uint8]) -> None:
+        out[..., :3] = fake_frame(n, self.size)
+        out[..., 3] = 255
+        self.rgba.append(n)
+
+
+@pytest.mark.parametrize("name", ["clip.mp4", "frames/"])
+def test_rgba_frames_go_only_to_a_sink_that_takes_them(tmp_path: Path, name: str) -> None:
+    """MP4 gets RGBA frames (GL reads them as a plain copy), PNG keeps getting RGB; the
+    video shows the same pictures either way."""
+    size, frames = (128, 72), range(0, 20)
+    source = RgbaSource(size)
+    out = tmp_path / name
+    capture(source, open_sink(out, frames, size, 30.0), frames)
+    if name.endswith(".mp4"):
+        assert source.rgba == list(frames) and source.rendered == []
+        decoded, _ = decode_mp4(out)
+        for n, img in zip(frames, decoded, strict=True):
+            assert np.abs(img.astype(int) - fake_frame(n, size).astype(int)).mean() < 6, n
+    else:
+        assert source.rgba == [] and sorted(source.rendered) == list(frames)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -211,3 +212,47 @@ def test_set_scene_and_fps_override(scene: Scene) -> None:
 def test_wrong_buffer_is_a_clear_error(renderer: OffscreenRenderer) -> None:
     with pytest.raises(CaptureError, match="frame buffer must be"):
         renderer.render_into(0, np.zeros((10, 10, 3), np.uint8))
+
+
+def test_rgba_readback_is_the_rgb_frame_with_opaque_alpha(
+    renderer: OffscreenRenderer, scene: Scene
+) -> None:
+    """Video capture reads four channels (a plain copy in Mesa): the same picture."""
+    rgb = renderer.render_frame(400)
+    rgba = np.zeros((SIZE[1], SIZE[0], 4), np.uint8)
+    renderer.render_rgba_into(400, rgba)
+    np.testing.assert_array_equal(rgba[..., :3], rgb)
+    assert (rgba[..., 3] == 255).all()
+    with pytest.raises(CaptureError, match="frame buffer must be"):
+        renderer.read_rgba_into(np.zeros((SIZE[1], SIZE[0], 3), np.uint8))
+
+
+def test_mp4_capture_shows_the_offscreen_frames(scene: Scene, tmp_path: Path) -> None:
+    """The MP4 path (RGBA frames read from GL, swscale, x264) decodes to the frames
+    `render_frame` gives, in order, within H.264's loss; and to the same video as RGB
+    frames fed to the sink one by one (the way every other sink is fed)."""
+    import av
+
+    from viewer.capture import capture_scene
+    from viewer.writers import Mp4Sink
+
+    def decode(path: Path) -> list[NDArray[np.uint8]]:
+        with av.open(str(path)) as container:
+            return [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
+
+    out, size, frames = tmp_path / "v.mp4", (256, 144), range(300, 312)
+    result, _ = capture_scene(scene, out, frames, size, 4, progress=False, crf=12)
+    assert result.frames_written == len(frames)
+    with OffscreenRenderer(scene, size, samples=4) as r:
+        want = [r.render_frame(n) for n in frames]
+    sink = Mp4Sink(tmp_path / "rgb.mp4", size, scene.fps, crf=12)
+    for n, frame in zip(frames, want, strict=True):
+        sink.write(n, frame)
+    sink.close()
+    decoded, by_rgb = decode(out), decode(tmp_path / "rgb.mp4")
+    assert len(decoded) == len(want) == len(by_rgb)
+    for i, got in enumerate(decoded):
+        assert np.abs(got.astype(int) - by_rgb[i].astype(int)).max() <= 1
+        errors = [np.abs(got.astype(int) - w.astype(int)).mean() for w in want]
+        assert errors[i] < 4.0, (i, errors[i])  # chroma halved on thin coloured lines
+        assert int(np.argmin(errors)) == i  # the right frame, not a neighbour or a stale one

@@ -2,8 +2,11 @@
 
 The main thread renders frame n into one of a few preallocated buffers and queues it;
 a writer thread (two for PNG folders) converts and encodes: PNG zlib, GIF quantisation,
-swscale + x264 all run in C with the GIL released. The queue is bounded, so memory stays
-flat however long the capture is. Ctrl-C (or SIGTERM) stops rendering, lets the writers
+swscale + x264 all run in C with the GIL released. A sink that takes RGBA frames
+(``takes_rgba``: the MP4 sink) gets them from a source that can render them
+(``render_rgba_into``): GL reads four channels as a plain copy, where RGB alone is
+converted pixel by pixel. The queue is bounded, so memory stays flat however long the
+capture is. Ctrl-C (or SIGTERM) stops rendering, lets the writers
 finish every frame already rendered, and publishes a complete, shorter output
 (`CaptureInterrupted`).
 """
@@ -49,6 +52,13 @@ class FrameSource(Protocol):
 
     def render_into(self, n: int, out: NDArray[np.uint8]) -> None:
         """Fill ``out`` with frame ``n`` (top row first)."""
+
+
+def _rgba_renderer(source: FrameSource, sink: FrameSink) -> Any:
+    """The source's ``render_rgba_into`` if the sink takes RGBA frames, else None."""
+    if not getattr(sink, "takes_rgba", False):
+        return None
+    return getattr(source, "render_rgba_into", None)
 
 
 @dataclass(frozen=True)
@@ -250,9 +260,12 @@ def capture(
     """
     width, height = source.size
     threads = max(1, int(getattr(sink, "writers", 1)))
+    render = _rgba_renderer(source, sink)
+    shape = (height, width, 4 if render is not None else 3)
+    render = render or source.render_into
     pool: queue.Queue[NDArray[np.uint8]] = queue.Queue()
     for _ in range(queue_depth + 1 + threads):
-        pool.put(np.empty((height, width, 3), np.uint8))
+        pool.put(np.empty(shape, np.uint8))
     work: queue.Queue[tuple[int, NDArray[np.uint8]] | None] = queue.Queue(maxsize=queue_depth)
     writers = _Writers(sink, work, pool, threads)
     start = time.perf_counter()
@@ -269,7 +282,7 @@ def capture(
                     buf = pool.get()
                     if writers.error is not None:
                         break
-                    source.render_into(n, buf)
+                    render(n, buf)
                     work.put((n, buf))
                     if progress is not None:
                         progress.update(len(writers.written))

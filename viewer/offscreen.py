@@ -126,6 +126,7 @@ class OffscreenRenderer:
             self.fbo = self.ctx.framebuffer(color_attachments=[self._color])
             width, height = self.size
             self._readback = np.empty((height, width, 3), np.uint8)
+            self._readback_rgba: NDArray[np.uint8] | None = None  # at the first RGBA read
             self.renderer = Renderer(self.ctx, scene, self.size, samples=wanted)
             self.samples: int = self.renderer.samples
         except BaseException:
@@ -156,6 +157,26 @@ class OffscreenRenderer:
         """Render frame ``n`` (t = n / fps) into the caller's buffer ``out``."""
         self.draw_time(n / self.fps)
         self.read_into(out)
+
+    def read_rgba_into(self, out: NDArray[np.uint8]) -> None:
+        """Copy the framebuffer into ``out`` ((H, W, 4) uint8 RGBA, alpha opaque), top row
+        first. Reading all four channels is a plain copy in Mesa (RGB alone is converted
+        pixel by pixel, ten times slower): video capture reads this way."""
+        width, height = self.size
+        if out.shape != (height, width, 4) or out.dtype != np.uint8:
+            raise CaptureError(
+                f"frame buffer must be {(height, width, 4)} uint8, got {out.shape} {out.dtype}"
+            )
+        if self._readback_rgba is None:
+            self._readback_rgba = np.empty((height, width, 4), np.uint8)
+        with self.ctx:
+            self.fbo.read_into(self._readback_rgba, components=4, alignment=1)
+        np.copyto(out, self._readback_rgba[::-1])
+
+    def render_rgba_into(self, n: int, out: NDArray[np.uint8]) -> None:
+        """Render frame ``n`` into ``out`` as RGBA ((H, W, 4) uint8, top row first)."""
+        self.draw_time(n / self.fps)
+        self.read_rgba_into(out)
 
     def render_time(self, t: float) -> NDArray[np.uint8]:
         """The image at time ``t`` as a new (H, W, 3) uint8 array, top row first."""

@@ -328,8 +328,10 @@ class Mp4Sink:
     """H.264 (libx264) in MP4, yuv420p, BT.709 tagged, ``+faststart``: plays anywhere.
 
     Colour conversion (swscale) and encoding run in PyAV/FFmpeg C code, which releases
-    the GIL, so the capture pipeline overlaps them with rendering. ``preset`` and ``crf``
-    trade speed for size; the defaults keep 1280×720 well above real time on two cores.
+    the GIL, so the capture pipeline overlaps them with rendering. It also takes (H, W, 4)
+    RGBA frames (``takes_rgba``; alpha ignored), which swscale converts faster than RGB
+    and GL reads faster. ``preset`` and ``crf`` trade speed for size; the defaults keep
+    1280×720 well above real time on two cores.
     """
 
     def __init__(
@@ -358,6 +360,7 @@ class Mp4Sink:
         self.path = path
         self.frames_written = 0
         self.writers = 1
+        self.takes_rgba = True
         self._overwrite = overwrite
         self._tmp = temp_path(path)
         self._first_index: int | None = None
@@ -388,11 +391,14 @@ class Mp4Sink:
         self._av: Any = av
 
     def write(self, index: int, frame: NDArray[np.uint8]) -> None:
-        """Convert to yuv420p (BT.709) and encode; pts counts from the first frame."""
+        """Convert an (H, W, 3) RGB or (H, W, 4) RGBA frame to yuv420p (BT.709) and
+        encode it; pts counts from the first frame."""
         if self._first_index is None:
             self._first_index = index
         # A view of the caller's buffer, no copy: swscale reads it once, right here.
-        rgb = self._av.VideoFrame.from_numpy_buffer(np.ascontiguousarray(frame), format="rgb24")
+        buf = np.ascontiguousarray(frame)
+        fmt = "rgba" if buf.shape[-1] == 4 else "rgb24"
+        rgb = self._av.VideoFrame.from_numpy_buffer(buf, format=fmt)
         yuv = rgb.reformat(format="yuv420p", dst_colorspace=self._colorspace)
         yuv.pts = index - self._first_index
         for packet in self._stream.encode(yuv):
