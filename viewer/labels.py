@@ -4,6 +4,9 @@ Pure numpy, in pixels (top-left origin). Each label tries spots around its key, 
 first (right-up, right-down, left-up, ...), then the same at a longer reach with a leader
 line back to the key; it takes the spot that covers the fewest curve points, never one
 over an object's box, another label or the frame's edge if any other spot is free.
+
+`LabelPlacer` gives the same placements with the per-view work done once (the window
+and capture call it every frame with only the objects moving).
 """
 
 from __future__ import annotations
@@ -83,6 +86,33 @@ def _covered(boxes: F64, points: F64) -> F64:
     return np.asarray(inside.sum(axis=-1), dtype=np.float64)
 
 
+def _spot_costs(anchors: F64, sizes: F64, radius: float, curve: F64,
+                frame: tuple[int, int]) -> tuple[F64, F64, F64]:
+    """Every spot's boxes (K, S, 4), ring indices (S,) and the part of its cost that does
+    not depend on the objects: curve cover, ring, frame edge, other keys' markers."""
+    boxes, rings = candidate_boxes(anchors, sizes, radius)
+    markers = np.column_stack([anchors - radius, anchors + radius])
+    w, h = frame
+    outside = (boxes[..., 0] < 0) | (boxes[..., 1] < 0) | (boxes[..., 2] > w) | (boxes[..., 3] > h)
+    cost = _covered(boxes, curve) + RING_COST * rings + EDGE_COST * outside
+    cost += LABEL_COST * _overlaps(boxes, markers)
+    return boxes, rings, cost
+
+
+def _choose(anchors: F64, boxes: F64, rings: F64, cost: F64) -> Placement:
+    """The greedy choice: label by label, the cheapest spot, clear of those before."""
+    k = len(anchors)
+    chosen = np.zeros((k, 4))
+    best = np.zeros(k, dtype=np.intp)
+    for i in range(k):  # in order: each label keeps clear of those placed before it
+        c = cost[i] + LABEL_COST * _overlaps(boxes[i], chosen[:i])
+        best[i] = int(np.argmin(c))
+        chosen[i] = boxes[i, best[i]]
+    leader = rings[best] > 0
+    ends = np.clip(anchors, chosen[:, :2], chosen[:, 2:])  # the box's point nearest the key
+    return Placement(chosen[:, :2], leader, anchors.copy(), ends)
+
+
 def place_labels(
     anchors: F64,
     sizes: F64,
@@ -94,22 +124,47 @@ def place_labels(
     """Place labels of `sizes` (K, 2) at keys `anchors` (K, 2) whose markers have
     `radius`, keeping clear of `curve` points (M, 2), object boxes (B, 4: x0, y0, x1,
     y1) and the edges of `frame` (width, height)."""
-    k = len(anchors)
-    if k == 0:
+    if len(anchors) == 0:
         empty = np.zeros((0, 2))
         return Placement(empty, np.zeros(0, bool), empty, empty)
-    boxes, rings = candidate_boxes(anchors, sizes, radius)
-    markers = np.column_stack([anchors - radius, anchors + radius])
-    w, h = frame
-    outside = (boxes[..., 0] < 0) | (boxes[..., 1] < 0) | (boxes[..., 2] > w) | (boxes[..., 3] > h)
-    cost = _covered(boxes, curve) + RING_COST * rings + EDGE_COST * outside
-    cost += OBJECT_COST * _overlaps(boxes, objects) + LABEL_COST * _overlaps(boxes, markers)
-    chosen = np.zeros((k, 4))
-    best = np.zeros(k, dtype=np.intp)
-    for i in range(k):  # in order: each label keeps clear of those placed before it
-        c = cost[i] + LABEL_COST * _overlaps(boxes[i], chosen[:i])
-        best[i] = int(np.argmin(c))
-        chosen[i] = boxes[i, best[i]]
-    leader = rings[best] > 0
-    ends = np.clip(anchors, chosen[:, :2], chosen[:, 2:])  # the box's point nearest the key
-    return Placement(chosen[:, :2], leader, anchors.copy(), ends)
+    boxes, rings, cost = _spot_costs(anchors, sizes, radius, curve, frame)
+    return _choose(anchors, boxes, rings, cost + OBJECT_COST * _overlaps(boxes, objects))
+
+
+PLACEMENTS_KEPT = 64  # placements per view remembered (one per pattern of spots an object covers)
+
+
+class LabelPlacer:
+    """`place_labels` for one view, with its work done once: the objects change a spot's
+    cost only through which spots they cover, so each view keeps the spots' other costs
+    and one placement per pattern of covered spots. Same answers as `place_labels`."""
+
+    def __init__(self) -> None:
+        self._key: tuple[object, ...] | None = None
+        self._spots: tuple[F64, F64, F64] | None = None
+        self._anchors: F64 = np.zeros((0, 2))
+        self._by_cover: dict[bytes, Placement] = {}
+        self.placements = 0  # greedy placements made so far (for tests)
+
+    def place(self, anchors: F64, sizes: F64, radius: float, curve: F64, objects: F64,
+              frame: tuple[int, int]) -> Placement:  # fmt: skip
+        """As `place_labels(anchors, sizes, radius, curve, objects, frame)`."""
+        if len(anchors) == 0:
+            return place_labels(anchors, sizes, radius, curve, objects, frame)
+        key = (anchors.tobytes(), sizes.tobytes(), float(radius), curve.tobytes(), tuple(frame))
+        if key != self._key or self._spots is None:
+            self._spots = _spot_costs(anchors, sizes, radius, curve, frame)
+            self._anchors = anchors.copy()
+            self._by_cover = {}
+            self._key = key
+        boxes, rings, cost = self._spots
+        covered = _overlaps(boxes, objects)
+        cover = covered.tobytes()
+        got = self._by_cover.get(cover)
+        if got is None:
+            if len(self._by_cover) >= PLACEMENTS_KEPT:
+                self._by_cover.clear()
+            got = _choose(self._anchors, boxes, rings, cost + OBJECT_COST * covered)
+            self._by_cover[cover] = got
+            self.placements += 1
+        return got

@@ -20,7 +20,7 @@ from viewer import geometry as geo
 from viewer import hud, overlays
 from viewer.batches import Batch, Lines, Scratch, Sprites, release_all
 from viewer.camera import gl_bytes
-from viewer.labels import Placement, place_labels
+from viewer.labels import LabelPlacer, Placement
 from viewer.layout import Layout
 from viewer.options import ViewOptions
 from viewer.projection import project
@@ -83,6 +83,8 @@ class OverlayPass:
             [(quad, "2f", "in_corner"), (self._panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)],
         )
         self.label_boxes: NDArray[np.float64] = np.zeros((0, 4))  # last frame's, for tests
+        self.placer = LabelPlacer()
+        self._label_quads: tuple[tuple[object, ...], NDArray[np.float32]] | None = None
 
     def resize(self, size: tuple[int, int]) -> None:
         """Place the inset's panel for a frame size."""
@@ -166,18 +168,23 @@ class OverlayPass:
         radius = KEY_RADIUS * g.mark_scale + 2.0
         c = OBJECT_CLEARANCE
         objects = np.vstack([f.object_boxes + np.array([-c, -c, c, c]), _panels(f, layout)])
-        place = place_labels(anchors.xy[shown], sizes[shown], radius,
-                             path.xy[path.in_front], objects, f.size)  # fmt: skip
+        place = self.placer.place(anchors.xy[shown], sizes[shown], radius,
+                                  path.xy[path.in_front], objects, f.size)  # fmt: skip
         self.label_boxes = np.column_stack([place.corners, place.corners + sizes[shown]])
-        color = overlays.rgba8(KEY_MARKER)
-        texts = [t for t, s in zip(labels.texts, shown, strict=True) if s]
-        out = [
-            text_block(self.text.atlas, [hud.TextLine(text, color)], tuple(corner), font,
-                       font + 2 * pad, pad, LABEL_PANEL).quads
-            for text, corner in zip(texts, place.corners, strict=True)
-        ]  # fmt: skip
         self._draw_leaders(place, f.size, ortho)
-        return np.vstack(out) if out else np.zeros((0, 12), np.float32)
+        # the text quads are the same while the labels stay where they are
+        texts = [t for t, s in zip(labels.texts, shown, strict=True) if s]
+        key = (place.corners.tobytes(), tuple(texts), font, pad)
+        if self._label_quads is None or self._label_quads[0] != key:
+            color = overlays.rgba8(KEY_MARKER)
+            out = [
+                text_block(self.text.atlas, [hud.TextLine(text, color)], tuple(corner), font,
+                           font + 2 * pad, pad, LABEL_PANEL).quads
+                for text, corner in zip(texts, place.corners, strict=True)
+            ]  # fmt: skip
+            quads = np.vstack(out) if out else np.zeros((0, 12), np.float32)
+            self._label_quads = (key, quads)
+        return self._label_quads[1]
 
     def _draw_leaders(self, place: Placement, size: tuple[int, int], ortho: Any) -> None:
         if not place.leader.any():

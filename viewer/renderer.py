@@ -167,6 +167,7 @@ class Renderer:
         self._tick_ds: float | None = None
         self._tick_key: float | str | None = "unset"
         self._released = False
+        self._view_cache: tuple[tuple[object, ...], NDArray[np.float64], float] | None = None
         self.resize(size)
         self.set_scene(scene)
 
@@ -252,7 +253,23 @@ class Renderer:
     def view_projection(self, camera: OrbitCamera, options: ViewOptions) -> NDArray[np.float64]:
         """World → clip space for this frame: the camera's, framed in the part of the frame
         the HUD leaves free."""
-        return framed_view_projection(camera, self.size, options.show_hud)
+        return self._view(camera, options)[0].copy()
+
+    def _view(
+        self, camera: OrbitCamera, options: ViewOptions
+    ) -> tuple[NDArray[np.float64], float]:
+        """`view_projection` and its vertical focal factor, computed once per camera state
+        (the look-at and projection matrices cost ~0.5 ms in Python): the key is every
+        field the matrices are made of, so a moved camera never gets a stale view."""
+        key = (np.asarray(camera.target, np.float64).tobytes(), float(camera.distance),
+               float(camera.yaw), float(camera.pitch), np.asarray(camera.up, np.float64).tobytes(),
+               float(camera.fov), camera.near, camera.far, self.size,
+               bool(options.show_hud))  # fmt: skip
+        if self._view_cache is None or self._view_cache[0] != key:
+            vp = framed_view_projection(camera, self.size, options.show_hud)
+            vp.flags.writeable = False  # shared by every frame of this view
+            self._view_cache = (key, vp, self._focal(camera, options))
+        return self._view_cache[1], self._view_cache[2]
 
     def _focal(self, camera: OrbitCamera, options: ViewOptions) -> float:
         """The vertical focal factor of `view_projection`: the camera's, times the scale
@@ -293,8 +310,7 @@ class Renderer:
             self.fit_camera(camera, options)
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
-        vp = self.view_projection(camera, options)
-        focal = self._focal(camera, options)
+        vp, focal = self._view(camera, options)
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         sizes = screen_sizes(*self.geometry.sizes, positions, vp, self.size, focal)
         self.text.upload_atlas()  # texture writes first (llvmpipe flushes on a used texture)
