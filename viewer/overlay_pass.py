@@ -3,7 +3,10 @@ and the help, drawn straight into the target in pixels.
 
 Everything here is anti-aliased on its own (line ramps, text coverage), so it skips the
 objects' MSAA layer. All text of a frame (inset title, labels, HUD, help) goes into one
-instanced draw from the glyph atlas (`viewer.text`).
+instanced draw from the glyph atlas (`viewer.text`). The inset's panel, axes, s(t)
+curves and keys are drawn once per scene and frame size into a layer of their own
+(premultiplied, transparent around) and laid over each frame inside the panel; only its
+cursor is drawn per frame.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from viewer.layout import Layout
 from viewer.options import ViewOptions
 from viewer.projection import project
 from viewer.scene_geometry import KEY_MARKER, KEY_RADIUS, SceneGeometry
+from viewer.shaderlib import get_program
 from viewer.text import TextBatch, text_block
 
 GRAPH_AXES = (0.6, 0.62, 0.68, 1.0)
@@ -36,6 +40,7 @@ LABEL_PANEL: hud.RGBA = (10, 12, 16, 150)  # behind a key label: readable over g
 LABEL_PAD = 2
 HELP_MIN_FONT = 9  # the help overlay shrinks its text down to this to fit the frame
 OBJECT_CLEARANCE = 3.0  # pixels kept between a label and an object's box
+INSET_PAD = 4  # pixels around the inset's panel laid over the frame (its edge's ramp)
 
 
 def _u(prog: moderngl.Program, name: str) -> moderngl.Uniform:
@@ -52,6 +57,7 @@ class OverlayFrame:
     options: ViewOptions
     vp: NDArray[np.float64]  # world -> clip, for the key labels
     object_boxes: NDArray[np.float64]  # (B, 4) x0, y0, x1, y1: labels keep clear
+    version: int = 0  # the scene's build (the inset's layer is redrawn for a new one)
 
 
 class OverlayPass:
@@ -83,11 +89,20 @@ class OverlayPass:
             [(quad, "2f", "in_corner"), (self._panel_vbo, geo.SPRITE_FORMAT, *geo.SPRITE_ATTRS)],
         )
         self.label_boxes: NDArray[np.float64] = np.zeros((0, 4))  # last frame's, for tests
+        self._ctx = ctx
+        self._composite = get_program(ctx, "resolve.vert", "resolve.frag")
+        self._composite_vao = ctx.vertex_array(self._composite, [])
+        self._inset_tex: moderngl.Texture | None = None
+        self._inset_fbo: moderngl.Framebuffer | None = None
+        self._inset_key: tuple[object, ...] | None = None
+        self.inset_draws = 0  # times the inset's layer was drawn (for tests)
         self.placer = LabelPlacer()
         self._label_quads: tuple[tuple[object, ...], NDArray[np.float32]] | None = None
 
     def resize(self, size: tuple[int, int]) -> None:
-        """Place the inset's panel for a frame size."""
+        """Place the inset's panel for a frame size (its layer is made anew at the next
+        frame that shows it)."""
+        self._release_inset()
         px, py, pw, ph = Layout(size).graph_panel_rect()
         # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
         panel = geo.sprite_instances(
@@ -95,22 +110,81 @@ class OverlayPass:
         )
         self._panel_vbo.write(panel.tobytes())
 
+    def prepare(
+        self, f: OverlayFrame, graphs: Lines | None, graph_keys: Sprites | None
+    ) -> None:
+        """Before the frame's target is bound: (re)draw the inset's layer if this frame
+        shows the inset and the layer holds another scene's or size's (or none)."""
+        if not (f.options.show_graph and graphs is not None):
+            return
+        key = (f.version, f.size)
+        if self._inset_key == key and self._inset_fbo is not None:
+            return
+        if self._inset_fbo is None or self._inset_tex is None:
+            self._inset_tex = self._ctx.texture(f.size, 4)
+            self._inset_fbo = self._ctx.framebuffer([self._inset_tex])
+        fbo = self._inset_fbo
+        fbo.scissor = None  # type: ignore[assignment]  # moderngl accepts None
+        fbo.use()
+        self._ctx.viewport = (0, 0, *f.size)
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        # straight-alpha blending onto transparent black stores premultiplied colour
+        self._ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        self._ctx.enable(moderngl.BLEND)
+        _straight_alpha(self._ctx)
+        layout = Layout(f.size)
+        ortho = hud.ortho_pixels(f.size)
+        unit = ortho @ hud.rect_matrix(layout.graph_rect())
+        for prog in (self._line, self._sprite):  # every uniform it uses, set here
+            _u(prog, "u_viewport").value = (float(f.size[0]), float(f.size[1]))
+            _u(prog, "u_depth_bias").value = 0.0
+        _u(self._sprite, "u_mvp").write(gl_bytes(ortho))
+        self._panel.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
+        _u(self._line, "u_mvp").write(gl_bytes(unit))
+        for batch in (self._axes, graphs):
+            if batch is not None:
+                batch.draw()
+        if graph_keys is not None:
+            _u(self._sprite, "u_mvp").write(gl_bytes(unit))
+            graph_keys.draw()
+        self._inset_key = key
+        self.inset_draws += 1
+
+    def _lay_inset(self, target: moderngl.Framebuffer, layout: Layout) -> None:
+        """The inset's layer over the target, premultiplied "over", inside its panel."""
+        assert self._inset_tex is not None
+        x, y, w, h = layout.graph_panel_rect()
+        fw, fh = layout.size
+        pad = INSET_PAD
+        x0, y0 = max(int(x) - pad, 0), max(int(y) - pad, 0)
+        x1, y1 = min(int(x + w) + 1 + pad, fw), min(int(y + h) + 1 + pad, fh)
+        if x1 <= x0 or y1 <= y0:
+            return
+        target.scissor = (x0, y0, x1 - x0, y1 - y0)
+        self._ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+        self._inset_tex.use(0)
+        _u(self._composite, "u_layer").value = 0
+        self._composite_vao.render(moderngl.TRIANGLES, vertices=3)
+        target.scissor = None  # type: ignore[assignment]
+        _straight_alpha(self._ctx)
+
     def draw(
         self,
         f: OverlayFrame,
         g: SceneGeometry,
         graphs: Lines | None,
         hud_lines: Sequence[hud.TextLine],
-        graph_keys: Sprites | None = None,
+        target: moderngl.Framebuffer,
     ) -> None:
-        """The inset (with the first object's keys on its s(t) curve, `graph_keys`), the
-        labels' leader lines, then every text quad in one draw."""
+        """The inset (its layer from `prepare`, then the cursor), the labels' leader
+        lines, then every text quad in one draw."""
         layout = Layout(f.size)
         ortho = hud.ortho_pixels(f.size)
         quads: list[NDArray[np.float32]] = []
         text = layout.has_text
         if f.options.show_graph and graphs is not None:
-            self._draw_graph(f, g, graphs, layout, ortho, graph_keys)
+            self._lay_inset(target, layout)
+            self._draw_cursor(f, g, layout, ortho)
             if text:
                 quads.append(self._caption(g, layout))
         self.label_boxes = np.zeros((0, 4))
@@ -198,24 +272,13 @@ class OverlayPass:
         _u(self._line, "u_mvp").write(gl_bytes(ortho))
         self._leaders.draw()
 
-    def _draw_graph(
-        self, f: OverlayFrame, g: SceneGeometry, graphs: Lines, layout: Layout, ortho: Any,
-        graph_keys: Sprites | None = None,
+    def _draw_cursor(
+        self, f: OverlayFrame, g: SceneGeometry, layout: Layout, ortho: Any
     ) -> None:
-        """The s(t) inset: panel, axes, every object's s(t) curve, the first one's keys
-        and cursor."""
-        unit = ortho @ hud.rect_matrix(layout.graph_rect())
-        _u(self._sprite, "u_mvp").write(gl_bytes(ortho))
-        self._panel.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=1)
-        _u(self._line, "u_mvp").write(gl_bytes(unit))
-        for batch in (self._axes, graphs):
-            if batch is not None:
-                batch.draw()
-        if graph_keys is not None:
-            _u(self._sprite, "u_mvp").write(gl_bytes(unit))
-            graph_keys.draw()
+        """The inset's cursor: a line at now and a dot on the first graphed object's s(t)."""
         if not g.infos:
             return
+        unit = ortho @ hud.rect_matrix(layout.graph_rect())
         s_now = np.asarray(f.poses.s, dtype=np.float64).reshape(-1)
         k = first_graphed(g)
         first = g.infos[k]
@@ -228,6 +291,13 @@ class OverlayPass:
             _u(self._sprite, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, y, 1.0, 1.0))))
             self._cursor_dot.draw()
 
+    def _release_inset(self) -> None:
+        for obj in (self._inset_fbo, self._inset_tex):
+            if obj is not None:
+                obj.release()
+        self._inset_fbo = self._inset_tex = None
+        self._inset_key = None
+
     def release(self) -> None:
         pieces: list[Batch | None] = [self._axes, self._cursor, self._cursor_dot]
         release_all(pieces)
@@ -235,6 +305,17 @@ class OverlayPass:
         self._panel.release()
         self._panel_vbo.release()
         self.text.release()
+        self._release_inset()
+        self._composite_vao.release()
+
+
+def _straight_alpha(ctx: moderngl.Context) -> None:
+    """Blending for straight-alpha colours; the separate alpha factors keep an opaque
+    target opaque and build premultiplied colour over transparent black."""
+    ctx.blend_func = (  # type: ignore[assignment]  # the stub types only the 2-tuple form
+        moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+        moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA,
+    )  # fmt: skip
 
 
 def first_graphed(g: SceneGeometry) -> int:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any, cast
 
 import moderngl
@@ -30,6 +31,7 @@ from viewer import geometry as geo
 from viewer import hud, overlays
 from viewer import mesh as dart
 from viewer import scene_geometry as sg
+from viewer.backdrop import Backdrop
 from viewer.batches import Batch, Lines, Sprites, release_all
 from viewer.camera import OrbitCamera, gl_bytes
 from viewer.dots_layer import ALL_STRIDES, NO_WINDOW, DotsLayer
@@ -168,6 +170,8 @@ class Renderer:
         self._tick_key: float | str | None = "unset"
         self._released = False
         self._view_cache: tuple[tuple[object, ...], NDArray[np.float64], float] | None = None
+        self._scene_serial = 0
+        self._backdrop = Backdrop(ctx)
         self.resize(size)
         self.set_scene(scene)
 
@@ -179,6 +183,7 @@ class Renderer:
         release_all(list(self._ticks.values()))
         self._ticks, self._tick_key = {}, "unset"
         self.scene = scene
+        self._scene_serial += 1  # the static picture of the old scene is stale
         g = sg.build_geometry(scene, SPACING_BUDGET)
         self.geometry = g
         self._info = g.infos
@@ -300,6 +305,10 @@ class Renderer:
             raise ValueError(
                 f"tick_mode must be one of {', '.join(TICK_MODES)}, got {options.tick_mode!r}"
             )
+        # bound first: moderngl re-binds the framebuffer bound before whenever it makes a
+        # framebuffer or copies one, and that may be one released since (another
+        # renderer's target): GL_INVALID_OPERATION
+        target.use()
         if tuple(target.size) != self.size:
             # a window's framebuffer can change size between its resize event and this
             # frame: follow the target (new GPU objects only when the size changes)
@@ -314,18 +323,32 @@ class Renderer:
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         sizes = screen_sizes(*self.geometry.sizes, positions, vp, self.size, focal)
         self.text.upload_atlas()  # texture writes first (llvmpipe flushes on a used texture)
+        overlay = self._overlay_frame(float(t), poses, options, vp)
+        # the inset's layer first: it writes the shared programs' uniforms (pixel space)
+        self._overlays.prepare(overlay, self._graph, self._graph_keys)
         self._set_common_uniforms(vp)
         target.scissor = None  # type: ignore[assignment]  # moderngl accepts None
-        target.use()
-        ctx.viewport = (0, 0, w, h)
-        target.clear(*options.background, 1.0)
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
-        self._draw_lines_and_marks(options, poses, vp, focal)
+        self.dot_stride_shown = self._stride(vp, focal)
+        if self._use_backdrop(target):
+            key = self._backdrop_key(options, vp)
+            if not self._backdrop.valid(key):
+                self._backdrop.resize(self.size)
+                self._backdrop.begin(key, options.background)
+                self._draw_static(options)
+            self._backdrop.copy_into(target)
+        else:
+            target.use()
+            ctx.viewport = (0, 0, w, h)
+            target.clear(*options.background, 1.0)
+            self._draw_static(options)
+        ctx.viewport = (0, 0, w, h)
+        self._draw_marks(options, poses)
         self._draw_objects_pass(target, options, poses, positions, sizes, vp)
         self._straight_alpha()
         ctx.viewport = (0, 0, w, h)
-        self._draw_overlays(float(t), poses, options, vp)
+        self._draw_overlays(target, replace(overlay, object_boxes=self.object_boxes))
 
     def _straight_alpha(self) -> None:
         # separate alpha factors keep the target's alpha opaque; moderngl's stub types only
@@ -346,29 +369,46 @@ class Renderer:
         _u(self._sprite, "u_depth_bias").value = 0.0
         self._straight_alpha()
 
-    def _draw_lines_and_marks(
-        self, options: ViewOptions, poses: Any, vp: NDArray[np.float64], focal: float
-    ) -> None:
-        """Pass 1: everything made of lines and marks straight into the target,
-        single-sampled, back to front (painter's order, no depth buffer): each carries its
-        own anti-aliasing, so multisampling would add nothing but cost. Frame dots, tick
-        marks and markers sit on top of the curve."""
-        under: list[tuple[bool, Batch | None]] = [
-            (options.show_grid, self._grid),
-            (options.show_axes, self._axes),
-            (options.show_polygon and not options.hide_handles, self._edges),
-        ]
-        over: list[tuple[bool, Batch | None]] = [
-            (options.show_curve, self._curve),
-            (options.show_ticks, self._ticks.get(options.tick_mode)),
-            (options.show_polygon and not options.hide_handles, self._controls),
-            (options.show_keys, self._keys),
-        ]
-        _draw_shown(under)
-        _draw_shown(over[:1])
+    def _use_backdrop(self, target: moderngl.Framebuffer) -> bool:
+        """Whether to draw the static picture once per view (`viewer.backdrop`) and copy it
+        in: into a framebuffer of ours (offscreen: a memcpy) always; into the window's own
+        (a full-frame draw, ~1.5 ms) only for a crowd, whose lines cost several times that."""
+        if target.glo == 0:
+            return sg.is_crowd(len(self._info))
+        return all(getattr(a, "samples", 0) == 0 for a in target.color_attachments)
+
+    def _backdrop_key(self, options: ViewOptions, vp: NDArray[np.float64]) -> tuple[object, ...]:
+        """Everything the static picture is drawn from: the scene (its build), the frame's
+        size and view, and the options of the layers in it. A change of any gives a new
+        picture."""
+        return (self._scene_serial, self.size, vp.tobytes(), self.dot_stride_shown,
+                tuple(options.background), options.show_grid, options.show_axes,
+                options.show_polygon and not options.hide_handles, options.show_curve,
+                options.show_spacing, options.dot_colors, options.show_ticks,
+                options.tick_mode, self._tick_key, options.show_keys)  # fmt: skip
+
+    def _draw_static(self, options: ViewOptions) -> None:
+        """Pass 1a: the lines and marks that depend only on the scene and the view, single-
+        sampled, back to front (painter's order, no depth buffer): each carries its own
+        anti-aliasing, so multisampling would add nothing but cost. Every stride-th frame
+        dot, the tick marks, control points and keys sit on the curve."""
+        polygon = options.show_polygon and not options.hide_handles
+        _draw_shown([(options.show_grid, self._grid), (options.show_axes, self._axes),
+                     (polygon, self._edges), (options.show_curve, self._curve)])  # fmt: skip
         if options.show_spacing and self._spacing is not None:
-            self._draw_dots(options, poses, vp, focal)
-        _draw_shown(over[1:])
+            self._dots_uniforms(options)
+            _u(self._dots_prog, "u_stride").value = self.dot_stride_shown
+            _u(self._dots_prog, "u_window").write(_NO_WINDOWS)
+            assert self._dots is not None
+            self._dots.draw_stride(self.dot_stride_shown)
+        _draw_shown([(options.show_ticks, self._ticks.get(options.tick_mode)),
+                     (polygon, self._controls), (options.show_keys, self._keys)])  # fmt: skip
+
+    def _draw_marks(self, options: ViewOptions, poses: Any) -> None:
+        """Pass 1b: what moves or is picked, over the static picture: the dots of the frames
+        near now (over the marks they pass: "now" stands out), then the editor's rings."""
+        if options.show_spacing and self._spacing is not None:
+            self._draw_near_dots(options, poses)
         self._draw_edit_marks(options)
 
     def _draw_edit_marks(self, options: ViewOptions) -> None:
@@ -383,30 +423,29 @@ class Renderer:
         self._marks_vbo.write(rows.astype("f4").tobytes())
         self._marks.render(moderngl.TRIANGLE_STRIP, vertices=4, instances=len(marks))
 
-    def _draw_dots(
-        self, options: ViewOptions, poses: Any, vp: NDArray[np.float64], focal: float
-    ) -> None:
-        """The frame dots: every `stride`-th (so drawn dots stay apart on screen), plus
-        every dot of the NEAR_FRAMES frames either side of now, larger and brighter."""
-        dots = self.geometry.dots
+    def _stride(self, vp: NDArray[np.float64], focal: float) -> int:
+        """The frame dots' stride for this view: drawn dots stay MIN_DOT_GAP apart."""
         lo, hi = self.geometry.bounds
         ppu = float(pixels_per_unit(vp, (lo + hi) / 2.0, self.size[1], focal)[0])
-        self.dot_stride_shown = dot_stride(dots.gap * ppu)
+        return dot_stride(self.geometry.dots.gap * ppu)
+
+    def _dots_uniforms(self, options: ViewOptions) -> None:
         prog = self._dots_prog
-        _u(prog, "u_stride").value = self.dot_stride_shown
         _u(prog, "u_radius").value = SPACING_RADIUS
         _u(prog, "u_near_radius").value = NEAR_RADIUS
         _u(prog, "u_color").value = SPACING_DOT
         _u(prog, "u_near_color").value = NEAR_DOT
         _u(prog, "u_by_speed").value = options.dot_colors == "speed"
+
+    def _draw_near_dots(self, options: ViewOptions, poses: Any) -> None:
+        """Every dot of the NEAR_FRAMES frames either side of now, larger and brighter, over
+        the static picture (its every-stride-th dots, tick marks and keys)."""
         assert self._dots is not None
-        # every stride-th dot (plain), then the dots near now (larger) over them
-        _u(prog, "u_window").write(_NO_WINDOWS)
-        self._dots.draw_stride(self.dot_stride_shown)
+        self._dots_uniforms(options)
         windows = self._near_windows(poses)
         self._dots.write_near(windows[: self.spacing_objects])
-        _u(prog, "u_stride").value = ALL_STRIDES
-        _u(prog, "u_window").write(windows.tobytes())
+        _u(self._dots_prog, "u_stride").value = ALL_STRIDES
+        _u(self._dots_prog, "u_window").write(windows.tobytes())
         self._dots.draw_near()
 
     def _near_windows(self, poses: Any) -> NDArray[np.float32]:
@@ -548,15 +587,19 @@ class Renderer:
             _u(self._line, "u_depth_bias").value = 0.0
 
     # ----------------------------------------------------------------- overlays
-    def _draw_overlays(self, t: float, poses: Any, options: ViewOptions,
-                       vp: NDArray[np.float64]) -> None:  # fmt: skip
+    def _overlay_frame(self, t: float, poses: Any, options: ViewOptions,
+                       vp: NDArray[np.float64]) -> OverlayFrame:  # fmt: skip
+        return OverlayFrame(self.size, t, poses, options, vp, self.object_boxes,
+                            self._scene_serial)  # fmt: skip
+
+    def _draw_overlays(self, target: moderngl.Framebuffer, frame: OverlayFrame) -> None:
         """Pass 3: the 2-D overlays (`viewer.overlay_pass`)."""
-        frame = OverlayFrame(self.size, t, poses, options, vp, self.object_boxes)
+        options = frame.options
         lines = (
-            overlays.hud_lines(t, self.scene, poses, options, self._facts())
+            overlays.hud_lines(frame.t, self.scene, frame.poses, options, self._facts())
             if options.show_hud else []
         )  # fmt: skip
-        self._overlays.draw(frame, self.geometry, self._graph, lines, self._graph_keys)
+        self._overlays.draw(frame, self.geometry, self._graph, lines, target)
 
     @property
     def label_boxes(self) -> NDArray[np.float64]:
@@ -593,6 +636,7 @@ class Renderer:
             obj.release()
         self._overlays.release()
         self._layer.release()
+        self._backdrop.release()
         if self._dots is not None:
             self._dots.release()
 
