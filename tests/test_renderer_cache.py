@@ -166,3 +166,56 @@ def test_first_frame_shows_the_curve_where_the_camera_puts_it(ctx, target, lectu
         patch = img[y - 1 : y + 2, x - 1 : x + 2].reshape(-1, 3)
         hits += bool(np.any((patch[:, 0] > 150) & (patch[:, 0] > patch[:, 2] + 60)))
     assert inside.sum() > 30 and hits >= 0.9 * inside.sum()
+
+
+def _darts(r: Renderer, fbo: moderngl.Framebuffer, cam: OrbitCamera, depth: bool,
+           eye: tuple[float, float, float] | None = None) -> np.ndarray:  # fmt: skip
+    """One big dart at the origin drawn as a crowd draws it (no depth buffer, painter's
+    order) or with a depth test, into `fbo`; `eye` overrides the eye the shader is told."""
+    ctx = r.ctx
+    fbo.use()
+    ctx.viewport = (0, 0, *fbo.size)
+    fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+    ctx.disable(moderngl.CULL_FACE)
+    ctx.enable(moderngl.BLEND)
+    if depth:
+        ctx.enable(moderngl.DEPTH_TEST)
+    else:
+        ctx.disable(moderngl.DEPTH_TEST)
+    r._straight_alpha()
+    vp = np.asarray(cam.view_projection(fbo.size[0] / fbo.size[1]), np.float64)
+    x, y, z = eye or tuple(float(v) for v in cam.eye)
+    r._eye = (x, y, z)
+    r._draw_objects(vp, np.zeros((1, 3)), np.eye(3)[None] * 2.0, False, sort=True)
+    ctx.disable(moderngl.DEPTH_TEST)
+    return read_rgb(fbo).astype(int)
+
+
+@pytest.mark.parametrize("pitch", [60.0, 25.0, -25.0, -60.0])
+def test_a_dart_without_depth_buffer_hides_its_far_side(ctx, target, lecture, pitch) -> None:
+    """Crowd darts are drawn without a depth buffer: each hides its own far side as a
+    depth test would, seen from above the wings and from below."""
+    size = (160, 120)
+    color = ctx.renderbuffer(size, 4)
+    depth = ctx.depth_renderbuffer(size)
+    fbo = ctx.framebuffer([color], depth)
+    r = Renderer(ctx, lecture, size, samples=0)
+    try:
+        cam = OrbitCamera(target=np.zeros(3), distance=4.0, yaw=0.7, pitch=np.radians(pitch),
+                          up=np.array([0.0, 1.0, 0.0]))  # fmt: skip
+        want = _darts(r, fbo, cam, depth=True)
+        got = _darts(r, fbo, cam, depth=False)
+        shown = want.sum(axis=2) > 0
+        wrong = np.abs(got - want).max(axis=2) > 40
+        assert shown.sum() > 300
+        assert wrong.sum() < 0.03 * shown.sum(), (wrong.sum(), shown.sum())
+        # the other order (the old single one, seen from the wrong side) is visibly wrong
+        flipped = tuple(float(v) for v in cam.eye * np.array([1.0, -1.0, 1.0]))
+        bad = _darts(r, fbo, cam, depth=False, eye=flipped)
+        assert (np.abs(bad - want).max(axis=2) > 40).sum() > 0.03 * shown.sum()
+    finally:
+        target.use()  # moderngl re-binds the bound framebuffer: not a released one
+        r.release()
+        fbo.release()
+        color.release()
+        depth.release()

@@ -15,9 +15,9 @@ from anim import quaternion
 FORWARD = np.array([1.0, 0.0, 0.0])
 UP = np.array([0.0, 1.0, 0.0])
 
-MESH_FORMAT = "3f 3f 1f 3f 3f"
-MESH_ATTRS = ("in_pos", "in_normal", "in_tint", "in_bary", "in_edges")
-MESH_STRIDE = 13
+MESH_FORMAT = "3f 3f 1f 3f 3f 1f"
+MESH_ATTRS = ("in_pos", "in_normal", "in_tint", "in_bary", "in_edges", "in_order")
+MESH_STRIDE = 14
 
 _NOSE = (0.6, 0.0, 0.0)
 _TAIL = (-0.25, 0.0, 0.0)
@@ -33,8 +33,8 @@ _FIN_TOP = (-0.45, 0.34, 0.0)
 _TRIANGLES: tuple[
     tuple[tuple[tuple[float, float, float], ...], float, tuple[float, float, float]], ...
 ] = (
-    # keel first, fin last: drawn in this order without a depth test (crowds), the dart
-    # is right seen from above
+    # bottom to top: keel, wings, fin. Drawn in this order without a depth test (crowds)
+    # the dart is right seen from above, in the reverse order seen from below
     ((_NOSE, _KEEL, _TAIL), 0.0, (1.0, 0.0, 1.0)),  # keel (under)
     ((_NOSE, _LEFT, _TAIL), 0.0, (1.0, 0.0, 1.0)),  # left wing, counter-clockwise from above
     ((_NOSE, _TAIL, _RIGHT), 0.0, (1.0, 1.0, 0.0)),  # right wing
@@ -43,16 +43,20 @@ _TRIANGLES: tuple[
 
 
 def dart_vertices() -> NDArray[np.float32]:
-    """Flat-shaded dart triangles as (V, 13) rows: position, normal, tint, barycentric
-    coordinates and silhouette-edge flags (the shader fades silhouette edges over one
-    pixel, so the dart is smooth even without MSAA)."""
+    """Flat-shaded dart triangles as (V, 14) rows: position, normal, tint, barycentric
+    coordinates, silhouette-edge flags (the shader fades silhouette edges over one pixel,
+    so the dart is smooth even without MSAA) and the order. The triangles come twice:
+    bottom to top (order 0), then top to bottom (order 1); the shader keeps the copy that
+    draws far to near from where the eye is (above or below the wings), so a dart drawn
+    without a depth buffer hides its own far side."""
     rows = []
-    for tri, tint, outline in _TRIANGLES:
-        p = np.array(tri, dtype=np.float64)
-        n = np.cross(p[1] - p[0], p[2] - p[0])
-        n /= np.linalg.norm(n)
-        for k, v in enumerate(p):
-            rows.append(np.concatenate([v, n, [tint], np.eye(3)[k], outline]))
+    for order, tris in ((0.0, _TRIANGLES), (1.0, _TRIANGLES[::-1])):
+        for tri, tint, outline in tris:
+            p = np.array(tri, dtype=np.float64)
+            n = np.cross(p[1] - p[0], p[2] - p[0])
+            n /= np.linalg.norm(n)
+            for k, v in enumerate(p):
+                rows.append(np.concatenate([v, n, [tint], np.eye(3)[k], outline, [order]]))
     return np.array(rows, dtype="f4")
 
 

@@ -7,13 +7,16 @@ size, `overlays` writes the HUD's text, `labels` places the key labels, `text` d
 text from one glyph atlas, and `framebuffers` owns the objects' (MSAA) layer.
 
 A frame is three passes into the caller's target, the same for the window and offscreen
-capture: lines and marks (grid, axes, polygon, curve, frame dots, ticks, markers)
-single-sampled back to front, each with its own anti-aliasing; the objects (lit meshes,
-instanced, which need a depth buffer and gain from MSAA) in a layer of their own, cleared,
-drawn and resolved only inside the box they cover, then laid over the lines; the 2-D
-overlays (s(t) inset, leader lines, then all text in one draw) on top. Per frame nothing
-depends on the number of frames in the scene: the dots are static, the shader picks which
-to draw (a stride) and which to highlight (the frames near the current time).
+capture: lines and marks single-sampled back to front, each with its own anti-aliasing
+(grid, axes, polygon, curve, strided frame dots, ticks, markers: the static picture,
+drawn once per view into `viewer.backdrop` and copied in where that is cheaper; then the
+dots near now and the editor's rings); the objects (lit meshes, instanced, which need a
+depth buffer and gain from MSAA) in a layer of their own, cleared, drawn and resolved
+only inside the box they cover, then laid over the lines (a crowd's darts go straight
+into the target, far to near, each dart's triangles ordered far to near by the shader);
+the 2-D overlays (the s(t) inset from its own kept layer, its cursor, leader lines, then
+all text in one draw) on top. Per frame nothing depends on the number of frames in the
+scene: the dots are static, the shader picks which to highlight (the frames near now).
 """
 
 from __future__ import annotations
@@ -171,6 +174,7 @@ class Renderer:
         self._released = False
         self._view_cache: tuple[tuple[object, ...], NDArray[np.float64], float] | None = None
         self._scene_serial = 0
+        self._eye = (0.0, 0.0, 1.0)  # this frame's eye, world space (the darts' draw order)
         self._backdrop = Backdrop(ctx)
         self.resize(size)
         self.set_scene(scene)
@@ -320,6 +324,8 @@ class Renderer:
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
         vp, focal = self._view(camera, options)
+        ex, ey, ez = (float(v) for v in np.asarray(camera.eye, np.float64).reshape(3))
+        self._eye = (ex, ey, ez)
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         sizes = screen_sizes(*self.geometry.sizes, positions, vp, self.size, focal)
         self.text.upload_atlas()  # texture writes first (llvmpipe flushes on a used texture)
@@ -559,6 +565,7 @@ class Renderer:
         """All darts in one instanced draw (sorted far to near if `sort`), then triads."""
         _u(self._mesh, "u_light").value = self.geometry.light
         _u(self._mesh, "u_depth_bias").value = OBJECT_DEPTH_BIAS
+        _u(self._mesh, "u_eye").value = self._eye
         n = len(self._info)
         if self._mesh_vao is None or self._mesh_inst is None or n == 0:
             return
