@@ -1,5 +1,6 @@
 """The objects' own layer: a (multisampled) colour + depth framebuffer of the frame's
-size, used only inside the box the objects cover, resolved and laid over the target.
+size, used only inside the box the objects cover, resolved and laid over the target in
+one pass.
 
 Lines and marks carry their own anti-aliasing and go straight into the target; only the
 lit meshes need depth and gain from MSAA, so only their box pays for it (on llvmpipe a
@@ -24,15 +25,15 @@ def clamp_samples(ctx: moderngl.Context, samples: int) -> int:
 class ObjectLayer:
     """Framebuffers for the objects' pass, re-created only when the frame size changes."""
 
-    def __init__(self, ctx: moderngl.Context, samples: int, resolve: moderngl.Program) -> None:
+    def __init__(self, ctx: moderngl.Context, samples: int, resolve: moderngl.Program,
+                 resolve_ms: moderngl.Program | None = None) -> None:  # fmt: skip
         self.ctx = ctx
         self.samples = clamp_samples(ctx, samples)
         self.size = (0, 0)
-        self._resolve = resolve
-        self._resolve_vao = ctx.vertex_array(resolve, [])
+        self._resolve = resolve_ms if self.samples and resolve_ms is not None else resolve
+        self._resolve_vao = ctx.vertex_array(self._resolve, [])
         self._objects: list[moderngl.Framebuffer | moderngl.Renderbuffer | moderngl.Texture] = []
         self.fbo: moderngl.Framebuffer | None = None
-        self._resolved_fbo: moderngl.Framebuffer | None = None
         self._layer: moderngl.Texture | None = None
 
     def resize(self, size: tuple[int, int]) -> None:
@@ -43,12 +44,11 @@ class ObjectLayer:
         ctx = self.ctx
         depth = ctx.depth_renderbuffer(size, samples=self.samples)
         if self.samples:
-            # multisampled colour, resolved by a blit into a texture the composite reads
-            color = ctx.renderbuffer(size, 4, samples=self.samples)
-            self.fbo = ctx.framebuffer(color, depth)
-            self._layer = ctx.texture(size, 4)
-            self._resolved_fbo = ctx.framebuffer([self._layer])
-            self._objects = [self.fbo, self._resolved_fbo, color, depth, self._layer]
+            # a multisampled colour texture the composite resolves as it reads it (a
+            # resolving blit would wait for the frame's rendering so far: ~2.5 ms)
+            self._layer = ctx.texture(size, 4, samples=self.samples)
+            self.fbo = ctx.framebuffer([self._layer], depth)
+            self._objects = [self.fbo, depth, self._layer]
         else:
             self._layer = ctx.texture(size, 4)
             self.fbo = ctx.framebuffer([self._layer], depth)
@@ -63,13 +63,11 @@ class ObjectLayer:
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
 
     def composite(self, target: moderngl.Framebuffer, box: Box) -> None:
-        """Resolve the box (a blit obeys the scissor), then lay it over the target with
-        premultiplied "over", so pixels outside the objects stay exactly the target's."""
+        """Lay the box over the target with premultiplied "over" (resolving the samples
+        in the same pass), so pixels outside the objects stay exactly the target's."""
         ctx = self.ctx
-        if self._resolved_fbo is not None and self.fbo is not None:
-            self._resolved_fbo.scissor = box
-            self._resolved_fbo.use()
-            ctx.copy_framebuffer(self._resolved_fbo, self.fbo)
+        if self.samples:
+            cast(moderngl.Uniform, self._resolve["u_samples"]).value = self.samples
         target.scissor = box
         target.use()
         ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
@@ -84,7 +82,7 @@ class ObjectLayer:
         for obj in self._objects:
             obj.release()
         self._objects = []
-        self.fbo = self._resolved_fbo = self._layer = None
+        self.fbo = self._layer = None
 
     def release(self) -> None:
         self._release_buffers()

@@ -143,7 +143,8 @@ class Renderer:
         self._node_prog = get_program(ctx, "node_mesh.vert", "node_mesh.frag")
         self._node_meshes: NodeMeshes | None = None
         self._text_prog = get_program(ctx, "text.vert", "text.frag")
-        self._layer = ObjectLayer(ctx, samples, get_program(ctx, "resolve.vert", "resolve.frag"))
+        self._layer = ObjectLayer(ctx, samples, get_program(ctx, "resolve.vert", "resolve.frag"),
+                                  get_program(ctx, "resolve.vert", "resolve_ms.frag"))
         self.samples = self._layer.samples
         self._quad = ctx.buffer(geo.QUAD_CORNERS.tobytes())
         self._corners = ctx.buffer(geo.HUD_CORNERS.tobytes())
