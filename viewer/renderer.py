@@ -334,6 +334,8 @@ class Renderer:
         # the inset's layer first: it writes the shared programs' uniforms (pixel space)
         self._overlays.prepare(overlay, self._graph, self._graph_keys)
         self._set_common_uniforms(vp)
+        crowd = self._draw_objects_layer(options, poses, positions, sizes, vp)
+        self._set_common_uniforms(vp)  # the triads wrote the line program's matrix
         target.scissor = None  # type: ignore[assignment]  # moderngl accepts None
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.enable(moderngl.BLEND)
@@ -352,7 +354,7 @@ class Renderer:
             self._draw_static(options)
         ctx.viewport = (0, 0, w, h)
         self._draw_marks(options, poses)
-        self._draw_objects_pass(target, options, poses, positions, sizes, vp)
+        self._draw_objects_over(target, options, positions, vp, crowd)
         self._straight_alpha()
         ctx.viewport = (0, 0, w, h)
         self._draw_overlays(target, replace(overlay, object_boxes=self.object_boxes))
@@ -477,46 +479,61 @@ class Renderer:
         out[:n] = np.column_stack([a0, a1, b0, b1])
         return out
 
-    def _draw_objects_pass(
+    def _draw_objects_layer(
         self,
-        target: moderngl.Framebuffer,
         options: ViewOptions,
         poses: Any,
         positions: NDArray[np.float64],
         sizes: NDArray[np.float64],
         vp: NDArray[np.float64],
-    ) -> None:
-        """Pass 2: the objects into their own layer, only inside the box they cover, laid
-        over the lines (a crowd: straight into the target). Keeps each object's screen box
-        in `object_boxes` (the labels keep clear of them)."""
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None] | None:
+        """Pass 2a, first of the frame: the objects into their own layer, only inside the
+        box they cover (so the layer is rendered while the lines are being set up, and
+        the composite does not wait for it). Keeps each object's screen box in
+        `object_boxes` (the labels keep clear of them). A crowd is only posed here: its
+        (rotations, world matrices) are returned for `_draw_objects_over`."""
         self.layer_box = None
         if not options.show_object or not len(positions):
             self.object_boxes = np.zeros((0, 4))
-            return
+            return None
         quats = np.asarray(poses.quaternions, dtype=np.float64).reshape(-1, 4)
         rot = dart.rotation_matrices(quats) * sizes[:, None, None]
         meshes = self._node_meshes if self._node_meshes is not None and len(self._node_meshes) \
             else None
         matrices = world_matrices(poses) if meshes is not None else None
         box = self._layer_box(vp, positions, rot, matrices)
-        ctx = self.ctx
         if sg.is_crowd(len(positions)):
-            # A crowd's darts spread over the whole frame, where a layer's clear, resolve
-            # and composite cost more than everything else: draw them straight into the
-            # target, far to near (painter's order; the mesh shader anti-aliases edges).
-            self._draw_objects(vp, positions, rot, options.show_triad, sort=True)
-            self._draw_node_meshes(vp, matrices)
-            return
+            return rot, matrices
         self.layer_box = box
         if box is None:
-            return
+            return None
+        ctx = self.ctx
         self._layer.begin(box)
         ctx.enable(moderngl.DEPTH_TEST | moderngl.BLEND)
         ctx.depth_func = "<="
         self._draw_objects(vp, positions, rot, options.show_triad)
         self._draw_node_meshes(vp, matrices)
         ctx.disable(moderngl.DEPTH_TEST)
-        self._layer.composite(target, box)
+        return None
+
+    def _draw_objects_over(
+        self,
+        target: moderngl.Framebuffer,
+        options: ViewOptions,
+        positions: NDArray[np.float64],
+        vp: NDArray[np.float64],
+        crowd: tuple[NDArray[np.float64], NDArray[np.float64] | None] | None,
+    ) -> None:
+        """Pass 2b: the objects' layer laid over the lines; a crowd's darts straight into
+        the target, far to near. A crowd spreads over the whole frame, where a layer's
+        clear and composite cost more than everything else (painter's order between
+        darts, the shader's triangle order within each, edges anti-aliased by the shader)."""
+        if crowd is not None:
+            rot, matrices = crowd
+            self._draw_objects(vp, positions, rot, options.show_triad, sort=True)
+            self._draw_node_meshes(vp, matrices)
+        elif self.layer_box is not None:
+            self._layer.composite(target, self.layer_box)
 
     def _draw_node_meshes(self, vp: NDArray[np.float64],
                           matrices: NDArray[np.float64] | None) -> None:
