@@ -96,6 +96,7 @@ class OverlayPass:
         self._inset_fbo: moderngl.Framebuffer | None = None
         self._inset_key: tuple[object, ...] | None = None
         self.inset_draws = 0  # times the inset's layer was drawn (for tests)
+        self._caption_quads: tuple[tuple[object, ...], object, NDArray[np.float32]] | None = None
         self.placer = LabelPlacer()
         self._label_quads: tuple[tuple[object, ...], NDArray[np.float32]] | None = None
 
@@ -217,7 +218,11 @@ class OverlayPass:
         return q
 
     def _caption(self, g: SceneGeometry, layout: Layout) -> NDArray[np.float32]:
-        """The inset's title, inside the panel's title band, aligned with the left axis."""
+        """The inset's title, inside the panel's title band, aligned with the left axis
+        (laid out once per scene geometry and frame size)."""
+        key = (id(g), layout.size)
+        if self._caption_quads is not None and self._caption_quads[0] == key:
+            return self._caption_quads[2]
         x, _, gw, _ = layout.graph_rect()
         _, py, _, ph = layout.graph_panel_rect()
         font = layout.small_font
@@ -225,7 +230,9 @@ class OverlayPass:
         top = layout.size[1] - (py + ph)
         origin = (round(x), round(top + (layout.graph_title - font) / 2 - 1))
         line = [hud.TextLine(text, hud.DIM_COLOR)]
-        return text_block(self.text.atlas, line, origin, font, font + 2, 0, None).quads
+        quads = text_block(self.text.atlas, line, origin, font, font + 2, 0, None).quads
+        self._caption_quads = (key, g, quads)  # g kept: its id is not reused meanwhile
+        return quads
 
     def _labels(
         self, f: OverlayFrame, g: SceneGeometry, layout: Layout, ortho: NDArray[np.float64]

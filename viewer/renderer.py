@@ -173,7 +173,10 @@ class Renderer:
         self._tick_ds: float | None = None
         self._tick_key: float | str | None = "unset"
         self._released = False
-        self._view_cache: tuple[tuple[object, ...], NDArray[np.float64], float] | None = None
+        self._view_cache: (
+            tuple[tuple[object, ...], NDArray[np.float64], float, tuple[float, float, float]]
+            | None
+        ) = None
         self._scene_serial = 0
         self._eye = (0.0, 0.0, 1.0)  # this frame's eye, world space (the darts' draw order)
         self._backdrop = Backdrop(ctx)
@@ -278,7 +281,9 @@ class Renderer:
         if self._view_cache is None or self._view_cache[0] != key:
             vp = framed_view_projection(camera, self.size, options.show_hud)
             vp.flags.writeable = False  # shared by every frame of this view
-            self._view_cache = (key, vp, self._focal(camera, options))
+            ex, ey, ez = (float(v) for v in np.asarray(camera.eye, np.float64).reshape(3))
+            self._view_cache = (key, vp, self._focal(camera, options), (ex, ey, ez))
+        self._eye = self._view_cache[3]  # the darts' triangle order
         return self._view_cache[1], self._view_cache[2]
 
     def _focal(self, camera: OrbitCamera, options: ViewOptions) -> float:
@@ -325,8 +330,6 @@ class Renderer:
         poses = self.scene.evaluate(float(t))
         self._ensure_ticks(options.tick_ds)
         vp, focal = self._view(camera, options)
-        ex, ey, ez = (float(v) for v in np.asarray(camera.eye, np.float64).reshape(3))
-        self._eye = (ex, ey, ez)
         positions = np.asarray(poses.positions, dtype=np.float64).reshape(-1, 3)
         sizes = screen_sizes(*self.geometry.sizes, positions, vp, self.size, focal)
         self.text.upload_atlas()  # texture writes first (llvmpipe flushes on a used texture)
