@@ -160,8 +160,14 @@ class Engine:
         self.u0 = np.array([p.u0 for p in pieces])
         self.u1 = np.array([p.u1 for p in pieces])
         self.arc = ArcLengthStack([t.arclength for t in tracks], self._panel_speed)
-        self._panel_seg = self.seg_off[self.arc._owner] + self.arc.panel_segment(self.breaks)
+        self._panel_seg = self.seg_off[self.arc.owner] + self.arc.panel_segment(self.breaks)
         self.length = self.arc.length
+        # Each segment's own panels (the last one's end sentinel included): s(u) of a sample
+        # whose segment is known searches only those (short rows: a padded binary search).
+        order = np.argsort(self._panel_seg, kind="stable")  # already sorted; stable by row
+        cut = np.searchsorted(self._panel_seg[order], np.arange(self.pp.segments + 1))
+        self._seg_panel_row = cut[:-1].astype(np.intp)
+        self._seg_panels = RaggedTable(np.split(self.arc.starts[order], cut[1:-1]))
 
     def _build_timing(self, tracks: Sequence[EngineTrack]) -> None:
         self.keys = RaggedTable([t.timing_times for t in tracks])
@@ -202,6 +208,20 @@ class Engine:
                    t.interval_ease_funcs]
             ints.append([*ids, ids[0]])  # one entry per key (the last is never an interval)
         self.ease_int = np.concatenate(ints).astype(np.intp)
+        self._ease_groups = self._static_ease_groups(ints)
+
+    def _static_ease_groups(self, ints: list[list[int]]) -> list[tuple[int, I64]] | None:
+        """(easing id, objects) when every object eases all its samples one way (its
+        whole-track easing, or the same easing on every interval): the groups are then
+        fixed at build and a frame eases each group by index, not by a mask per easing."""
+        one = []
+        for o in range(self.n):
+            ids = set(ints[o][:-1]) if self.interval_based[o] else {int(self.ease_glob[o])}
+            if len(ids) != 1:
+                return None
+            one.append(ids.pop())
+        per = np.array(one, dtype=np.intp)
+        return [(int(e), np.flatnonzero(per == e)) for e in np.unique(per)]
 
     def _build_rotations(self, tracks: Sequence[EngineTrack]) -> None:
         self.orient = np.array([ORIENT_CODES[t.orientation] for t in tracks], dtype=np.intp)
@@ -229,11 +249,10 @@ class Engine:
                 ra.append(a if t.rotation == "squad" else q)  # squad with a = q is slerp
         self.rq = np.concatenate(rq)
         self.ra = np.concatenate(ra)
-        # squad's ends and arcs per flat key index ki (the interval ki → ki + 1), once
+        # squad's ends and arcs per flat key index ki (the interval ki → ki + 1), once, as
+        # (2, K, …): a frame takes column ki of each (one call, contiguous result)
         nxt = np.roll(np.arange(self.rq.shape[0]), -1)
-        # flat as (2K, …): a frame gathers rows ki and K + ki, contiguous for its math
-        self.squad_ends = tuple(np.ascontiguousarray(a.reshape(-1, *a.shape[2:])) for a in
-                                orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt]))
+        self.squad_ends = orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt])
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
 
     def _path_tables(self) -> tuple[I64, I64, F64, F64]:
@@ -261,6 +280,14 @@ class Engine:
         w = (u - self.pp.breaks[g]) * self.pp.inv_h[g]
         d = self.pp.deriv_rows(g, w)
         return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+
+    def _s_in_segments(self, oi: I64, gseg: I64, u: F64) -> F64:
+        """s at clamped u of objects oi whose global segments gseg are known (one object:
+        its single table is one plain binary search, cheaper than any split)."""
+        if self.n == 1:
+            return self.arc.s(oi, u)
+        rows = self._seg_panel_row[gseg] + self._seg_panels.search(gseg, u, "right") - 1
+        return self.arc.s_in_rows(oi, rows, u)
 
     def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
         """Local segment, global segment and local w of clamped parameters u of objects oi."""
@@ -342,8 +369,12 @@ class Engine:
         span = self.span[oi]
         x = sel("_ib", ib, lambda: f,
                 lambda: clip((tw - self.t0[oi]) / span, 0.0, 1.0))
-        ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
-        g, dg = self.eases.apply(ids, x)
+        if self._ease_groups is not None:
+            g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O))
+            g, dg = g2.reshape(-1), dg2.reshape(-1)
+        else:
+            ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
+            g, dg = self.eases.apply(ids, x)
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
@@ -365,15 +396,17 @@ class Engine:
             s, u = y, self.arc.u(oi, y)
         elif self._arc == "none":
             u = clip(y, self.u0[oi], self.u1[oi])
-            s = self.arc.s(oi, u)
         else:
             ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
             u = y.copy()
             s = y.copy()
             u[ac] = self.arc.u(oi[ac], y[ac])
             u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
-            s[nc] = self.arc.s(oi[nc], u[nc])
         _, gseg, w = self.locate(oi, u)
+        if self._arc == "none":
+            s = self._s_in_segments(oi, gseg, u)
+        elif self._arc == "some":
+            s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
         p = self.pp.value_at(gseg, w)
         d = self.pp.deriv_at(gseg, w)
         speed = self._select("_arc", arc, lambda: np.abs(dydt),
@@ -428,9 +461,7 @@ class Engine:
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
         h = np.where(self.rot_eased[oi] & ~np.isnan(g), g, f)
-        rows = np.concatenate([ki, ki + self.rq.shape[0]])
-        m = ki.shape[0]
-        start, end, theta, inv = (a[rows].reshape(2, m, *a.shape[1:]) for a in self.squad_ends)
+        start, end, theta, inv = (a.take(ki, axis=1) for a in self.squad_ends)
         q = orient.squad_at(start, end, theta, inv, h)
         if self.rot_curves.any:
             c = np.flatnonzero(self.rot_curves.has[oi])
