@@ -20,6 +20,7 @@ PAIRS = [
     ("text.vert", "text.frag"),
     ("dots.vert", "sprite.frag"),
     ("resolve.vert", "resolve.frag"),
+    ("resolve.vert", "resolve_ms.frag"),
     ("node_mesh.vert", "node_mesh.frag"),
 ]
 
