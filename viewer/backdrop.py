@@ -1,5 +1,6 @@
 """The frame's static picture, drawn once per view: grid, axes, the polygon's edges, the
-curves, the strided frame dots and the tick marks, on the background.
+curves, the strided frame dots, the tick marks, control points and keys, on the
+background.
 
 What it shows depends only on the scene, the view (camera and frame size) and a few
 options, all named in the key the renderer gives `valid`; a frame whose key differs
