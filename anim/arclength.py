@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from anim.errors import ArcLengthError
-from anim.panels import W01, X01, PanelFits, PanelTable, fit_panels
+from anim.panels import W01, X01, PanelTable, checked_lengths, fit_panels
 from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
@@ -111,6 +111,10 @@ class ArcLength:
         self.tolerance = float(tolerance)
         self._version: int | None = None
         self.rebuilds = 0  # how many tables were built (tests and the HUD can watch it)
+        self._u_nodes: F64 = np.zeros(2)
+        self._s_nodes: F64 = np.zeros(2)
+        self._panels: PanelTable | None = None  # gauss: the fitted panels, on first lookup
+        self._fit_args: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self._fresh()
 
     # ------------------------------------------------------------------ building
@@ -137,7 +141,7 @@ class ArcLength:
         u0, u1 = (float(x) for x in self._curve.domain)
         if not (math.isfinite(u0) and math.isfinite(u1) and u1 > u0):
             raise ArcLengthError(f"curve domain must be finite with u1 > u0, got ({u0}, {u1})")
-        b = np.unique(np.clip(np.concatenate([[u0, u1], b]), u0, u1))
+        b = _distinct(np.clip(np.concatenate([[u0, u1], b]), u0, u1))
         return b
 
     def _speed(self, u: F64) -> F64:
@@ -175,7 +179,7 @@ class ArcLength:
         """Adaptive panels: accept [a, e] when one rule on it matches the rule on its halves."""
         b = self._breaks()
         width = float(b[-1] - b[0])
-        nodes = b if self.samples is None else np.unique(
+        nodes = b if self.samples is None else _distinct(
             np.concatenate([b, np.linspace(b[0], b[-1], self.samples + 1)]))
         a, e = nodes[:-1], nodes[1:]
         min_width = 1e-13 * width
@@ -210,11 +214,23 @@ class ArcLength:
         lens = np.concatenate(done_ds)
         order = np.argsort(aa, kind="stable")
         u = np.concatenate([aa[order], b[-1:]])
-        fits = fit_panels(self._panel_speed, u, lens[order], tol_s, min_width, still_speed)
-        self._set_table(fits.u, fits.s)
-        self._fits: PanelFits | None = fits
-        self._panels = PanelTable([fits])
+        u, lens = checked_lengths(self._panel_speed, u, lens[order], tol_s, min_width,
+                                  still_speed)
+        self._set_table(u, np.concatenate([[0.0], np.cumsum(lens)]))
+        self._fit_args = (tol_s, min_width, still_speed)
         self._tol_abs = _NEWTON_SHARPEN * tol_s
+
+    def _fitted(self) -> PanelTable:
+        """The panels with their fits, built on the first lookup (a length alone needs
+        none); s at every node and L are the same before and after."""
+        if self._panels is None:
+            tol_s, min_width, still_speed = self._fit_args
+            table = fit_panels(self._panel_speed, self._u_nodes, self._s_nodes, tol_s,
+                               min_width, still_speed)
+            self._u_nodes, self._s_nodes = table.u_start, table.s_start
+            self._last = self._u_nodes.size - 2
+            self._panels = table
+        return self._panels
 
     def _set_table(self, u: F64, s: F64) -> None:
         """Store the table's nodes (u, s) and its length."""
@@ -224,7 +240,7 @@ class ArcLength:
         ds = np.diff(s)
         self._inv_ds = np.where(ds > 0.0, 1.0 / np.where(ds > 0.0, ds, 1.0), 0.0)
         self._last = u.size - 2  # index of the last panel
-        self._fits = None
+        self._panels = None
 
     # ------------------------------------------------------------------ public API
 
@@ -238,15 +254,17 @@ class ArcLength:
     def table(self) -> tuple[F64, F64]:
         """(u nodes, s nodes) of the current table (copies; for plots and benchmarks)."""
         self._fresh()
+        if not self._linear:
+            self._fitted()
         return self._u_nodes.copy(), self._s_nodes.copy()
 
     @property
-    def panels(self) -> tuple[PanelFits, float]:
+    def panels(self) -> tuple[PanelTable, float]:
         """(fitted panels, Newton's |s| tolerance): what ArcLengthStack stacks (gauss only)."""
         self._fresh()
-        if self._fits is None:
+        if self._linear:
             raise ArcLengthError("a forward-differencing table has no fitted panels")
-        return self._fits, self._tol_abs
+        return self._fitted(), self._tol_abs
 
     @overload
     def s(self, u: float) -> float: ...
@@ -261,8 +279,9 @@ class ArcLength:
         if self._linear:
             out = np.interp(flat, self._u_nodes, self._s_nodes)
         else:
-            j = np.searchsorted(self._u_nodes, flat, side="right") - 1  # u1: the sentinel
-            out = self._panels.s(self._panel_speed, j, flat)
+            table = self._fitted()
+            j = np.searchsorted(table.u_start, flat, side="right") - 1  # u1: the sentinel
+            out = table.s(self._panel_speed, j, flat)
         return float(out[0]) if scalar else out.reshape(uu.shape)
 
     @overload
@@ -275,15 +294,16 @@ class ArcLength:
         scalar = isinstance(s, float | int) and not isinstance(s, bool)
         ss = _as_values(s, "arc length s")
         flat = np.clip(ss.reshape(-1), 0.0, self._length)
-        j = np.maximum(np.searchsorted(self._s_nodes, flat, side="left") - 1, 0)
-        if self._linear:  # the seed's lookup: binary search + linear interpolation
+        if not self._linear:
+            table = self._fitted()
+            j = np.maximum(np.searchsorted(table.s_start, flat, side="left") - 1, 0)
+            out = table.u(self._panel_speed, j, flat, np.full(flat.shape, self._tol_abs))
+        else:  # the seed's lookup: binary search + linear interpolation
+            j = np.maximum(np.searchsorted(self._s_nodes, flat, side="left") - 1, 0)
             j = np.minimum(j, self._last)
             s0 = self._s_nodes[j]
             t = np.minimum((flat - s0) * self._inv_ds[j], 1.0)
             out = self._u_nodes[j] + t * (self._u_nodes[j + 1] - self._u_nodes[j])
-        else:
-            tol = np.full(flat.shape, self._tol_abs)
-            out = self._panels.u(self._panel_speed, j, flat, tol)
         return float(out[0]) if scalar else out.reshape(ss.shape)
 
     def speed(self, u: ArrayLike) -> F64:
@@ -348,13 +368,13 @@ class ArcLengthStack:
             raise ArcLengthError("ArcLengthStack stacks gauss tables only")
         parts = [t.panels for t in tables]
         fits = [p[0] for p in parts]
-        self._table = PanelTable(fits)
-        self._u = RaggedTable([f.u for f in fits])  # panel starts in u, then u1 (sentinel)
-        self._s = RaggedTable([f.s for f in fits])  # panel starts in s, then L (sentinel)
+        self._table = PanelTable.stack(fits)
+        self._u = RaggedTable([f.u_start for f in fits])  # panel starts in u, then u1
+        self._s = RaggedTable([f.s_start for f in fits])  # panel starts in s, then L
         self._tol = np.array([p[1] for p in parts])
-        self.length = np.array([float(f.s[-1]) for f in fits])
-        self.u0 = np.array([float(f.u[0]) for f in fits])
-        self.u1 = np.array([float(f.u[-1]) for f in fits])
+        self.length = np.array([f.length for f in fits])
+        self.u0 = np.array([float(f.u_start[0]) for f in fits])
+        self.u1 = np.array([float(f.u_start[-1]) for f in fits])
         self._owner = np.repeat(np.arange(len(parts), dtype=np.intp), self._u.n)
         self._speed3 = speed
 
@@ -394,6 +414,13 @@ class ArcLengthStack:
 
 
 # ---------------------------------------------------------------------- helpers
+
+
+def _distinct(x: F64) -> F64:
+    """The sorted distinct values of x (np.unique's first call imports numpy.ma: ~10–20 ms
+    of a first frame)."""
+    v = np.sort(x)
+    return v[np.concatenate([[True], v[1:] > v[:-1]])]
 
 
 def _as_values(x: ArrayLike, what: str) -> F64:

@@ -10,18 +10,20 @@ s(u) = s_a + ∫_{u_a}^u |P'| is smooth, and so is its inverse where |P'| stays 
     s(u) ≈ Σ_k c_k x^k,   x = (u − u_a)/(u_e − u_a),
     u(s) ≈ Σ_k d_k t^k,   t = (s − s_a)/(s_e − s_a),
 
-(Newton's divided differences, then the power form). The reference values come from a
-second, independent quadrature: the integral of the Chebyshev interpolant of |P'| at
-_SAMPLES points of the panel. It must reproduce the panel's 8-point length to the panel's
-share of the tolerance — the adaptive rule's error estimate can be fooled by cancellation,
-and this catches it — and both fits must match it to ARC_FIT_SHARE of the tolerance at the
-FIT_DEGREE points between the nodes. A panel that fails is halved, its halves measured
-afresh (the error of a degree-9 interpolant falls by about 2¹⁰ per halving, the 8-point
-rule's by 2¹⁷) and refitted; panels that still fail after _FIT_ROUNDS halvings are marked
-inexact, and only their samples fall back to the quadrature and Newton. The fits are
-checked in s (|δu|·|P'| for u(s)), so at a cusp, where u(s) has a square-root singularity,
-positions stay exact. A lookup is one search and one Horner pass (`horner_rows`), bit for
-bit the same whichever other samples are evaluated with it.
+(Newton's divided differences, then the power form). It is done in two passes. At build,
+`checked_lengths` measures every panel a second, independent way — the integral of the
+Chebyshev interpolant of |P'| at _SAMPLES points of the panel — and halves and remeasures
+panels where that disputes the 8-point length by more than the panel's share of the
+tolerance (the adaptive rule's error estimate can be fooled by cancellation): this fixes s
+and L. On the first lookup, `fit_panels` fits both polynomials, checks them against the
+Chebyshev reference (tilted onto the panel's ends) at the FIT_DEGREE points between the
+nodes to ARC_FIT_SHARE of the tolerance, and halves panels that miss (the error of a
+degree-9 interpolant falls by about 2¹⁰ per halving) without moving any existing node's s;
+panels that still miss after _FIT_ROUNDS halvings are marked inexact, and only their samples
+fall back to the quadrature and Newton. The fits are checked in s (|δu|·|P'| for u(s)), so
+at a cusp, where u(s) has a square-root singularity, positions stay exact. A lookup is one
+search and one Horner pass (`horner_rows`), bit for bit the same whichever other samples are
+evaluated with it. A length alone (`ArcLength.length`) needs only the first pass.
 
 References: L. N. Trefethen, *Approximation Theory and Approximation Practice*, SIAM 2013
 (ch. 2–8: interpolation in Chebyshev points, its convergence for smooth functions); the
@@ -32,7 +34,6 @@ grid.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,8 +46,8 @@ B = NDArray[np.bool_]
 # |P'| at parameters u (k, M) of the panels `rows` (M,): the one thing a table asks of a curve.
 SpeedFn = Callable[[I64, F64], F64]
 
-__all__ = ["FIT_DEGREE", "PanelFits", "PanelTable", "fit_panels", "horner_rows", "invert_lengths",
-           "partial_lengths"]
+__all__ = ["FIT_DEGREE", "PanelTable", "checked_lengths", "fit_panels", "horner_rows",
+           "invert_lengths", "partial_lengths"]
 
 GL_ORDER = 8  # Gauss-Legendre points per panel
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GL_ORDER)
@@ -137,26 +138,27 @@ def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
 # ---------------------------------------------------------------------- fits
 
 
-_GATHER_MAX = 256  # up to this many samples gather whole rows (fewer calls), then columns
+_GATHER_MAX = 256  # up to this many samples gather their rows at once, then by column
 
 
-def horner_rows(coef: F64, cols: F64, j: I64, x: F64) -> F64:
-    """Σ_k coef[j, k] x^k per sample (Horner, elementwise: no reduction whose order could
-    depend on the number of samples). `cols` is coef's transpose, contiguous: many samples
-    take each column (cache-friendly), few gather their rows at once; same arithmetic."""
-    if j.shape[0] == 1:  # one sample: the same steps on numpy scalars (same rounding)
-        row = coef[j[0]]
+def horner_rows(cols: F64, j: I64, x: F64) -> F64:
+    """Σ_k cols[k, j] x^k per sample, for a table of coefficient columns (K, P) (Horner,
+    elementwise: no reduction whose order could depend on the number of samples). Many
+    samples take each column (cache-friendly), a few take all their columns at once, one
+    runs on numpy scalars: the same steps, so the same rounding, in every case."""
+    if j.shape[0] == 1:
+        row = cols[:, j[0]]
         acc = row[FIT_DEGREE]
         x0 = x[0]
         for k in range(FIT_DEGREE - 1, -1, -1):
             acc = acc * x0 + row[k]
         return np.array([acc])
     if j.shape[0] <= _GATHER_MAX:
-        c = coef[j]
-        r = c[:, FIT_DEGREE].copy()
+        c = cols.take(j, axis=1)
+        r = c[FIT_DEGREE].copy()
         for k in range(FIT_DEGREE - 1, -1, -1):
             r *= x
-            r += c[:, k]
+            r += c[k]
         return r
     r = cols[FIT_DEGREE].take(j)
     for k in range(FIT_DEGREE - 1, -1, -1):
@@ -172,22 +174,6 @@ def _horner_cols(coef: F64, x: F64) -> F64:
         r *= x
         r += coef[k]
     return r
-
-
-@dataclass(frozen=True)
-class PanelFits:
-    """A table's panels (ends u, s: (P + 1,)) with both fits per panel, absolute: s(u) is
-    Σ s_coef[j, k] x^k and u(s) is Σ u_coef[j, k] t^k (c₀ = the panel's start). `exact`
-    marks panels whose fits passed their check; `tol` is the check's bound in s."""
-
-    u: F64
-    s: F64
-    s_coef: F64  # (P, FIT_DEGREE + 1)
-    u_coef: F64
-    inv_du: F64  # (P,) 1/Δu, 0 for empty panels
-    inv_ds: F64  # (P,) 1/Δs, 0 for flat panels
-    exact: B
-    tol: float
 
 
 def _interpolate(t: F64, y: F64) -> F64:
@@ -213,19 +199,15 @@ def _inverse(x: F64, where: B) -> F64:
 
 
 def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
-               tol_per_u: float, still_speed: float) -> tuple[F64, F64, B]:
+               still_speed: float) -> tuple[F64, F64, B]:
     """Fit both polynomials on panels [a, e] of lengths ds; (s_coef, u_coef) as
-    (P, K) fractions of the panel's Δs and Δu, and which panels passed the check.
+    (K, P) fractions of the panel's Δs and Δu, and which panels passed the check.
 
     The reference s inside a panel is the integral of the Chebyshev interpolant of |P'|
-    at _SAMPLES points (spectrally accurate where |P'| is smooth); it must reproduce the
-    table's own Δs (the 8-point rule on the panel's halves) to the panel's share of the
-    table's tolerance (tol_per_u · Δu, the rule the table was built by), so two independent
-    quadratures agree before either fit is trusted. The fits are then checked against the
-    reference tilted linearly onto the table's ends (that difference is the table's own,
-    accepted, error). A panel that (all but)
-    stands still — Δs at most still_speed · Δu, rounding noise — gets the straight line from
-    (u_a, s_a) to (u_e, s_e) both ways."""
+    at _SAMPLES points (spectrally accurate where |P'| is smooth), tilted linearly onto the
+    table's ends (that difference is the table's own error, which `checked_lengths` has
+    bounded). A panel that (all but) stands still — Δs at most still_speed · Δu, rounding
+    noise — gets the straight line from (u_a, s_a) to (u_e, s_e) both ways."""
     p = a.shape[0]
     du = e - a
     sp = speed(np.zeros(p, dtype=np.intp), a[None, :] + du[None, :] * _SAMPLE_X[:, None])
@@ -254,84 +236,155 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
     line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
     s_frac = np.where(still, line, s_frac)
     u_frac = np.where(still, line, u_frac)
-    agree = np.abs(tilt) <= 2.0 * tol_per_u * du + tol
-    ok: B = still | (spread & agree & (s_err <= tol) & (u_err <= tol))
-    return s_frac.T, u_frac.T, ok
+    ok: B = still | (spread & (s_err <= tol) & (u_err <= tol))
+    return s_frac, u_frac, ok
 
 
-def fit_panels(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: float,
-               still_speed: float) -> PanelFits:
-    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (its 8-point
-    `lengths`), halving panels whose fits miss ARC_FIT_SHARE · tol_s — or whose length the
-    independent Chebyshev quadrature disputes — until they pass, are narrower than
-    `min_width`, or _FIT_ROUNDS halvings are spent (then they are marked inexact). A halved
-    panel's two lengths are measured afresh (8 points each), so the table's s, summed from
-    the final panels, is corrected where the adaptive rule's error estimate was fooled.
-    Panels slower than `still_speed` on average stand still (straight-line fits)."""
+_CHUNK = 8192  # panels fitted per pass (bounded temporaries: ~30 rows of this many floats)
+
+
+def _reference_lengths(speed: SpeedFn, a: F64, e: F64) -> F64:
+    """Panel lengths by the Chebyshev quadrature (the second, independent rule)."""
+    du = e - a
+    out = np.empty(a.size)
+    for i in range(0, a.size, _CHUNK):
+        z = slice(i, i + _CHUNK)
+        sp = speed(np.zeros(du[z].size, dtype=np.intp),
+                   a[None, z] + du[None, z] * _SAMPLE_X[:, None])
+        out[z] = (_INTEGRATE[-1] @ sp) * du[z]
+    return out
+
+
+def checked_lengths(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: float,
+                    still_speed: float) -> tuple[F64, F64]:
+    """Panel ends and lengths where the 8-point lengths agree with the Chebyshev quadrature
+    to the panel's share of the tolerance: a panel they dispute (the adaptive rule's error
+    estimate fooled by cancellation) is halved and its halves measured afresh, until they
+    agree or _FIT_ROUNDS halvings are spent. This fixes s and L; the fits come later."""
     tol = ARC_FIT_SHARE * tol_s
     tol_per_u = tol_s / float(u[-1] - u[0])  # the table's rule: a panel's share is ∝ Δu
     a, e, ds = u[:-1], u[1:], lengths
-    parts: list[tuple[F64, ...]] = []
-    zero = np.zeros(0, dtype=np.intp)
+    keep_a: list[F64] = []
+    keep_ds: list[F64] = []
     for r in range(_FIT_ROUNDS + 1):
-        sf, uf, ok = _fit_round(speed, a, e, ds, tol, tol_per_u, still_speed)
-        keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
-        parts.append((a[keep], ds[keep], sf[keep], uf[keep], ok[keep].astype(np.float64)))
-        bad = ~keep
-        if not bad.any():
+        du = e - a
+        ok = (np.abs(_reference_lengths(speed, a, e) - ds) <= 2.0 * tol_per_u * du + tol)
+        ok |= (ds <= still_speed * du) | (du <= 2.0 * min_width) | (r == _FIT_ROUNDS)
+        keep_a.append(a[ok])
+        keep_ds.append(ds[ok])
+        if ok.all():
             break
-        a, e = a[bad], e[bad]
+        a, e = a[~ok], e[~ok]
         m = 0.5 * (a + e)
         a, e = np.concatenate([a, m]), np.concatenate([m, e])
-        if zero.size != a.size:
-            zero = np.zeros(a.size, dtype=np.intp)
-        ds = np.maximum(partial_lengths(speed, zero, a, e)[0], 0.0)
-    pa, pds, psf, puf, pok = (np.concatenate([q[i] for q in parts]) for i in range(5))
-    order = np.argsort(pa, kind="stable")
-    uu = np.concatenate([pa[order], u[-1:]])
-    ds = pds[order]
-    ss = np.concatenate([[0.0], np.cumsum(ds)])
-    du = np.diff(uu)
-    s_coef = psf[order] * ds[:, None]
-    s_coef[:, 0] = ss[:-1]
-    u_coef = puf[order] * du[:, None]
-    u_coef[:, 0] = uu[:-1]
-    return PanelFits(uu, ss, np.ascontiguousarray(s_coef), np.ascontiguousarray(u_coef),
-                     _inverse(du, du > 0.0), _inverse(ds, ds > 0.0), pok[order] > 0.5, tol)
+        ds = np.maximum(partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, e)[0], 0.0)
+    if len(keep_a) == 1:
+        return u, lengths
+    aa = np.concatenate(keep_a)
+    order = np.argsort(aa, kind="stable")
+    return np.concatenate([aa[order], u[-1:]]), np.concatenate(keep_ds)[order]
+
+
+def _fit_chunked(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
+                 still_speed: float) -> tuple[F64, F64, B]:
+    """`_fit_round` over panels in chunks of _CHUNK."""
+    if a.size <= _CHUNK:
+        return _fit_round(speed, a, e, ds, tol, still_speed)
+    parts = [_fit_round(speed, a[i : i + _CHUNK], e[i : i + _CHUNK], ds[i : i + _CHUNK], tol,
+                        still_speed) for i in range(0, a.size, _CHUNK)]
+    return (np.concatenate([q[0] for q in parts], axis=1),
+            np.concatenate([q[1] for q in parts], axis=1), np.concatenate([q[2] for q in parts]))
+
+
+def fit_panels(speed: SpeedFn, u: F64, s: F64, tol_s: float, min_width: float,
+               still_speed: float) -> PanelTable:
+    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (u, s), halving panels
+    whose fits miss ARC_FIT_SHARE · tol_s — its lengths passed `checked_lengths` first —
+    until they pass, are narrower than `min_width`, or _FIT_ROUNDS halvings are spent (then
+    they are marked inexact). A halved panel keeps its ends: s at the new middle node is the
+    start's plus the 8-point rule on the left half, so s at every existing node, and L, stay
+    exactly as given. Panels slower than `still_speed` on average stand still
+    (straight-line fits)."""
+    tol = ARC_FIT_SHARE * tol_s
+    a, e, sa, se = u[:-1], u[1:], s[:-1], s[1:]
+    parts: list[tuple[F64, F64, F64, F64, B]] = []
+    for r in range(_FIT_ROUNDS + 1):
+        sf, uf, ok = _fit_chunked(speed, a, e, se - sa, tol, still_speed)
+        keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
+        if keep.all():
+            parts.append((a, sa, sf, uf, ok))
+            break
+        parts.append((a[keep], sa[keep], sf[:, keep], uf[:, keep], ok[keep]))
+        a, e, sa, se = a[~keep], e[~keep], sa[~keep], se[~keep]
+        m = 0.5 * (a + e)
+        sm = sa + partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, m)[0]
+        sm = np.minimum(np.maximum(sm, sa), se)  # rounding never breaks s's order
+        a, e = np.concatenate([a, m]), np.concatenate([m, e])
+        sa, se = np.concatenate([sa, sm]), np.concatenate([sm, se])
+    if len(parts) == 1:  # every panel passed at once: already in order
+        pa, psa, psf, puf, pok = parts[0]
+    else:
+        pa = np.concatenate([q[0] for q in parts])
+        order = np.argsort(pa, kind="stable")
+        pa = pa[order]
+        psa = np.concatenate([q[1] for q in parts])[order]
+        psf = np.concatenate([q[2] for q in parts], axis=1).take(order, axis=1)
+        puf = np.concatenate([q[3] for q in parts], axis=1).take(order, axis=1)
+        pok = np.concatenate([q[4] for q in parts])[order]
+    return PanelTable(np.append(pa, u[-1]), np.append(psa, s[-1]), psf, puf, pok)
 
 
 class PanelTable:
-    """Fitted panels of one or more tables side by side, each table followed by a sentinel
-    row at its end (s(u₁) = L and u(L) = u₁ exactly). Callers find the rows (a search over
-    `u_start` with side='right' for s(u), over `s_start` with side='left' for u(s): the
-    first u reaching s); the lookups are the same for one curve and for many objects."""
+    """Fitted panels of one table, or of several side by side (`stack`), each table followed
+    by a sentinel row at its end (s(u₁) = L and u(L) = u₁ exactly). Coefficients are kept
+    absolute, by column (K, rows): s(u) = Σ s_cols[k, j] x^k, u(s) = Σ u_cols[k, j] t^k.
+    Callers find the rows (a search over `u_start` with side='right' for s(u), over `s_start`
+    with side='left' for u(s): the first u reaching s); the lookups are the same for one
+    curve and for many objects."""
 
-    def __init__(self, fits: list[PanelFits]) -> None:
-        def cat(rows: list[F64]) -> F64:
-            return np.concatenate(rows)
-
-        self.u_start = cat([f.u for f in fits])
-        self.u_end = cat([np.concatenate([f.u[1:], f.u[-1:]]) for f in fits])
-        self.s_start = cat([f.s for f in fits])
-        s_end = cat([np.concatenate([f.s[1:], f.s[-1:]]) for f in fits])
+    def __init__(self, u: F64, s: F64, s_frac: F64, u_frac: F64, exact: B) -> None:
+        """One table from its panel ends u, s (P + 1,) and fits as fractions (K, P)."""
+        du, ds = np.diff(u), np.diff(s)
+        p = du.size
+        self.s_cols = np.zeros((FIT_DEGREE + 1, p + 1))
+        np.multiply(s_frac, ds, out=self.s_cols[:, :p])
+        self.s_cols[0] = s  # c₀: the panel's start (the sentinel's: L)
+        self.u_cols = np.zeros((FIT_DEGREE + 1, p + 1))
+        np.multiply(u_frac, du, out=self.u_cols[:, :p])
+        self.u_cols[0] = u
+        self.u_start, self.s_start = u, s
+        self.u_end = np.append(u[1:], u[-1])
+        s_end = np.append(s[1:], s[-1])
         # where u(s) snaps to the panel's end: s at its end, never on a flat panel (there
         # the first u reaching s is the start)
-        self.s_snap = np.where(s_end > self.s_start, s_end, np.inf)
-        pad = np.zeros(FIT_DEGREE)
-        self.s_coef = np.concatenate([np.vstack([f.s_coef, [f.s[-1], *pad]]) for f in fits])
-        self.u_coef = np.concatenate([np.vstack([f.u_coef, [f.u[-1], *pad]]) for f in fits])
-        self.s_cols = np.ascontiguousarray(self.s_coef.T)
-        self.u_cols = np.ascontiguousarray(self.u_coef.T)
-        self.inv_du = cat([np.append(f.inv_du, 0.0) for f in fits])
-        self.inv_ds = cat([np.append(f.inv_ds, 0.0) for f in fits])
-        self.exact: B = np.concatenate([np.append(f.exact, True) for f in fits]).astype(bool)
-        self.rows = np.array([f.u.size for f in fits], dtype=np.intp)  # per table, sentinel incl.
+        self.s_snap = np.where(s_end > s, s_end, np.inf)
+        self.inv_du = np.append(_inverse(du, du > 0.0), 0.0)
+        self.inv_ds = np.append(_inverse(ds, ds > 0.0), 0.0)
+        self.exact: B = np.append(exact, True).astype(bool)
         self.any_inexact = not bool(self.exact.all())
+
+    @property
+    def length(self) -> float:
+        """L: s at the table's end (the last table's, for a stack)."""
+        return float(self.s_start[-1])
+
+    @classmethod
+    def stack(cls, tables: list[PanelTable]) -> PanelTable:
+        """Several tables' rows one after another (one table: itself, no copy)."""
+        if len(tables) == 1:
+            return tables[0]
+        out = cls.__new__(cls)
+        for name in ("u_start", "s_start", "u_end", "s_snap", "inv_du", "inv_ds", "exact"):
+            setattr(out, name, np.concatenate([getattr(t, name) for t in tables]))
+        out.s_cols = np.hstack([t.s_cols for t in tables])
+        out.u_cols = np.hstack([t.u_cols for t in tables])
+        out.any_inexact = any(t.any_inexact for t in tables)
+        return out
 
     def s(self, speed: SpeedFn, rows: I64, u: F64) -> F64:
         """s at u inside panels `rows` (the panel's fit; the quadrature where it is inexact)."""
         x = (u - self.u_start[rows]) * self.inv_du[rows]
-        out = horner_rows(self.s_coef, self.s_cols, rows, x)
+        out = horner_rows(self.s_cols, rows, x)
         if self.any_inexact:
             bad = np.flatnonzero(~self.exact[rows])
             if bad.size:
@@ -344,7 +397,7 @@ class PanelTable:
         """u at s inside panels `rows` (the fit; Newton from it where the fit is inexact,
         to |s(u) − s| <= tol per sample)."""
         t = np.minimum((s - self.s_start[rows]) * self.inv_ds[rows], 1.0)
-        out = horner_rows(self.u_coef, self.u_cols, rows, t)
+        out = horner_rows(self.u_cols, rows, t)
         out = np.where(s >= self.s_snap[rows], self.u_end[rows], out)
         if self.any_inexact:
             bad = np.flatnonzero(~self.exact[rows])
