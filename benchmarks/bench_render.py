@@ -10,7 +10,10 @@ the wall time to capture the lecture's frames to MP4 (H.264 veryfast, crf 20) th
 the real pipeline, and its real-time ratio (60 s of animation / capture time; the goal
 is ≥ 3×, i.e. ≤ 20 s for 1800 frames). A second table gives each layer's cost: the
 draw time with only that layer on minus the draw time with every layer off (which is
-the frame's fixed cost: clear, evaluation, state), per scene.
+the frame's fixed cost: clear, evaluation, state), per scene. The static layers (grid,
+axes, polygon, curve, ticks, strided dots, keys) are drawn once per view into the
+renderer's backdrop, so with a fixed camera their rows are ~0 (noise can make them
+negative); what they cost per frame is the backdrop's copy, inside "none".
 
 CPU time (all threads) per frame is printed too: it does not depend on other load on the
 machine, while wall time does (the 1-minute load average is shown for that reason).
