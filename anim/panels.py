@@ -221,16 +221,19 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
     s_chk = ref[inner:]
     moving = ds > 0.0
     inv_ds = _inverse(ds, moving)
-    nodes = np.broadcast_to(_NODES[:, None], sv.shape)
-    s_frac: F64 = _interpolate(nodes, sv) * inv_ds  # s − s_a = Δs · Σ c_k x^k
-    s_err = np.abs(_horner_cols(s_frac, np.broadcast_to(_CHECKS[:, None], (FIT_DEGREE, p)))
-                   * ds - s_chk).max(axis=0)
     t = sv * inv_ds  # the nodes' s fractions, increasing from 0 to 1 where s moves
     spread = moving & (np.diff(t, axis=0).min(axis=0) > _MIN_NODE_GAP)
     tt = np.where(spread, t, _NODES[:, None])  # a panel without a u(s) fit: any nodes
-    u_frac = np.where(spread, _interpolate(tt, nodes), 0.0)
-    u_fit = _horner_cols(u_frac, np.clip(s_chk * inv_ds, 0.0, 1.0))
-    u_err = (np.abs(u_fit - _CHECKS[:, None]) * du * np.abs(sp_chk)).max(axis=0)
+    # both fits in one pass, columns side by side (s of x | u of t): the same steps per column
+    nodes = np.broadcast_to(_NODES[:, None], sv.shape)
+    both = _interpolate(np.hstack([nodes, tt]), np.hstack([sv, nodes]))
+    s_frac: F64 = both[:, :p] * inv_ds  # s − s_a = Δs · Σ c_k x^k
+    u_frac: F64 = np.where(spread, both[:, p:], 0.0)
+    at = np.hstack([np.broadcast_to(_CHECKS[:, None], (FIT_DEGREE, p)),
+                    np.clip(s_chk * inv_ds, 0.0, 1.0)])
+    fit = _horner_cols(np.hstack([s_frac, u_frac]), at)
+    s_err = np.abs(fit[:, :p] * ds - s_chk).max(axis=0)
+    u_err = (np.abs(fit[:, p:] - _CHECKS[:, None]) * du * np.abs(sp_chk)).max(axis=0)
     still = ds <= still_speed * du
     line = np.zeros((FIT_DEGREE + 1, p))
     line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
