@@ -358,6 +358,7 @@ class PanelTable:
         self.u_start, self.s_start = u, s
         self.u_end = np.append(u[1:], u[-1])
         s_end = np.append(s[1:], s[-1])
+        self.s_end = s_end
         # where u(s) snaps to the panel's end: s at its end, never on a flat panel (there
         # the first u reaching s is the start)
         self.s_snap = np.where(s_end > s, s_end, np.inf)
@@ -377,7 +378,8 @@ class PanelTable:
         if len(tables) == 1:
             return tables[0]
         out = cls.__new__(cls)
-        for name in ("u_start", "s_start", "u_end", "s_snap", "inv_du", "inv_ds", "exact"):
+        for name in ("u_start", "s_start", "u_end", "s_end", "s_snap", "inv_du", "inv_ds",
+                     "exact"):
             setattr(out, name, np.concatenate([getattr(t, name) for t in tables]))
         out.s_cols = np.hstack([t.s_cols for t in tables])
         out.u_cols = np.hstack([t.u_cols for t in tables])
@@ -387,21 +389,23 @@ class PanelTable:
     def s(self, speed: SpeedFn, rows: I64, u: F64) -> F64:
         """s at u inside panels `rows` (the panel's fit; the quadrature where it is inexact)."""
         x = (u - self.u_start[rows]) * self.inv_du[rows]
-        out = horner_rows(self.s_cols, rows, x)
+        # never past the panel's end (a fit's rounding must not break s's order there)
+        out = np.minimum(horner_rows(self.s_cols, rows, x), self.s_end[rows])
         if self.any_inexact:
             bad = np.flatnonzero(~self.exact[rows])
             if bad.size:
                 r = rows[bad]
-                out[bad] = self.s_start[r] + partial_lengths(speed, r, self.u_start[r],
-                                                             u[bad])[0]
+                part = partial_lengths(speed, r, self.u_start[r], u[bad])[0]
+                out[bad] = np.minimum(self.s_start[r] + part, self.s_end[r])
         return out
 
     def u(self, speed: SpeedFn, rows: I64, s: F64, tol: F64) -> F64:
         """u at s inside panels `rows` (the fit; Newton from it where the fit is inexact,
         to |s(u) − s| <= tol per sample)."""
         t = np.minimum((s - self.s_start[rows]) * self.inv_ds[rows], 1.0)
-        out = horner_rows(self.u_cols, rows, t)
-        out = np.where(s >= self.s_snap[rows], self.u_end[rows], out)
+        end = self.u_end[rows]
+        out = np.minimum(horner_rows(self.u_cols, rows, t), end)  # u's order kept, as s's
+        out = np.where(s >= self.s_snap[rows], end, out)
         if self.any_inexact:
             bad = np.flatnonzero(~self.exact[rows])
             if bad.size:

@@ -527,3 +527,21 @@ def test_horner_paths_round_alike() -> None:
     few = horner_rows(cols, j[:200], x[:200])
     one = np.concatenate([horner_rows(cols, j[i : i + 1], x[i : i + 1]) for i in range(400)])
     assert np.array_equal(many, one) and np.array_equal(many[:200], few)
+
+
+def test_s_and_u_keep_their_order_at_panel_ends() -> None:
+    """A fit's rounding at x → 1 must not carry s past the next panel's start (found by the
+    random profile: s(u₁·(1 − ε)) was L + 2e-16 > s(u₁) = L on this Hermite curve)."""
+    k = 0.33774668
+    keys = np.array([[0, k, k], [k, k, k], [k, k, k], [0, k, k], [k, k, k], [k, k, k]])
+    c = _curve("hermite", keys)
+    a = ArcLength(c)
+    u0, u1 = c.domain
+    un, sn = a.table
+    near = np.sort(np.concatenate([un, np.nextafter(un, u0), np.nextafter(un, u1),
+                                   u0 + (u1 - u0) * np.linspace(0, 1, 2001)]))
+    near = np.clip(near, u0, u1)
+    assert np.all(np.diff(a.s(near)) >= 0)
+    s = np.sort(np.concatenate([sn, np.nextafter(sn, 0.0), np.linspace(0, a.length, 2001)]))
+    s = np.clip(s, 0.0, a.length)
+    assert np.all(np.diff(a.u(s)) >= 0)
