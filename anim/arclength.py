@@ -10,7 +10,7 @@ Two methods:
   halves to its share of the tolerance (1e-10 of L), and the halves are kept. A smooth
   segment needs one or two panels, so the table is O(keys) in memory and build time.
   Each panel then carries polynomial fits of s(u) and of u(s), checked against the
-  quadrature to 1 % of the tolerance (anim.panels: panels are halved until they pass), so
+  quadrature to 1 % of the tolerance (anim.panels: panels are cut until they pass), so
   a lookup is one binary search and one Horner pass either way. Panels whose fits never
   pass fall back to the 8-point rule on [panel start, u] for s(u) and to safeguarded Newton
   steps on it (a bracket is kept, so it never leaves the panel) for u(s).

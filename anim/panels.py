@@ -17,9 +17,10 @@ panels where that disputes the 8-point length by more than the panel's share of 
 tolerance (the adaptive rule's error estimate can be fooled by cancellation): this fixes s
 and L. On the first lookup, `fit_panels` fits both polynomials, checks them against the
 Chebyshev reference (tilted onto the panel's ends) at the FIT_DEGREE points between the
-nodes to ARC_FIT_SHARE of the tolerance, and halves panels that miss (the error of a
-degree-9 interpolant falls by about 2¹⁰ per halving) without moving any existing node's s;
-panels that still miss after _FIT_ROUNDS halvings are marked inexact, and only their samples
+nodes to ARC_FIT_SHARE of the tolerance, and cuts panels that miss into as many pieces as
+the miss predicts (a degree-9 interpolant's error falls as h¹⁰) without moving any existing
+node's s;
+panels that still miss after _FIT_ROUNDS rounds are marked inexact, and only their samples
 fall back to the quadrature and Newton. The fits are checked in s (|δu|·|P'| for u(s)), so
 at a cusp, where u(s) has a square-root singularity, positions stay exact. A lookup is one
 search and one Horner pass (`horner_rows`), bit for bit the same whichever other samples are
@@ -58,7 +59,8 @@ _NEWTON_MAX = 60  # safeguarded steps; bisection alone halves the bracket each t
 FIT_DEGREE = 9
 _NODES = 0.5 - 0.5 * np.cos(np.pi * np.arange(FIT_DEGREE + 1) / FIT_DEGREE)  # 0 … 1
 _CHECKS = 0.5 - 0.5 * np.cos(np.pi * (np.arange(FIT_DEGREE) + 0.5) / FIT_DEGREE)
-_FIT_ROUNDS = 8  # halvings of a panel whose fits miss (2⁻⁸ of its width at most)
+_FIT_ROUNDS = 8  # rounds of cutting a panel whose fits miss
+_MAX_PIECES = 8  # a missing panel is cut into at most this many pieces per round
 _MIN_NODE_GAP = 1e-9  # t nodes closer than this (|P'| ~ 0 in the panel): no u(s) fit
 _SAMPLES = 24  # |P'| samples per panel (Chebyshev points of the first kind: no panel end)
 
@@ -199,9 +201,10 @@ def _inverse(x: F64, where: B) -> F64:
 
 
 def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
-               still_speed: float) -> tuple[F64, F64, B]:
+               still_speed: float) -> tuple[F64, F64, F64]:
     """Fit both polynomials on panels [a, e] of lengths ds; (s_coef, u_coef) as
-    (K, P) fractions of the panel's Δs and Δu, and which panels passed the check.
+    (K, P) fractions of the panel's Δs and Δu, and by how much each panel missed its check
+    (error / tol: ≤ 1 passes; inf where no u(s) fit exists).
 
     The reference s inside a panel is the integral of the Chebyshev interpolant of |P'|
     at _SAMPLES points (spectrally accurate where |P'| is smooth), tilted linearly onto the
@@ -239,8 +242,8 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
     line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
     s_frac = np.where(still, line, s_frac)
     u_frac = np.where(still, line, u_frac)
-    ok: B = still | (spread & (s_err <= tol) & (u_err <= tol))
-    return s_frac, u_frac, ok
+    miss = np.where(spread, np.maximum(s_err, u_err) / max(tol, 1e-300), np.inf)
+    return s_frac, u_frac, np.where(still, 0.0, miss)
 
 
 _CHUNK = 8192  # panels fitted per pass (bounded temporaries: ~30 rows of this many floats)
@@ -289,7 +292,7 @@ def checked_lengths(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_widt
 
 
 def _fit_chunked(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
-                 still_speed: float) -> tuple[F64, F64, B]:
+                 still_speed: float) -> tuple[F64, F64, F64]:
     """`_fit_round` over panels in chunks of _CHUNK."""
     if a.size <= _CHUNK:
         return _fit_round(speed, a, e, ds, tol, still_speed)
@@ -299,31 +302,54 @@ def _fit_chunked(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
             np.concatenate([q[1] for q in parts], axis=1), np.concatenate([q[2] for q in parts]))
 
 
+def _pieces(miss: F64) -> I64:
+    """Pieces to cut a missing panel into: a degree-9 fit's error falls as h¹⁰, so
+    (miss)^(1/10) with a margin, 2 to _MAX_PIECES (2 where the miss is unknown: inf)."""
+    want = np.ceil(1.25 * np.minimum(miss, 1e30) ** (1.0 / (FIT_DEGREE + 1)))
+    return np.where(np.isfinite(miss), np.clip(want, 2, _MAX_PIECES), 2).astype(np.intp)
+
+
+def _split(speed: SpeedFn, a: F64, e: F64, sa: F64, se: F64,
+           k: I64) -> tuple[F64, F64, F64, F64]:
+    """Panels [a, e] cut into k equal pieces each; s at each new node is the panel's start
+    plus the 8-point rule up to it (bounded by the panel's ends, so s keeps its order and
+    every existing node its value)."""
+    owner = np.repeat(np.arange(a.size), k)
+    first = np.repeat(np.cumsum(k) - k, k)
+    frac = (np.arange(owner.size) - first) / k[owner]  # 0, 1/k, … per panel
+    starts = a[owner] + (e - a)[owner] * frac
+    s_at = sa[owner] + partial_lengths(speed, np.zeros(owner.size, dtype=np.intp),
+                                       a[owner], starts)[0]
+    s_at = np.minimum(np.maximum(s_at, sa[owner]), se[owner])
+    s_at[frac == 0.0] = sa[owner][frac == 0.0]
+    last = np.append(first[1:], owner.size) - 1 == np.arange(owner.size)  # each panel's last
+    ends = np.where(last, e[owner], np.append(starts[1:], 0.0))
+    s_end = np.where(last, se[owner], np.append(s_at[1:], 0.0))
+    return starts, ends, s_at, np.maximum(s_end, s_at)
+
+
 def fit_panels(speed: SpeedFn, u: F64, s: F64, tol_s: float, min_width: float,
                still_speed: float) -> PanelTable:
-    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (u, s), halving panels
+    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (u, s), cutting panels
     whose fits miss ARC_FIT_SHARE · tol_s — its lengths passed `checked_lengths` first —
-    until they pass, are narrower than `min_width`, or _FIT_ROUNDS halvings are spent (then
-    they are marked inexact). A halved panel keeps its ends: s at the new middle node is the
-    start's plus the 8-point rule on the left half, so s at every existing node, and L, stay
-    exactly as given. Panels slower than `still_speed` on average stand still
-    (straight-line fits)."""
+    into as many pieces as the miss predicts (`_pieces`) until they pass, are narrower than
+    `min_width`, or _FIT_ROUNDS rounds are spent (then they are marked inexact). A cut
+    panel keeps its ends: s at a new node is the start's plus the 8-point rule up to it, so
+    s at every existing node, and L, stay exactly as given. Panels slower than
+    `still_speed` on average stand still (straight-line fits)."""
     tol = ARC_FIT_SHARE * tol_s
     a, e, sa, se = u[:-1], u[1:], s[:-1], s[1:]
     parts: list[tuple[F64, F64, F64, F64, B]] = []
     for r in range(_FIT_ROUNDS + 1):
-        sf, uf, ok = _fit_chunked(speed, a, e, se - sa, tol, still_speed)
+        sf, uf, miss = _fit_chunked(speed, a, e, se - sa, tol, still_speed)
+        ok = miss <= 1.0
         keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
         if keep.all():
             parts.append((a, sa, sf, uf, ok))
             break
         parts.append((a[keep], sa[keep], sf[:, keep], uf[:, keep], ok[keep]))
-        a, e, sa, se = a[~keep], e[~keep], sa[~keep], se[~keep]
-        m = 0.5 * (a + e)
-        sm = sa + partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, m)[0]
-        sm = np.minimum(np.maximum(sm, sa), se)  # rounding never breaks s's order
-        a, e = np.concatenate([a, m]), np.concatenate([m, e])
-        sa, se = np.concatenate([sa, sm]), np.concatenate([sm, se])
+        a, e, sa, se = _split(speed, a[~keep], e[~keep], sa[~keep], se[~keep],
+                              _pieces(miss[~keep]))
     if len(parts) == 1:  # every panel passed at once: already in order
         pa, psa, psf, puf, pok = parts[0]
     else:

@@ -545,3 +545,20 @@ def test_s_and_u_keep_their_order_at_panel_ends() -> None:
     s = np.sort(np.concatenate([sn, np.nextafter(sn, 0.0), np.linspace(0, a.length, 2001)]))
     s = np.clip(s, 0.0, a.length)
     assert np.all(np.diff(a.u(s)) >= 0)
+
+
+def test_cutting_a_panel_keeps_its_ends_and_the_order_of_s() -> None:
+    """A panel whose fits miss is cut into as many pieces as its miss predicts (a degree-9
+    fit's error falls as h¹⁰); the pieces tile it, s rises through them, and the panel's
+    own end values stay exactly as they were."""
+    from anim.panels import _pieces, _split
+
+    assert _pieces(np.array([0.5, 2.0, 1e6, 1e30, np.inf])).tolist() == [2, 2, 5, 8, 2]
+    c = make_curve("catmull-rom", KEYS)
+    un, sn = ArcLength(c).table
+    k = np.array([2, 3, 5])
+    a, e, sa, se = _split(lambda rows, x: np.linalg.norm(c.derivative(x.reshape(-1)), axis=-1)
+                          .reshape(x.shape), un[:3], un[1:4], sn[:3], sn[1:4], k)
+    assert a.size == k.sum() and np.array_equal(e[:-1], a[1:]) and e[-1] == un[3]
+    assert np.all(e > a) and np.all(se >= sa) and np.array_equal(se[:-1], sa[1:])
+    assert sa[0] == sn[0] and sa[2] == sn[1] and sa[5] == sn[2] and se[-1] == sn[3]
