@@ -19,10 +19,10 @@ and L. On the first lookup, `fit_panels` fits both polynomials, checks them agai
 Chebyshev reference (tilted onto the panel's ends) at the FIT_DEGREE points between the
 nodes to ARC_FIT_SHARE of the tolerance, and cuts panels that miss into as many pieces as
 the miss predicts (a degree-9 interpolant's error falls as h¹⁰) without moving any existing
-node's s;
-panels that still miss after _FIT_ROUNDS rounds are marked inexact, and only their samples
-fall back to the quadrature and Newton. The fits are checked in s (|δu|·|P'| for u(s)), so
-at a cusp, where u(s) has a square-root singularity, positions stay exact. A lookup is one
+node's s; panels that still miss after _FIT_ROUNDS rounds are marked inexact, and only
+their samples fall back to the quadrature and Newton. The fits are checked in s
+(|δu|·|P'| for u(s)), so at a cusp, where u(s) has a square-root singularity, positions
+stay exact. A lookup is one
 search and one Horner pass (`horner_rows`), bit for bit the same whichever other samples are
 evaluated with it. A length alone (`ArcLength.length`) needs only the first pass.
 
