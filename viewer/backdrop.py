@@ -16,7 +16,8 @@ import moderngl
 
 
 class Backdrop:
-    """A colour texture of the frame's size and the key of the picture it holds."""
+    """A colour texture of the frame's size and the key of the picture it holds (the
+    frame's static picture; the s(t) inset's kept layer is one too)."""
 
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
@@ -39,13 +40,20 @@ class Backdrop:
         """Whether the picture held is the one for `key`."""
         return self.fbo is not None and self.key == key
 
-    def begin(self, key: tuple[object, ...], background: tuple[float, float, float]) -> None:
+    @property
+    def texture(self) -> moderngl.Texture:
+        """The picture as a texture (to lay it over a frame)."""
+        assert self._texture is not None
+        return self._texture
+
+    def begin(self, key: tuple[object, ...], background: tuple[float, float, float],
+              alpha: float = 1.0) -> None:
         """Bind the picture's framebuffer, cleared to the background, to draw `key`'s."""
         assert self.fbo is not None
         self.fbo.scissor = None  # type: ignore[assignment]  # moderngl accepts None
         self.fbo.use()
         self.ctx.viewport = (0, 0, *self.size)
-        self.fbo.clear(*background, 1.0)
+        self.fbo.clear(*background, alpha)
         self.key = key
         self.draws += 1
 

@@ -124,9 +124,7 @@ class OffscreenRenderer:
             # attachment here would make that blit resolve depth too (several ms).
             self._color = self.ctx.renderbuffer(self.size, components=4)
             self.fbo = self.ctx.framebuffer(color_attachments=[self._color])
-            width, height = self.size
-            self._readback = np.empty((height, width, 3), np.uint8)
-            self._readback_rgba: NDArray[np.uint8] | None = None  # at the first RGBA read
+            self._readbacks: dict[int, NDArray[np.uint8]] = {}  # per channel count, kept
             self.renderer = Renderer(self.ctx, scene, self.size, samples=wanted)
             self.samples: int = self.renderer.samples
         except BaseException:
@@ -145,13 +143,7 @@ class OffscreenRenderer:
 
     def read_into(self, out: NDArray[np.uint8]) -> None:
         """Copy the framebuffer into ``out`` ((H, W, 3) uint8), top row first."""
-        if out.shape != self._readback.shape or out.dtype != np.uint8:
-            raise CaptureError(
-                f"frame buffer must be {self._readback.shape} uint8, got {out.shape} {out.dtype}"
-            )
-        with self.ctx:
-            self.fbo.read_into(self._readback, components=3, alignment=1)
-        np.copyto(out, self._readback[::-1])
+        self._read(out, 3)
 
     def render_into(self, n: int, out: NDArray[np.uint8]) -> None:
         """Render frame ``n`` (t = n / fps) into the caller's buffer ``out``."""
@@ -162,16 +154,21 @@ class OffscreenRenderer:
         """Copy the framebuffer into ``out`` ((H, W, 4) uint8 RGBA, alpha opaque), top row
         first. Reading all four channels is a plain copy in Mesa (RGB alone is converted
         pixel by pixel, ten times slower): video capture reads this way."""
+        self._read(out, 4)
+
+    def _read(self, out: NDArray[np.uint8], components: int) -> None:
+        """GL's bottom-up rows of `components` channels into ``out``, top row first, through
+        one kept buffer per channel count."""
         width, height = self.size
-        if out.shape != (height, width, 4) or out.dtype != np.uint8:
-            raise CaptureError(
-                f"frame buffer must be {(height, width, 4)} uint8, got {out.shape} {out.dtype}"
-            )
-        if self._readback_rgba is None:
-            self._readback_rgba = np.empty((height, width, 4), np.uint8)
+        shape = (height, width, components)
+        if out.shape != shape or out.dtype != np.uint8:
+            raise CaptureError(f"frame buffer must be {shape} uint8, got {out.shape} {out.dtype}")
+        buf = self._readbacks.get(components)
+        if buf is None:
+            buf = self._readbacks[components] = np.empty(shape, np.uint8)
         with self.ctx:
-            self.fbo.read_into(self._readback_rgba, components=4, alignment=1)
-        np.copyto(out, self._readback_rgba[::-1])
+            self.fbo.read_into(buf, components=components, alignment=1)
+        np.copyto(out, buf[::-1])
 
     def render_rgba_into(self, n: int, out: NDArray[np.uint8]) -> None:
         """Render frame ``n`` into ``out`` as RGBA ((H, W, 4) uint8, top row first)."""
@@ -181,7 +178,8 @@ class OffscreenRenderer:
     def render_time(self, t: float) -> NDArray[np.uint8]:
         """The image at time ``t`` as a new (H, W, 3) uint8 array, top row first."""
         self.draw_time(t)
-        out = np.empty_like(self._readback)
+        width, height = self.size
+        out = np.empty((height, width, 3), np.uint8)
         self.read_into(out)
         return out
 

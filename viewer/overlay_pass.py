@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from viewer import geometry as geo
 from viewer import hud, overlays
+from viewer.backdrop import Backdrop
 from viewer.batches import Batch, Lines, Scratch, Sprites, release_all
 from viewer.camera import gl_bytes
 from viewer.labels import LabelPlacer, Placement
@@ -92,9 +93,7 @@ class OverlayPass:
         self._ctx = ctx
         self._composite = get_program(ctx, "resolve.vert", "resolve.frag")
         self._composite_vao = ctx.vertex_array(self._composite, [])
-        self._inset_tex: moderngl.Texture | None = None
-        self._inset_fbo: moderngl.Framebuffer | None = None
-        self._inset_key: tuple[object, ...] | None = None
+        self._inset = Backdrop(ctx)  # the inset's panel, axes, curves and keys, kept
         self.inset_draws = 0  # times the inset's layer was drawn (for tests)
         self._caption_quads: tuple[tuple[object, ...], object, NDArray[np.float32]] | None = None
         self.placer = LabelPlacer()
@@ -103,7 +102,7 @@ class OverlayPass:
     def resize(self, size: tuple[int, int]) -> None:
         """Place the inset's panel for a frame size (its layer is made anew at the next
         frame that shows it)."""
-        self._release_inset()
+        self._inset.release()
         px, py, pw, ph = Layout(size).graph_panel_rect()
         # the sprite shader feathers rectangles by half a pixel: half extents to pixel edges
         panel = geo.sprite_instances(
@@ -119,16 +118,10 @@ class OverlayPass:
         if not (f.options.show_graph and graphs is not None):
             return
         key = (f.version, f.size)
-        if self._inset_key == key and self._inset_fbo is not None:
+        if self._inset.valid(key):
             return
-        if self._inset_fbo is None or self._inset_tex is None:
-            self._inset_tex = self._ctx.texture(f.size, 4)
-            self._inset_fbo = self._ctx.framebuffer([self._inset_tex])
-        fbo = self._inset_fbo
-        fbo.scissor = None  # type: ignore[assignment]  # moderngl accepts None
-        fbo.use()
-        self._ctx.viewport = (0, 0, *f.size)
-        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self._inset.resize(f.size)
+        self._inset.begin(key, (0.0, 0.0, 0.0), alpha=0.0)
         # straight-alpha blending onto transparent black stores premultiplied colour
         self._ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self._ctx.enable(moderngl.BLEND)
@@ -148,12 +141,10 @@ class OverlayPass:
         if graph_keys is not None:
             _u(self._sprite, "u_mvp").write(gl_bytes(unit))
             graph_keys.draw()
-        self._inset_key = key
         self.inset_draws += 1
 
     def _lay_inset(self, target: moderngl.Framebuffer, layout: Layout) -> None:
         """The inset's layer over the target, premultiplied "over", inside its panel."""
-        assert self._inset_tex is not None
         x, y, w, h = layout.graph_panel_rect()
         fw, fh = layout.size
         pad = INSET_PAD
@@ -163,7 +154,7 @@ class OverlayPass:
             return
         target.scissor = (x0, y0, x1 - x0, y1 - y0)
         self._ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-        self._inset_tex.use(0)
+        self._inset.texture.use(0)
         _u(self._composite, "u_layer").value = 0
         self._composite_vao.render(moderngl.TRIANGLES, vertices=3)
         target.scissor = None  # type: ignore[assignment]
@@ -298,13 +289,6 @@ class OverlayPass:
             _u(self._sprite, "u_mvp").write(gl_bytes(unit @ hud.rect_matrix((x, y, 1.0, 1.0))))
             self._cursor_dot.draw()
 
-    def _release_inset(self) -> None:
-        for obj in (self._inset_fbo, self._inset_tex):
-            if obj is not None:
-                obj.release()
-        self._inset_fbo = self._inset_tex = None
-        self._inset_key = None
-
     def release(self) -> None:
         pieces: list[Batch | None] = [self._axes, self._cursor, self._cursor_dot]
         release_all(pieces)
@@ -312,7 +296,7 @@ class OverlayPass:
         self._panel.release()
         self._panel_vbo.release()
         self.text.release()
-        self._release_inset()
+        self._inset.release()
         self._composite_vao.release()
 
 
