@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from anim.errors import ArcLengthError
 from anim.panels import W01, X01, PanelTable, checked_lengths, fit_panels
-from anim.ragged import RaggedTable
+from anim.ragged import RaggedTable, sorted_distinct
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
@@ -141,7 +141,7 @@ class ArcLength:
         u0, u1 = (float(x) for x in self._curve.domain)
         if not (math.isfinite(u0) and math.isfinite(u1) and u1 > u0):
             raise ArcLengthError(f"curve domain must be finite with u1 > u0, got ({u0}, {u1})")
-        b = _distinct(np.clip(np.concatenate([[u0, u1], b]), u0, u1))
+        b = sorted_distinct(np.clip(np.concatenate([[u0, u1], b]), u0, u1))[0]
         return b
 
     def _speed(self, u: F64) -> F64:
@@ -179,8 +179,8 @@ class ArcLength:
         """Adaptive panels: accept [a, e] when one rule on it matches the rule on its halves."""
         b = self._breaks()
         width = float(b[-1] - b[0])
-        nodes = b if self.samples is None else _distinct(
-            np.concatenate([b, np.linspace(b[0], b[-1], self.samples + 1)]))
+        nodes = b if self.samples is None else sorted_distinct(
+            np.concatenate([b, np.linspace(b[0], b[-1], self.samples + 1)]))[0]
         a, e = nodes[:-1], nodes[1:]
         min_width = 1e-13 * width
         done_a: list[F64] = []
@@ -403,8 +403,8 @@ class ArcLengthStack:
         rows = self._s.off[oi] + np.maximum(self._s.search(oi, sc, "left") - 1, 0)
         return self._table.u(self._speed, rows, sc, self._tol[oi])
 
-    def s_in_rows(self, oi: I64, rows: I64, u: F64) -> F64:
-        """s(u) of object oi where the caller found the panel rows (u inside its domain)."""
+    def s_in_rows(self, rows: I64, u: F64) -> F64:
+        """s(u) where the caller found the panel rows (u inside their objects' domains)."""
         return self._table.s(self._speed, rows, u)
 
     def panel_segment(self, breaks: RaggedTable) -> I64:
@@ -414,13 +414,6 @@ class ArcLengthStack:
 
 
 # ---------------------------------------------------------------------- helpers
-
-
-def _distinct(x: F64) -> F64:
-    """The sorted distinct values of x (np.unique's first call imports numpy.ma: ~10–20 ms
-    of a first frame)."""
-    v = np.sort(x)
-    return v[np.concatenate([[True], v[1:] > v[:-1]])]
 
 
 def _as_values(x: ArrayLike, what: str) -> F64:

@@ -164,10 +164,10 @@ class Engine:
         self.length = self.arc.length
         # Each segment's own panels (the last one's end sentinel included): s(u) of a sample
         # whose segment is known searches only those (short rows: a padded binary search).
-        order = np.argsort(self._panel_seg, kind="stable")  # already sorted; stable by row
-        cut = np.searchsorted(self._panel_seg[order], np.arange(self.pp.segments + 1))
+        # rows run object by object, segment by segment: _panel_seg is already sorted
+        cut = np.searchsorted(self._panel_seg, np.arange(self.pp.segments + 1))
         self._seg_panel_row = cut[:-1].astype(np.intp)
-        self._seg_panels = RaggedTable(np.split(self.arc.starts[order], cut[1:-1]))
+        self._seg_panels = RaggedTable(np.split(self.arc.starts, cut[1:-1]))
 
     def _build_timing(self, tracks: Sequence[EngineTrack]) -> None:
         self.keys = RaggedTable([t.timing_times for t in tracks])
@@ -287,7 +287,7 @@ class Engine:
         if self.n == 1:
             return self.arc.s(oi, u)
         rows = self._seg_panel_row[gseg] + self._seg_panels.search(gseg, u, "right") - 1
-        return self.arc.s_in_rows(oi, rows, u)
+        return self.arc.s_in_rows(rows, u)
 
     def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
         """Local segment, global segment and local w of clamped parameters u of objects oi."""

@@ -19,9 +19,18 @@ from numpy.typing import ArrayLike, NDArray
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
 
-__all__ = ["RaggedTable"]
+__all__ = ["RaggedTable", "sorted_distinct"]
 
 _PAD_MAX_WIDTH = 128  # rows up to 127 entries are searched in a padded copy
+
+
+def sorted_distinct(x: ArrayLike) -> tuple[F64, I64]:
+    """The sorted distinct values of x and how often each occurs: np.unique(x,
+    return_counts=True) without its first call's import of numpy.ma (~10–20 ms of a
+    first frame)."""
+    v = np.sort(np.asarray(x, dtype=np.float64).reshape(-1))
+    starts = np.flatnonzero(np.concatenate([[True], v[1:] > v[:-1]]))
+    return v[starts], np.diff(np.append(starts, v.size)).astype(np.intp)
 
 
 class RaggedTable:

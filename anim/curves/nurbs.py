@@ -18,6 +18,7 @@ from anim._validate import as_finite_array, as_positive_array
 from anim.curves.base import Built, ControlPolygon, Curve
 from anim.curves.piecewise import Piecewise
 from anim.errors import CurveError
+from anim.ragged import sorted_distinct
 
 __all__ = [
     "NurbsCurve",
@@ -85,11 +86,9 @@ def _max_interior_multiplicity(t: NDArray[np.float64], n: int, p: int) -> tuple[
     inner = inner[(inner > t[p]) & (inner < t[n])]
     if not inner.size:
         return float("nan"), 1
-    v = np.sort(inner)  # distinct values and counts (np.unique imports numpy.ma at first use)
-    starts = np.flatnonzero(np.concatenate([[True], v[1:] > v[:-1]]))
-    counts = np.diff(np.append(starts, v.size))
+    vals, counts = sorted_distinct(inner)
     j = int(np.argmax(counts))
-    return float(v[starts[j]]), int(counts[j])
+    return float(vals[j]), int(counts[j])
 
 
 def _basis_polynomials(
