@@ -23,6 +23,7 @@ from anim.errors import QuaternionError
 from anim.quaternion import slerp, squad_at, squad_controls, squad_ends, squad_eval
 
 F64 = NDArray[np.float64]
+I64 = NDArray[np.intp]
 
 __all__ = [
     "check_unit_quaternions",
@@ -196,7 +197,11 @@ def rmf_normals(points: F64, tangents: F64, up: F64, du: F64 | None = None) -> F
 
 def _rmf_chunk(points: F64, tangents: F64, up: F64, steps: F64, phi0: float
                ) -> tuple[F64, float]:
-    """rmf_normals on consecutive samples, the first at angle phi0; returns the last angle."""
+    """rmf_normals on consecutive samples, the first at angle phi0; returns the last angle.
+
+    Only the live steps are transported: a step whose end is fully pulled (w = 1) resets the
+    angle to 0 whatever came before, so far from vertical there is nothing to carry.
+    """
     g = points.shape[0]
     ref, sin_up = up_normal(tangents, up)
     along = np.flatnonzero(sin_up <= 1e-9)  # tangent parallel to up: any perpendicular
@@ -205,30 +210,44 @@ def _rmf_chunk(points: F64, tangents: F64, up: F64, steps: F64, phi0: float
     side = cross3(tangents, ref)
     if g < 2:
         return _unit(math.cos(phi0) * ref + math.sin(phi0) * side), phi0
-    v1 = points[1:] - points[:-1]
-    c1 = dot3(v1, v1)
-    rl = _reflect(ref[:-1], v1, c1)
-    tl = _reflect(tangents[:-1], v1, c1)
-    v2 = tangents[1:] - tl
-    rn = _reflect(rl, v2, dot3(v2, v2))
-    delta = np.arctan2(dot3(rn, side[1:]), dot3(rn, ref[1:])).tolist()
     keep_w = 1.0 - _pull_weight(sin_up)
     # Strang splitting: half the step's pull at its start, the transport, half at its end
     # (second order in the sampling); w = 1 still resets to up exactly (0 ** x = 0).
-    before = (keep_w[:-1] ** (0.5 * steps)).tolist()
-    keep = (keep_w[1:] ** (0.5 * steps)).tolist()
-    phi = [phi0] * g
-    x = phi0
+    keep_all = keep_w[1:] ** (0.5 * steps)
+    live = np.flatnonzero(keep_all != 0.0)
+    phi = np.zeros(g)
+    phi[0] = phi0
+    if live.size:
+        phi[live + 1] = _transport(points, tangents, ref, side, live,
+                                   keep_w[live] ** (0.5 * steps[live]), keep_all[live], phi)
+    return _unit(np.cos(phi)[:, None] * ref + np.sin(phi)[:, None] * side), float(phi[-1])
+
+
+def _transport(points: F64, tangents: F64, ref: F64, side: F64, live: I64, before: F64,
+               keep: F64, phi: F64) -> F64:
+    """Angles at the ends of the live steps i → i + 1 (ascending `live`): the reference's turn
+    δ_i by double reflection, then the scalar recurrence φ_{i+1} = keep_i · wrap(before_i ·
+    φ_i + δ_i), with φ_i = phi[i] where step i − 1 is not live (0 after a reset, or phi0)."""
+    nxt = live + 1
+    v1 = points[nxt] - points[live]
+    c1 = dot3(v1, v1)
+    rl = _reflect(ref[live], v1, c1)
+    tl = _reflect(tangents[live], v1, c1)
+    v2 = tangents[nxt] - tl
+    rn = _reflect(rl, v2, dot3(v2, v2))
+    delta = np.arctan2(dot3(rn, side[nxt]), dot3(rn, ref[nxt]))
+    # a step that follows a dead one starts from its stored angle: fold it into δ (and
+    # carry nothing), so the loop below has no branch
+    fresh = np.concatenate([[True], live[1:] != nxt[:-1]])
+    delta = np.where(fresh, delta + before * phi[live], delta)
+    carry = np.where(fresh, 0.0, before)
+    out = []
     pi, tau = math.pi, 2.0 * math.pi
-    for i in range(g - 1):
-        a = keep[i]
-        if a == 0.0:
-            x = 0.0
-        else:
-            x = a * ((before[i] * x + delta[i] + pi) % tau - pi)
-        phi[i + 1] = x
-    ph = np.array(phi)
-    return _unit(np.cos(ph)[:, None] * ref + np.sin(ph)[:, None] * side), x
+    x = 0.0
+    for k, b, d in zip(keep.tolist(), carry.tolist(), delta.tolist(), strict=True):
+        x = k * ((b * x + d + pi) % tau - pi)
+        out.append(x)
+    return np.array(out)
 
 
 def rmf_needs_detail(tangents: F64, up: F64) -> NDArray[np.bool_]:
@@ -237,8 +256,9 @@ def rmf_needs_detail(tangents: F64, up: F64) -> NDArray[np.bool_]:
     than RMF_COARSE_TURN radians (elsewhere the coarse table is exact or 4th-order)."""
     w = _pull_weight(up_normal(tangents, up)[1])
     partial = (w > 0.0) & (w < 1.0)
+    free = w < 1.0  # a fully pulled frame (w = 1 at both ends) is up itself: no transport
     turn = np.arccos(np.clip(dot3(tangents[1:], tangents[:-1]), -1.0, 1.0))
-    return partial[1:] | partial[:-1] | (turn > RMF_COARSE_TURN)
+    return partial[1:] | partial[:-1] | ((turn > RMF_COARSE_TURN) & (free[1:] | free[:-1]))
 
 
 def fill_tangents(d: F64) -> F64:
