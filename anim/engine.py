@@ -407,8 +407,7 @@ class Engine:
             s = self._s_in_segments(oi, gseg, u)
         elif self._arc == "some":
             s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
-        p = self.pp.value_at(gseg, w)
-        d = self.pp.deriv_at(gseg, w)
+        p, d = self.pp.value_deriv_at(gseg, w)
         speed = self._select("_arc", arc, lambda: np.abs(dydt),
                              lambda: np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
         if orientation:

@@ -213,3 +213,34 @@ def test_bezier_continuity_label_follows_the_handles(
     assert c.continuity == expected and expected in c.describe()
     if want != "C0":
         assert expected == want  # the strategy built what it meant to
+
+
+@given(key_sets(min_n=4), st.sampled_from(FAMILIES), st.integers(1, 300), st.data())
+def test_fused_value_and_derivative_equal_the_separate_kernels(
+    keys: np.ndarray, family: str, m: int, data: st.DataObject
+) -> None:
+    """value_deriv_at (one Horner pass over both tables) gives value_at and deriv_at bit for
+    bit, for plain and rational pieces, stacked or alone, few samples or many."""
+    from anim.curves.piecewise import Piecewise
+
+    options: dict[str, object] = {}
+    if family == "nurbs":
+        options["weights"] = data.draw(
+            arrays(np.float64, keys.shape[0], elements=st.floats(0.2, 5.0))
+        )
+    pp = make_curve(family, keys, **options).piecewise
+    if data.draw(st.booleans()):  # stacked with a cubic of another order / rationality
+        pp = Piecewise.stack([pp, make_curve("linear", keys).piecewise])
+    idx = data.draw(arrays(np.intp, m, elements=st.integers(0, pp.segments - 1)))
+    w = data.draw(arrays(np.float64, m, elements=st.floats(0.0, 1.0)))
+    p, d = pp.value_deriv_at(idx, w)
+    assert p.flags.c_contiguous and d.flags.c_contiguous
+    np.testing.assert_array_equal(p, pp.value_at(idx, w))
+    np.testing.assert_array_equal(d, pp.deriv_at(idx, w))
+    # and d is dP/du: a central difference of the fused values inside the segment
+    h = 1e-6
+    wi = np.clip(w, 0.1, 0.9)
+    fd = (pp.value_deriv_at(idx, wi + h)[0] - pp.value_deriv_at(idx, wi - h)[0]) / (
+        2 * h * pp.h[idx][:, None])
+    got = pp.value_deriv_at(idx, wi)[1]
+    np.testing.assert_allclose(got, fd, rtol=0, atol=1e-5 * scale(keys) * (1 + np.abs(got).max()))

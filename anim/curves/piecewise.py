@@ -58,6 +58,20 @@ class _Table:
         return self._rows
 
 
+def _kernel_tables(coef: NDArray[np.float64], dcoef: NDArray[np.float64], rational: bool
+                   ) -> tuple[_Table, _Table, _Table]:
+    """The value table, the derivative table (rational: stacked next to the value table,
+    since the quotient rule needs both) and the two side by side (value coordinates first,
+    the derivative padded with a leading zero power): one Horner pass gives P and dP/du."""
+    s, order, dh = coef.shape
+    pad = np.zeros((s, order - dcoef.shape[1], dh))
+    both = np.concatenate([coef, np.concatenate([pad, dcoef], axis=1)], axis=2)
+    if rational:
+        der = _Table(both)
+        return _Table(coef), der, der
+    return _Table(coef), _Table(dcoef), _Table(both)
+
+
 def _differentiate(coef: NDArray[np.float64], inv_h: NDArray[np.float64]) -> NDArray[np.float64]:
     """Table of d/du of a table in local w (highest power first): d/du = (1/h) d/dw."""
     s, order, dh = coef.shape
@@ -149,12 +163,7 @@ class Piecewise:
         self.d2coef = _differentiate(self.dcoef, self.inv_h)
         # Kernel tables: the value table, and for derivatives the derivative table (rational:
         # stacked next to the value table, since the quotient rule needs both).
-        self._val = _Table(coef)
-        if rational:
-            pad = np.concatenate([np.zeros((s, 1, dh)), self.dcoef], axis=1)
-            self._der = _Table(np.concatenate([coef, pad], axis=2))
-        else:
-            self._der = _Table(self.dcoef)
+        self._val, self._der, self._both = _kernel_tables(coef, self.dcoef, rational)
 
     # ---------------------------------------------------------------- lookup
     def locate(self, u: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
@@ -292,6 +301,23 @@ class Piecewise:
             self._kernel(tab, idx[a:b], w[a:b], finish, buf, out[a:b])
         return out
 
+    def value_deriv_at(self, idx: NDArray[np.intp], w: NDArray[np.float64]
+                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """`value_at` and `deriv_at` of the same samples in one gather and Horner pass over
+        the two tables side by side (the per-frame path; the same sums, so the same bits)."""
+        if idx.shape[0] > _GATHER_MAX:  # many samples: the chunked kernels
+            return self.value_at(idx, w), self.deriv_at(idx, w)
+        c = self._both.cols.take(idx, axis=2)  # (value + derivative coordinates, order, M)
+        blk = c[:, 0].copy()
+        for k in range(1, self.order):
+            blk *= w
+            blk += c[:, k]
+        d = self.dim
+        if self.rational:
+            return (np.ascontiguousarray(self._divide(blk[: d + 1]).T),
+                    np.ascontiguousarray(self._quotient(blk).T))
+        return np.ascontiguousarray(blk[:d].T), np.ascontiguousarray(blk[d:].T)
+
     def value_at(self, idx: NDArray[np.intp], w: NDArray[np.float64]) -> NDArray[np.float64]:
         """Points (M, D) at segments idx and local parameters w in [0, 1] (both 1-D)."""
         return self._run_at(self._val, idx, w, self._divide if self.rational else None)
@@ -349,12 +375,7 @@ class Piecewise:
         out.h = np.concatenate([p.h for p in pieces])
         out.inv_h = np.concatenate([p.inv_h for p in pieces])
         out.breaks = np.concatenate([p.breaks[:-1] for p in pieces] + [pieces[-1].breaks[-1:]])
-        out._val = _Table(out.coef)
-        if rational:
-            pad = np.concatenate([np.zeros((out.segments, 1, dh)), out.dcoef], axis=1)
-            out._der = _Table(np.concatenate([out.coef, pad], axis=2))
-        else:
-            out._der = _Table(out.dcoef)
+        out._val, out._der, out._both = _kernel_tables(out.coef, out.dcoef, rational)
         return out
 
     def _divide(self, blk: NDArray[np.float64]) -> NDArray[np.float64]:
