@@ -29,11 +29,11 @@ from anim.timing import (
     INTERVAL_TIMINGS,
     TIMING_MODES,
     EaseTable,
+    LoopTable,
     clip,
     hermite_interval,
     key_interval,
     loop_code,
-    wrap_time,
 )
 
 F64 = NDArray[np.float64]
@@ -109,6 +109,11 @@ def _presence(mask: NDArray[np.bool_]) -> str:
     return "all" if mask.all() else ("none" if not mask.any() else "some")
 
 
+def _same(a: NDArray[Any]) -> NDArray[Any]:
+    """A per-object table at the samples of one time (they are the objects, in order)."""
+    return a
+
+
 class _CurveChannels:
     """Rotation or scale curves of the objects that have one, stacked (key k at u = k)."""
 
@@ -181,6 +186,8 @@ class Engine:
         self.span1 = np.array([t.span[1] for t in tracks])
         self.rate = np.array([t.rate for t in tracks], dtype=np.float64)
         self.loop = np.array([loop_code(t.loop) for t in tracks], dtype=np.intp)
+        self._loops = LoopTable(self.span0, self.span1, self.rate, self.loop)
+        self._once = LoopTable(self.span0, self.span1, self.rate, np.zeros_like(self.loop))
         self.timing = np.array([TIMING_MODES.index(t.timing) for t in tracks], dtype=np.intp)
         self.interval_based = np.isin(self.timing, [TIMING_MODES.index(m)
                                                     for m in INTERVAL_TIMINGS])
@@ -189,7 +196,6 @@ class Engine:
         self.span = self.t1 - self.t0
         # Which kinds are present, known once: the frame path skips a select where every
         # object is of one kind (same values: np.where would pick the same ones).
-        self._loop_modes = frozenset(self.loop.tolist())
         self._ib = _presence(self.interval_based)
         self._arc = _presence(self.arc_based)
         self._any_cubic = bool(self.cubic.any())
@@ -234,6 +240,9 @@ class Engine:
         self.rkeys = self.keys if self.rot_shared else RaggedTable([t.rotation_times
                                                                      for t in tracks])
         self.rot_eased = np.array([t.rotation_eased for t in tracks], dtype=bool)
+        # keys-form rotations follow the eased fraction where the timing is interval-based
+        self._rot_use_g = self.rot_eased & self.interval_based
+        self._rot_g = _presence(self._rot_use_g)
         self.rot_curves = _CurveChannels([t.rotation_times for t in tracks],
                                          [t.rotation_curve for t in tracks],
                                          [t.rotation_step for t in tracks])
@@ -334,17 +343,6 @@ class Engine:
         """Object index of each of the T·O samples (time-major)."""
         return self._objects if T == 1 else np.tile(self._objects, T)
 
-    def _select(self, kind: str, mask: NDArray[np.bool_], yes: Callable[[], NDArray[Any]],
-                no: Callable[[], NDArray[Any]]) -> NDArray[Any]:
-        """np.where(mask, yes(), no()) for a per-sample `mask` of a kind whose presence
-        (`_ib`, `_arc`: 'all', 'none' or 'some') was fixed at build."""
-        have = getattr(self, kind)
-        if have == "all":
-            return yes()
-        if have == "none":
-            return no()
-        return np.where(mask, yes(), no())
-
     def evaluate(self, times: F64, orientation: bool = True, wrap: bool = True) -> EngineResult:
         """Evaluate clock times (T,) for every object → (T, O, …) arrays.
 
@@ -355,32 +353,25 @@ class Engine:
         """
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
-        if wrap:
-            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate, self.loop,
-                                  self._loop_modes)
-        else:
-            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate,
-                                  np.zeros_like(self.loop), frozenset((0,)))
+        tw2, dtw2 = (self._loops if wrap else self._once).wrap(t)
         oi = self._samples(T)
+        # per-object tables at each sample: at one time the samples are the objects, in order
+        at: Callable[[NDArray[Any]], NDArray[Any]] = _same if T == 1 else lambda a: a[oi]
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
-        ib = self.interval_based[oi] if self._ib == "some" else self.interval_based[:1]
-        sel = self._select
-        span = self.span[oi]
-        x = sel("_ib", ib, lambda: f,
-                lambda: clip((tw - self.t0[oi]) / span, 0.0, 1.0))
+        ib = None if self._ib != "some" else self.interval_based[oi]
+        x, ya, yb, H = self._timing_inputs(at, ib, tw, f, dt, ki)
         if self._ease_groups is not None:
             g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O))
             g, dg = g2.reshape(-1), dg2.reshape(-1)
         else:
-            ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
+            ids = (self.ease_int[ki] if ib is None and self._ib == "all" else
+                   at(self.ease_glob) if ib is None else
+                   np.where(ib, self.ease_int[ki], at(self.ease_glob)))
             g, dg = self.eases.apply(ids, x)
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
-        ya = sel("_ib", ib, lambda: self.key_y[ki], lambda: self.y0[oi])
-        yb = sel("_ib", ib, lambda: self.key_y[ki + 1], lambda: self.y1[oi])
-        H = sel("_ib", ib, lambda: dt, lambda: span)
         dy = yb - ya
         y = ya + dy * g
         dydt = dy * dg / H * dtw
@@ -391,32 +382,19 @@ class Engine:
                                         self.slopes[kc + 1], dt[cc], g[cc])
             y[cc] = val
             dydt[cc] = der * dg[cc] * dtw[cc]
-        arc = self.arc_based[oi]
-        if self._arc == "all":
-            s, u = y, self.arc.u(oi, y)
-        elif self._arc == "none":
-            u = clip(y, self.u0[oi], self.u1[oi])
-        else:
-            ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
-            u = y.copy()
-            s = y.copy()
-            u[ac] = self.arc.u(oi[ac], y[ac])
-            u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
-        _, gseg, w = self.locate(oi, u)
-        if self._arc == "none":
-            s = self._s_in_segments(oi, gseg, u)
-        elif self._arc == "some":
-            s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
+        u, s, gseg, w = self._path_parameters(oi, at, y)
         p, d = self.pp.value_deriv_at(gseg, w)
-        speed = self._select("_arc", arc, lambda: np.abs(dydt),
-                             lambda: np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
+        speed = np.abs(dydt)
+        if self._arc != "all":
+            along = np.sqrt(orient.dot3(d, d)) * speed
+            speed = along if self._arc == "none" else np.where(self.arc_based[oi], speed, along)
         if orientation:
-            gi = self._select("_ib", ib, lambda: g, lambda: np.full_like(g, np.nan))
-            q = self._orientation(oi, tw, gi, (f, ki), gseg, w, p, d)
+            q = self._orientation(oi, tw, (g, f, ki), ib, gseg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
             q[:, 3] = 1.0
-        sc = np.ones((T * O, 3))
+        sc = np.empty((T * O, 3))
+        sc.fill(1.0)
         if self.scales.any:
             c = np.flatnonzero(self.scales.has[oi])
             sc[c] = self.scales.value(oi[c], tw[c])
@@ -424,27 +402,70 @@ class Engine:
                             s.reshape(T, O), speed.reshape(T, O), k.reshape(T, O),
                             sc.reshape(T, O, 3))
 
-    def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], gseg: I64,
-                     w: F64, p: F64, d: F64) -> F64:
-        """Quaternions per sample; `g` is the path interval's eased fraction (NaN where the
-        timing is whole-track; an overshooting easing takes it outside [0, 1]), which
-        keys-form rotations follow; `path_iv` the path's key interval (fraction, flat key
-        index)."""
+    def _timing_inputs(self, at: Callable[[NDArray[Any]], NDArray[Any]],
+                       ib: NDArray[np.bool_] | None, tw: F64, f: F64, dt: F64, ki: I64
+                       ) -> tuple[F64, F64, F64, F64]:
+        """Per sample: the fraction x to ease, the ends ya, yb of the interpolated quantity
+        and the time H they span: the key interval's (interval timings) or the whole track's.
+        `ib` marks interval-timed samples when only some objects are (else None: the kind
+        present everywhere was fixed at build)."""
+        if self._ib == "all":
+            return f, self.key_y[ki], self.key_y[ki + 1], dt
+        span = at(self.span)
+        whole = clip((tw - at(self.t0)) / span, 0.0, 1.0)
+        if ib is None:
+            return whole, at(self.y0), at(self.y1), span
+        return (np.where(ib, f, whole), np.where(ib, self.key_y[ki], at(self.y0)),
+                np.where(ib, self.key_y[ki + 1], at(self.y1)), np.where(ib, dt, span))
+
+    def _path_parameters(self, oi: I64, at: Callable[[NDArray[Any]], NDArray[Any]], y: F64
+                         ) -> tuple[F64, F64, I64, F64]:
+        """u, s, global segment and local w of samples whose timing gave y (u or s)."""
+        if self._arc == "all":
+            u = self.arc.u(oi, y)
+            _, gseg, w = self.locate(oi, u)
+            return u, y, gseg, w
+        if self._arc == "none":
+            u = clip(y, at(self.u0), at(self.u1))
+            _, gseg, w = self.locate(oi, u)
+            return u, self._s_in_segments(oi, gseg, u), gseg, w
+        arc = self.arc_based[oi]
+        ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
+        u = y.copy()
+        s = y.copy()
+        u[ac] = self.arc.u(oi[ac], y[ac])
+        u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
+        _, gseg, w = self.locate(oi, u)
+        s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
+        return u, s, gseg, w
+
+    def _orientation(self, oi: I64, tw: F64, path_iv: tuple[F64, F64, I64],
+                     ib: NDArray[np.bool_] | None, gseg: I64, w: F64, p: F64, d: F64) -> F64:
+        """Quaternions per sample; `path_iv` is the path's key interval (eased fraction g,
+        plain fraction f, flat key index): keys-form rotations follow g where their object's
+        timing is interval-based (an overshooting easing takes it outside [0, 1]), f elsewhere;
+        `ib` marks the interval-timed samples (None when that kind is all or none)."""
+        g, f, ki = path_iv
+        if self._rot_g == "some":
+            use_g = self.rot_eased[oi] if ib is None else self.rot_eased[oi] & ib
+            h = np.where(use_g, g, f)
+        else:
+            h = g if self._rot_g == "all" else f
         if len(self.modes) == 1:  # every object orients one way: no split, no copy
-            return self._orient_mode(self.modes[0], oi, tw, g, path_iv, gseg, w, p, d)
+            return self._orient_mode(self.modes[0], oi, tw, (h, f, ki), gseg, w, p, d)
         q = np.empty((oi.shape[0], 4))
         om = self.orient[oi]
         for mode in self.modes:
             c = np.flatnonzero(om == mode)
-            q[c] = self._orient_mode(mode, oi[c], tw[c], g[c], (path_iv[0][c], path_iv[1][c]),
-                                     gseg[c], w[c], p[c], d[c])
+            q[c] = self._orient_mode(mode, oi[c], tw[c], (h[c], f[c], ki[c]), gseg[c], w[c],
+                                     p[c], d[c])
         return q
 
-    def _orient_mode(self, mode: int, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64],
+    def _orient_mode(self, mode: int, oi: I64, tw: F64, rot_iv: tuple[F64, F64, I64],
                      gseg: I64, w: F64, p: F64, d: F64) -> F64:
         """Quaternions of samples whose objects all orient by `mode`."""
         if mode == ORIENT_CODES["keys"]:
-            return self._key_rotations(oi, tw, g, path_iv[0], path_iv[1])
+            return self._key_rotations(oi, tw, *rot_iv)
         if mode == ORIENT_CODES["path"]:
             return self._path_orientation(oi, gseg, w, d)
         if mode == ORIENT_CODES["look-at"]:
@@ -454,12 +475,12 @@ class Engine:
             return orient.look_at_frame(fwd, self.up[oi])
         return np.tile([0.0, 0.0, 0.0, 1.0], (oi.shape[0], 1))
 
-    def _key_rotations(self, oi: I64, tw: F64, g: F64, f: F64, ki: I64) -> F64:
+    def _key_rotations(self, oi: I64, tw: F64, h: F64, f: F64, ki: I64) -> F64:
         """Rotation keys on their own times: slerp/squad (keys form: through the eased key
-        interval, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
+        interval `h`, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
-        h = np.where(self.rot_eased[oi] & ~np.isnan(g), g, f)
+            h = np.where(self._rot_use_g[oi], h, f)
         start, end, theta, inv = (a.take(ki, axis=1) for a in self.squad_ends)
         q = orient.squad_at(start, end, theta, inv, h)
         if self.rot_curves.any:

@@ -423,6 +423,9 @@ def squad_ends(q0: F64, q1: F64, a0: F64, a1: F64) -> tuple[F64, F64, F64, F64]:
     return (start, end, *slerp_arc(start, end))
 
 
+_MINUS_PLUS = np.array([-1.0, 1.0]).reshape(2, 1, 1)
+
+
 def squad_at(start: F64, end: F64, theta: F64, inv: F64, h: F64) -> F64:
     """squad at h (…) from `squad_ends`: the outer and inner slerp in one pass, then the
     slerp between them at 2h(1−h) (the inner results are unit up to rounding, so only the
@@ -431,7 +434,7 @@ def squad_at(start: F64, end: F64, theta: F64, inv: F64, h: F64) -> F64:
     inner = ((np.sin(theta - ht) * inv)[..., None] * start
              + (np.sin(ht) * inv)[..., None] * end)
     q, a = inner[0], inner[1]
-    d = np.stack([a - q, a + q])
+    d = a + _MINUS_PLUS * q  # [a − q, a + q] (a + (−1)·q is a − q exactly), no stack
     n = np.sqrt(_dot(d, d))
     arc = np.maximum(2.0 * np.arctan2(n[0], n[1]), 1e-300)  # as in slerp_arc
     inv_arc = 1.0 / np.sin(arc)  # weights → 1 − k and k as arc → 0 (no underflow)

@@ -53,37 +53,55 @@ def check_times(times: ArrayLike, what: str = "times") -> F64:
     return t
 
 
-def wrap_time(
-    t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_],
-    modes: frozenset[int] | None = None,
-) -> tuple[F64, F64]:
+def wrap_time(t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_]) -> tuple[F64, F64]:
     """Map clock times (T,) to each object's track time (T, O) and d(track time)/d(clock).
 
     Track time is `t · rate`; `once` holds the first/last pose outside [t0, t1], `loop` wraps
     with period t1 − t0, `ping-pong` runs forward then backward (period 2·(t1 − t0)).
-    `modes`, the loop codes present in `loop` (known when the objects are built), saves
-    testing for them on every call.
+    A caller mapping times every frame builds the `LoopTable` once instead.
     """
-    if modes is None:
-        modes = frozenset(np.asarray(loop).reshape(-1).tolist())
-    x = t[:, None] * rate
-    rel = x - t0
-    period = t1 - t0
-    parts: list[tuple[int, F64, F64]] = []  # (loop code, track time, its clock rate)
-    if 0 in modes:
-        parts.append((0, clip(x, t0, t1), np.where((x >= t0) & (x < t1), rate, 0.0)))
-    if 1 in modes:
-        parts.append((1, t0 + np.mod(rel, period), np.broadcast_to(rate, x.shape)))
-    if 2 in modes:
-        m = np.mod(rel, 2.0 * period)
-        back = m > period
-        parts.append((2, t0 + np.where(back, 2.0 * period - m, m),
-                      np.where(back, -rate, rate)))
-    _, tw, dtw = parts[0]
-    for code, tw_c, dtw_c in parts[1:]:  # mixed loop modes: pick per object
-        tw = np.where(loop == code, tw_c, tw)
-        dtw = np.where(loop == code, dtw_c, dtw)
-    return tw, dtw
+    return LoopTable(t0, t1, rate, loop).wrap(t)
+
+
+class LoopTable:
+    """The objects' periods, rates and loop modes, with what `wrap` needs of them computed
+    once (periods, the loop codes present, each code's objects): built per scene change,
+    applied per frame."""
+
+    def __init__(self, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_]) -> None:
+        self.t0 = np.asarray(t0, dtype=np.float64)
+        self.t1 = np.asarray(t1, dtype=np.float64)
+        self.rate = np.asarray(rate, dtype=np.float64)
+        code = np.asarray(loop)
+        self.period = self.t1 - self.t0
+        self.period2 = 2.0 * self.period
+        self.neg_rate = -self.rate
+        present = sorted(set(code.reshape(-1).tolist()))
+        self.first = present[0]
+        self.others = [(c, code == c) for c in present[1:]]  # mixed modes: picked per object
+
+    def wrap(self, t: F64) -> tuple[F64, F64]:
+        """Track time (T, O) and its clock rate at clock times (T,) (see `wrap_time`)."""
+        x = t[:, None] * self.rate
+        tw, dtw = self._mode(self.first, x)
+        for code, mask in self.others:
+            tw_c, dtw_c = self._mode(code, x)
+            tw = np.where(mask, tw_c, tw)
+            dtw = np.where(mask, dtw_c, dtw)
+        return tw, dtw
+
+    def _mode(self, code: int, x: F64) -> tuple[F64, F64]:
+        """Every object's track time and rate as if all had loop code `code`."""
+        if code == 0:  # held outside [t0, t1]: rate · (inside) is rate or +0, as np.where
+            return clip(x, self.t0, self.t1), self.rate * ((x >= self.t0) & (x < self.t1))
+        if code == 1:
+            dtw = np.empty_like(x)
+            dtw[...] = self.rate
+            return self.t0 + np.mod(x - self.t0, self.period), dtw
+        m = np.mod(x - self.t0, self.period2)
+        back = m > self.period
+        return (self.t0 + np.where(back, self.period2 - m, m),
+                np.where(back, self.neg_rate, self.rate))
 
 
 def key_interval(keys: RaggedTable, oi: NDArray[np.intp], tw: F64
