@@ -25,7 +25,7 @@ from anim.engine import Engine, EngineResult
 from anim.errors import AnimError, SceneError
 from anim.hierarchy import Hierarchy, local_matrices
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
-from anim.timing import check_times
+from anim.timing import check_time, check_times
 from anim.track import ObjectTrack
 
 F64 = NDArray[np.float64]
@@ -175,19 +175,20 @@ class Scene:
     def evaluate(self, t: float) -> ScenePoses:
         """Every object at clock time t: positions (O, 3), quaternions (O, 4), u, s, speed (O,),
         scale (O, 3); world space (parents applied) where objects have parents."""
-        p = self._poses(check_times(t, "t"), True)
-        mats = None if p.matrices is None else p.matrices[0]
-        assert p.scale is not None
-        return ScenePoses(self.names, p.positions[0], p.quaternions[0], p.u[0], p.s[0],
-                          p.speed[0], p.key_index[0], p.scale[0], mats)
+        r, pos, quat, sc, mats = self._world(check_time(t, "t"), True)
+        return ScenePoses(self.names, pos[0], quat[0], r.u[0], r.s[0], r.speed[0],
+                          r.key_index[0], sc[0], None if mats is None else mats[0])
 
     def evaluate_many(self, times: ArrayLike, *, wrap: bool = True) -> ScenePoses:
         """Every object at T times: (T, O, 3), (T, O, 4), (T, O) … (`wrap=False`: one pass
         as if every loop mode were once)."""
-        return self._poses(check_times(times), wrap)
+        r, pos, quat, sc, mats = self._world(check_times(times), wrap)
+        return ScenePoses(self.names, pos, quat, r.u, r.s, r.speed, r.key_index, sc, mats)
 
-    def _poses(self, t: F64, wrap: bool) -> ScenePoses:
-        """evaluate_many of checked times."""
+    def _world(self, t: F64, wrap: bool
+               ) -> tuple[EngineResult, F64, F64, F64, F64 | None]:
+        """The engine's result at checked times, and its positions, quaternions, scales and
+        (with parents) matrices in world space."""
         engine = self._current_engine()
         step = max(1, SAMPLES_PER_PASS // len(self.objects))  # bounded working memory
         try:
@@ -201,10 +202,9 @@ class Scene:
         except MemoryError:
             raise SceneError(f"{self.source}: {t.shape[0]} times × {len(self.objects)} objects "
                              "do not fit in memory; evaluate fewer times at once") from None
-        pos, quat, sc, mats = r.position, r.quaternion, r.scale, None
         if self.hierarchy.has_parents:
-            pos, quat, sc, mats = self.hierarchy.world(pos, quat, sc)
-        return ScenePoses(self.names, pos, quat, r.u, r.s, r.speed, r.key_index, sc, mats)
+            return r, *self.hierarchy.world(r.position, r.quaternion, r.scale)
+        return r, r.position, r.quaternion, r.scale, None
 
     def path_points(self, name: str, samples: int = 512) -> F64:
         """(M, 3) the object's path in world space, for drawing.

@@ -7,6 +7,7 @@ One track is simply the case O = 1, so a single track and a 100-object scene sha
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -51,6 +52,16 @@ def check_times(times: ArrayLike, what: str = "times") -> F64:
     if not np.isfinite(t).all():
         raise TrackError(f"{what} must be finite, found NaN or inf")
     return t
+
+
+def check_time(t: ArrayLike, what: str = "t") -> F64:
+    """`check_times` of one clock time, as shape (1,): a plain float (the per-frame call) is
+    checked without numpy's array machinery, anything else by `check_times`."""
+    if type(t) is float:
+        if not math.isfinite(t):
+            raise TrackError(f"{what} must be finite, found NaN or inf")
+        return np.array([t], dtype=np.float64)
+    return check_times(t, what)
 
 
 def wrap_time(t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_]) -> tuple[F64, F64]:

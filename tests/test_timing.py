@@ -13,6 +13,8 @@ from anim.errors import TrackError
 from anim.ragged import RaggedTable
 from anim.timing import (
     EaseTable,
+    LoopTable,
+    check_time,
     check_times,
     hermite_interval,
     key_interval,
@@ -163,3 +165,37 @@ def test_check_times_rejects_nan_and_matrices() -> None:
         check_times(np.zeros((2, 2)))
     with pytest.raises(TrackError, match="numbers"):
         check_times("soon")
+
+
+@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10, 10),
+                 st.just(np.float64(1.5)), st.just([0.25]), st.just("soon")))
+def test_check_time_is_check_times_of_one_value(t: object) -> None:
+    """The per-frame check of one time answers exactly as check_times: the same array (a
+    float64 copy of shape (1,)), or the same error message."""
+    try:
+        want = check_times(t, "t")
+    except TrackError as e:
+        with pytest.raises(TrackError) as got:
+            check_time(t, "t")
+        assert str(got.value) == str(e)
+        return
+    got_t = check_time(t, "t")
+    assert got_t.dtype == np.float64 and got_t.shape == (1,)
+    assert np.array_equal(got_t, want)
+
+
+@given(st.lists(st.tuples(st.floats(-5, 5), st.floats(0.1, 5), st.floats(0.25, 4),
+                          st.integers(0, 2)), min_size=1, max_size=6),
+       st.lists(st.floats(-50, 50), min_size=1, max_size=5))
+def test_loop_table_wraps_each_object_as_it_would_alone(
+        objs: list[tuple[float, float, float, int]], times: list[float]) -> None:
+    """A LoopTable over mixed loop modes maps every object's times exactly as a table of
+    that object alone (the mode picked per object changes no bit)."""
+    t0, width, rate, code = (np.array(c) for c in zip(*objs, strict=True))
+    t = np.array(times)
+    tw, dtw = LoopTable(t0, t0 + width, rate, code).wrap(t)
+    for o in range(len(objs)):
+        one = LoopTable(t0[o : o + 1], t0[o : o + 1] + width[o : o + 1], rate[o : o + 1],
+                        code[o : o + 1])
+        a, b = one.wrap(t)
+        assert np.array_equal(tw[:, o], a[:, 0]) and np.array_equal(dtw[:, o], b[:, 0])
