@@ -293,8 +293,8 @@ class Engine:
     def _s_in_segments(self, oi: I64, gseg: I64, u: F64) -> F64:
         """s at clamped u of objects oi whose global segments gseg are known (one object:
         its single table is one plain binary search, cheaper than any split)."""
-        if self.n == 1:
-            return self.arc.s(oi, u)
+        if self.n == 1:  # u is already clamped: the panel row is one search of the starts
+            return self.arc.s_in_rows(self.arc.starts.searchsorted(u, "right") - 1, u)
         rows = self._seg_panel_row[gseg] + self._seg_panels.search(gseg, u, "right") - 1
         return self.arc.s_in_rows(rows, u)
 

@@ -106,11 +106,12 @@ class RaggedTable:
         entries that are <= x ('right') or < x ('left'); exact, O(log W) per pair."""
         assert self._padded is not None
         flat, width = self._padded
-        pos = oi * width - 1  # index of the last entry known to be passed
+        base = oi * width - 1
+        pos = base.copy()  # index of the last entry known to be passed
         step = width >> 1
         while step:
             here = flat[pos + step]
             go = (here <= x) if side == "right" else (here < x)
             pos += go * step
             step >>= 1
-        return (pos - (oi * width - 1)).astype(np.intp)
+        return pos - base  # intp: oi is intp, and so is bool · int

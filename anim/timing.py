@@ -123,7 +123,7 @@ def key_interval(keys: RaggedTable, oi: NDArray[np.intp], tw: F64
     `keys` holds every object's key times (anim.ragged): one binary search for all pairs,
     O(log keys) each, whatever the number of objects or keys.
     """
-    k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2).astype(np.intp)
+    k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2)  # intp throughout
     ki = keys.off[oi] + k
     ta = keys.values[ki]
     dt = keys.values[ki + 1] - ta
