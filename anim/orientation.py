@@ -80,44 +80,51 @@ def _unit(v: F64) -> F64:
 
 def matrix_to_quat(m: F64) -> F64:
     """Rotation matrices (…, 3, 3) (column-vector convention) → unit quaternions (…, 4), w ≥ 0."""
-    return _quat_from_columns(m[..., :, 0], m[..., :, 1], m[..., :, 2])
+    m = np.asarray(m, dtype=np.float64)
+    return _quat_from_matrix(m.reshape(-1, 9)).reshape((*m.shape[:-2], 4))
 
 
 def frame_quat(forward: F64, normal: F64) -> F64:
     """Quaternion taking local +x to `forward` and local +y to `normal` (⊥ forward, unit).
 
     The rotation whose matrix has columns (forward, normal, forward × normal); this runs for
-    every path-following object every frame, so the matrix is never stacked.
+    every path-following object every frame, so the columns are written straight into one
+    (M, 3, 3) array.
     """
-    return _quat_from_columns(forward, normal, cross3(forward, normal))
+    shape = np.broadcast_shapes(forward.shape, normal.shape)
+    m = np.empty((*shape[:-1], 3, 3))
+    m[..., 0] = forward
+    m[..., 1] = normal
+    m[..., 2] = cross3(forward, normal)
+    return _quat_from_matrix(m.reshape(-1, 9)).reshape((*shape[:-1], 4))
 
 
-def _quat_from_columns(c0: F64, c1: F64, c2: F64) -> F64:
-    """Unit quaternions (…, 4), w ≥ 0, of the rotation matrices with columns c0, c1, c2 (…, 3).
+# Shepperd's K = 4·q·qᵀ, as 10 distinct entries: the diagonal (x, y, z, w), then the
+# off-diagonal xy, xz, yz, xw, yw, zw. Row-major matrix entries m_ij sit at 3i + j.
+_K_DIAG_SIGNS = np.array([[1.0, -1.0, -1.0, 1.0],  # times m00, m11, m22 (after 1 +)
+                          [-1.0, 1.0, -1.0, 1.0],
+                          [-1.0, -1.0, 1.0, 1.0]])
+_K_OFF_A = np.array([1, 2, 5, 7, 2, 3])  # m01 m02 m12 m21 m02 m10
+_K_OFF_B = np.array([3, 6, 7, 5, 6, 1])  # m10 m20 m21 m12 m20 m01
+_K_OFF_SIGNS = np.array([1.0, 1.0, 1.0, -1.0, -1.0, -1.0])  # a + (−1)·b is a − b exactly
+_K_ROWS = np.array([[0, 4, 5, 7], [4, 1, 6, 8], [5, 6, 2, 9], [7, 8, 9, 3]])  # row i of K
+
+
+def _quat_from_matrix(flat: F64) -> F64:
+    """Unit quaternions (M, 4), w ≥ 0, of rotation matrices given row-major as (M, 9).
 
     Shepperd's method: 4·q·qᵀ = K; take the row of K with the largest diagonal entry, so
-    the division is always by a number ≥ 1 (accurate for every rotation).
+    the division is always by a number ≥ 1 (accurate for every rotation). K's entries are
+    formed once each, as columns of one array, and the row is one gather.
     """
-    m00, m10, m20 = c0[..., 0], c0[..., 1], c0[..., 2]
-    m01, m11, m21 = c1[..., 0], c1[..., 1], c1[..., 2]
-    m02, m12, m22 = c2[..., 0], c2[..., 1], c2[..., 2]
-    k = np.empty((*np.broadcast_shapes(c0.shape, c1.shape, c2.shape)[:-1], 4, 4))
-    k[..., 0, 0] = 1 + m00 - m11 - m22
-    k[..., 1, 1] = 1 - m00 + m11 - m22
-    k[..., 2, 2] = 1 - m00 - m11 + m22
-    k[..., 3, 3] = 1 + m00 + m11 + m22
-    k[..., 0, 1] = k[..., 1, 0] = m01 + m10
-    k[..., 0, 2] = k[..., 2, 0] = m02 + m20
-    k[..., 1, 2] = k[..., 2, 1] = m12 + m21
-    k[..., 0, 3] = k[..., 3, 0] = m21 - m12
-    k[..., 1, 3] = k[..., 3, 1] = m02 - m20
-    k[..., 2, 3] = k[..., 3, 2] = m10 - m01
-    flat = k.reshape(-1, 4, 4)
-    d = np.einsum("...ii->...i", flat)
-    i = np.argmax(d, axis=-1)
+    s = _K_DIAG_SIGNS
+    k = np.empty((flat.shape[0], 10))
+    k[:, :4] = ((1.0 + flat[:, 0:1] * s[0]) + flat[:, 4:5] * s[1]) + flat[:, 8:9] * s[2]
+    k[:, 4:] = flat[:, _K_OFF_A] + flat[:, _K_OFF_B] * _K_OFF_SIGNS
+    i = np.argmax(k[:, :4], axis=1)
     at = np.arange(flat.shape[0])
-    q = (flat[at, i] / np.sqrt(d[at, i])[:, None]).reshape(k.shape[:-1])
-    q *= np.where(q[..., 3:4] < 0, -1.0, 1.0)
+    q = k[at[:, None], _K_ROWS[i]] / np.sqrt(k[at, i])[:, None]
+    q *= np.where(q[:, 3:4] < 0, -1.0, 1.0)
     return _unit(q)
 
 
