@@ -698,6 +698,13 @@ def get_easing_derivative(name: str, **params: float) -> Callable[[ArrayLike], f
     return bound
 
 
+def _pins_itself(func: EaseFunc, params: dict[str, float]) -> bool:
+    """Whether `func` (elementwise, as every easing here is) gives exactly +0 at ±0 and 1 at
+    1: then pinning the ends of times already clamped to [0, 1] changes nothing."""
+    y = np.asarray(func(np.array([-0.0, 0.0, 1.0]), **params), dtype=np.float64)
+    return bool(y[0] == 0.0 and y[1] == 0.0 and not np.signbit(y[:2]).any() and y[2] == 1.0)
+
+
 def get_easing_kernels(name: str, **params: float
                        ) -> tuple[Callable[[FloatArray], FloatArray],
                                   Callable[[FloatArray], FloatArray]]:
@@ -709,8 +716,10 @@ def get_easing_kernels(name: str, **params: float
     assert e.derivative is not None
     deriv = e.derivative
 
+    pin = not _pins_itself(e.func, p)
+
     def value(t: FloatArray) -> FloatArray:
-        return np.asarray(_apply(e.func, t, False, p, pin=True))
+        return np.asarray(_apply(e.func, t, False, p, pin=pin))
 
     def slope(t: FloatArray) -> FloatArray:
         return np.asarray(_apply(deriv, t, False, p, pin=False))

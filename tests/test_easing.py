@@ -16,6 +16,7 @@ from anim.easing import (
     ease_derivative,
     get_easing,
     get_easing_derivative,
+    get_easing_kernels,
     is_monotone,
 )
 from anim.errors import AnimError, EasingError
@@ -449,3 +450,17 @@ def test_did_you_mean_reads_easings_net_camel_case(typed: str, first: list[str])
         ease(typed, 0.5)
     hint = str(info.value).split("; did you mean ", 1)[1].split("?", 1)[0]
     assert hint == " or ".join(repr(n) for n in first)
+
+
+@pytest.mark.parametrize("name", sorted(EASINGS))
+def test_per_frame_kernels_equal_the_checked_easing_bit_for_bit(name: str) -> None:
+    """get_easing_kernels skips pinning the ends where the easing already gives exactly +0
+    and 1 there: on clamped times (the ends, ±0 and one ulp inside included) its values and
+    slopes are the checked get_easing's / get_easing_derivative's, bit for bit."""
+    t = np.concatenate([[-0.0, 0.0, 1.0, 5e-324, np.nextafter(1.0, 0.0)], T])
+    value, slope = get_easing_kernels(name)
+    want = np.asarray(get_easing(name)(t))
+    got = value(t)
+    assert np.array_equal(got, want)
+    assert not np.signbit(got[:2]).any() and got[2] == 1.0
+    assert np.array_equal(slope(t), np.asarray(get_easing_derivative(name)(t)), equal_nan=True)
