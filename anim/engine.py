@@ -263,6 +263,7 @@ class Engine:
         nxt = np.roll(np.arange(self.rq.shape[0]), -1)
         self.squad_ends = orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt])
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
+        self._mode_objects = [(m, np.flatnonzero(self.orient == m)) for m in self.modes]
 
     def _path_tables(self) -> tuple[I64, I64, F64, F64]:
         """Stacked frame tables of path-following objects, per global segment: sample count,
@@ -454,22 +455,27 @@ class Engine:
         if len(self.modes) == 1:  # every object orients one way: no split, no copy
             return self._orient_mode(self.modes[0], oi, tw, (h, f, ki), gseg, w, p, d)
         q = np.empty((oi.shape[0], 4))
-        om = self.orient[oi]
-        for mode in self.modes:
-            c = np.flatnonzero(om == mode)
-            q[c] = self._orient_mode(mode, oi[c], tw[c], (h[c], f[c], ki[c]), gseg[c], w[c],
-                                     p[c], d[c])
+        T = oi.shape[0] // self.n
+        for mode, objs in self._mode_objects:
+            # the samples of this mode's objects, time-major (at one time: the objects)
+            c = objs if T == 1 else (np.arange(T)[:, None] * self.n + objs).reshape(-1)
+            q[c] = self._orient_mode(mode, oi[c], tw, (h, f, ki), gseg, w, p, d, c)
         return q
 
     def _orient_mode(self, mode: int, oi: I64, tw: F64, rot_iv: tuple[F64, F64, I64],
-                     gseg: I64, w: F64, p: F64, d: F64) -> F64:
-        """Quaternions of samples whose objects all orient by `mode`."""
+                     gseg: I64, w: F64, p: F64, d: F64, c: I64 | None = None) -> F64:
+        """Quaternions of samples `c` (None: all), whose objects oi all orient by `mode`;
+        the other arrays are per sample of all modes, each taken at c only if this mode
+        reads it."""
+        def at(a: NDArray[Any]) -> NDArray[Any]:
+            return a if c is None else a[c]
+
         if mode == ORIENT_CODES["keys"]:
-            return self._key_rotations(oi, tw, *rot_iv)
+            return self._key_rotations(oi, at(tw), *(at(x) for x in rot_iv))
         if mode == ORIENT_CODES["path"]:
-            return self._path_orientation(oi, gseg, w, d)
+            return self._path_orientation(oi, at(gseg), at(w), at(d))
         if mode == ORIENT_CODES["look-at"]:
-            fwd = self.look[oi] - p
+            fwd = self.look[oi] - at(p)
             ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
             fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
             return orient.look_at_frame(fwd, self.up[oi])
