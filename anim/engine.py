@@ -468,17 +468,17 @@ class Engine:
         the other arrays are per sample of all modes, each taken at c only if this mode
         reads it."""
         def at(a: NDArray[Any]) -> NDArray[Any]:
-            return a if c is None else a[c]
+            return a if c is None else a.take(c, axis=0)  # take: rows, not a 2-D fancy index
 
         if mode == ORIENT_CODES["keys"]:
             return self._key_rotations(oi, at(tw), *(at(x) for x in rot_iv))
         if mode == ORIENT_CODES["path"]:
             return self._path_orientation(oi, at(gseg), at(w), at(d))
         if mode == ORIENT_CODES["look-at"]:
-            fwd = self.look[oi] - at(p)
+            fwd = self.look.take(oi, axis=0) - at(p)
             ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
             fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
-            return orient.look_at_frame(fwd, self.up[oi])
+            return orient.look_at_frame(fwd, self.up.take(oi, axis=0))
         return np.tile([0.0, 0.0, 0.0, 1.0], (oi.shape[0], 1))
 
     def _key_rotations(self, oi: I64, tw: F64, h: F64, f: F64, ki: I64) -> F64:
@@ -503,13 +503,13 @@ class Engine:
         j = clip(x.astype(np.intp), 0, n - 1)  # w >= 0: truncation is floor
         fr = clip(x - j, 0.0, 1.0)[:, None]
         i0 = start[gseg] + j
-        n0 = nrm_t[i0]
-        nrm = n0 + fr * (nrm_t[i0 + 1] - n0)
+        n0 = nrm_t.take(i0, axis=0)  # rows by take (numpy's 2-D fancy index costs more)
+        nrm = n0 + fr * (nrm_t.take(i0 + 1, axis=0) - n0)
         ln = np.sqrt(orient.dot3(d, d))[:, None]
         ok = ln > 1e-12
         tan = d / np.where(ok, ln, 1.0)
         if not ok.all():
-            t0 = tan_t[i0]
-            tt = t0 + fr * (tan_t[i0 + 1] - t0)
+            t0 = tan_t.take(i0, axis=0)
+            tt = t0 + fr * (tan_t.take(i0 + 1, axis=0) - t0)
             tan = np.where(ok, tan, tt / np.sqrt(orient.dot3(tt, tt))[:, None])
-        return orient.path_frame(tan, nrm, self.up[oi])
+        return orient.path_frame(tan, nrm, self.up.take(oi, axis=0))

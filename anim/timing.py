@@ -235,5 +235,9 @@ class EaseTable:
         g = np.empty_like(x)
         dg = np.empty_like(x)
         for e, cols in groups:
-            g[:, cols], dg[:, cols] = self._one(e, x[:, cols])
+            ge, de = self._one(e, x.take(cols, axis=1))
+            if x.shape[0] == 1:  # one time: a 1-D scatter (numpy's 2-D one costs far more)
+                g[0][cols], dg[0][cols] = ge[0], de[0]
+            else:
+                g[:, cols], dg[:, cols] = ge, de
         return g, dg
