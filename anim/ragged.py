@@ -22,6 +22,10 @@ I64 = NDArray[np.intp]
 __all__ = ["RaggedTable", "sorted_distinct"]
 
 _PAD_MAX_WIDTH = 128  # rows up to 127 entries are searched in a padded copy
+# Up to this many (pair × padded entry) comparisons a search compares each value with its
+# whole padded row and counts (three numpy calls); beyond, the binary search's log2 W
+# passes over the pairs cost less. Both count exactly, so the answer is the same.
+_COUNT_MAX = 8192
 
 
 def sorted_distinct(x: ArrayLike) -> tuple[F64, I64]:
@@ -102,10 +106,15 @@ class RaggedTable:
             j = j + up
 
     def _search_padded(self, oi: I64, x: F64, side: str) -> I64:
-        """`search` in the padded rows: pos walks down the powers of two, stepping past
-        entries that are <= x ('right') or < x ('left'); exact, O(log W) per pair."""
+        """`search` in the padded rows: for few pairs the count of row entries <= x
+        ('right') or < x ('left'); else pos walks down the powers of two, stepping past
+        such entries (exact, O(log W) per pair)."""
         assert self._padded is not None
         flat, width = self._padded
+        if oi.shape[0] * width <= _COUNT_MAX:  # count the entries passed, row by row
+            rows = flat.reshape(-1, width).take(oi, axis=0)
+            passed = (rows <= x[:, None]) if side == "right" else (rows < x[:, None])
+            return passed.sum(axis=1, dtype=np.intp)
         base = oi * width - 1
         pos = base.copy()  # index of the last entry known to be passed
         step = width >> 1

@@ -215,7 +215,8 @@ def test_bezier_continuity_label_follows_the_handles(
         assert expected == want  # the strategy built what it meant to
 
 
-@given(key_sets(min_n=4), st.sampled_from(FAMILIES), st.integers(1, 300), st.data())
+@given(key_sets(min_n=4), st.sampled_from(FAMILIES), st.sampled_from([1, 2, 7, 300, 2049]),
+       st.data())
 def test_fused_value_and_derivative_equal_the_separate_kernels(
     keys: np.ndarray, family: str, m: int, data: st.DataObject
 ) -> None:

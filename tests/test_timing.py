@@ -199,3 +199,22 @@ def test_loop_table_wraps_each_object_as_it_would_alone(
                         code[o : o + 1])
         a, b = one.wrap(t)
         assert np.array_equal(tw[:, o], a[:, 0]) and np.array_equal(dtw[:, o], b[:, 0])
+
+
+@given(rows=st.lists(st.lists(st.floats(-3.0, 3.0), min_size=1, max_size=20), min_size=2,
+                     max_size=6),
+       xs=st.lists(st.floats(-4.0, 4.0), min_size=1, max_size=40),
+       many=st.booleans(), side=st.sampled_from(["left", "right"]))
+def test_ragged_search_is_searchsorted_per_row_for_few_pairs_and_many(
+        rows: list[list[float]], xs: list[float], many: bool, side: str) -> None:
+    """RaggedTable.search answers np.searchsorted of each pair's own row, whether it counts
+    entries (few pairs) or binary-searches (many), on entries, between and outside."""
+    sorted_rows = [np.sort(np.array(r)) for r in rows]
+    table = RaggedTable(sorted_rows)
+    vals = np.array([*xs, *np.concatenate(sorted_rows)])
+    reps = 2000 if many else 1  # 2000 × (rows · values) pairs: past the counting limit
+    oi = np.tile(np.repeat(np.arange(len(rows), dtype=np.intp), vals.size), reps)
+    x = np.tile(np.tile(vals, len(rows)), reps)
+    want = np.concatenate([np.searchsorted(r, vals, side=side) for r in sorted_rows] * reps)
+    got = table.search(oi, x, side)
+    assert got.dtype == np.intp and np.array_equal(got, want)

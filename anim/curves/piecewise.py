@@ -35,6 +35,9 @@ def _gather_horner(
 _RUN_MIN = 256
 # At most this many (segment, w) pairs are evaluated by one gather per power (fewer calls).
 _GATHER_MAX = 256
+# Up to this many samples, value_deriv_at gathers every coefficient of both tables in one
+# call (measured: faster than the chunked kernels below ~2 000 samples).
+_FUSED_GATHER_MAX = 2048
 # Floats per kernel chunk buffer (~128 KiB): keeps every Horner pass inside the L2 cache.
 _CHUNK_FLOATS = 1 << 16
 
@@ -305,7 +308,7 @@ class Piecewise:
                        ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """`value_at` and `deriv_at` of the same samples in one gather and Horner pass over
         the two tables side by side (the per-frame path; the same sums, so the same bits)."""
-        if idx.shape[0] > _GATHER_MAX:  # many samples: the chunked kernels
+        if idx.shape[0] > _FUSED_GATHER_MAX:  # many samples: the chunked kernels
             return self.value_at(idx, w), self.deriv_at(idx, w)
         c = self._both.cols.take(idx, axis=2)  # (value + derivative coordinates, order, M)
         blk = c[:, 0].copy()
