@@ -199,6 +199,11 @@ class Engine:
         self._ib = _presence(self.interval_based)
         self._arc = _presence(self.arc_based)
         self._any_cubic = bool(self.cubic.any())
+        self._cubic_objects = np.flatnonzero(self.cubic)
+        # keys-cubic's interval ends per flat key ki: u_k, u_k+1, slope_k, slope_k+1 (one take)
+        nxt = np.append(np.arange(1, self.key_u.shape[0]), self.key_u.shape[0] - 1)
+        self._cubic_ends = np.stack([self.key_u, self.key_u[nxt], self.slopes,
+                                     self.slopes[nxt]], axis=1)
         self._objects = np.arange(self.n, dtype=np.intp)
         # Per-object tables of the quantity each timing mode interpolates (u or s).
         self.key_y = np.where(self.arc_based[owner], self.key_s, self.key_u)
@@ -377,10 +382,10 @@ class Engine:
         y = ya + dy * g
         dydt = dy * dg / H * dtw
         if self._any_cubic:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
-            cc = np.flatnonzero(self.cubic[oi])
-            kc = ki[cc]
-            val, der = hermite_interval(self.key_u[kc], self.key_u[kc + 1], self.slopes[kc],
-                                        self.slopes[kc + 1], dt[cc], g[cc])
+            cc = self._cubic_objects if T == 1 else np.flatnonzero(self.cubic[oi])
+            ends = self._cubic_ends.take(ki[cc], axis=0)
+            val, der = hermite_interval(ends[:, 0], ends[:, 1], ends[:, 2], ends[:, 3],
+                                        dt[cc], g[cc])
             y[cc] = val
             dydt[cc] = der * dg[cc] * dtw[cc]
         u, s, gseg, w = self._path_parameters(oi, at, y)

@@ -93,7 +93,8 @@ def frame_quat(forward: F64, normal: F64) -> F64:
     every path-following object every frame, so the columns are written straight into one
     (M, 3, 3) array.
     """
-    shape = np.broadcast_shapes(forward.shape, normal.shape)
+    shape = forward.shape if forward.shape == normal.shape else np.broadcast_shapes(
+        forward.shape, normal.shape)
     m = np.empty((*shape[:-1], 3, 3))
     m[..., 0] = forward
     m[..., 1] = normal
@@ -124,8 +125,9 @@ def _quat_from_matrix(flat: F64) -> F64:
     k[:, :4] = ((1.0 + flat[:, 0:1] * s[0]) + flat[:, 4:5] * s[1]) + flat[:, 8:9] * s[2]
     k[:, 4:] = flat[:, _K_OFF_A] + flat[:, _K_OFF_B] * _K_OFF_SIGNS
     i = np.argmax(k[:, :4], axis=1)
-    at = np.arange(flat.shape[0])
-    q = k[at[:, None], _K_ROWS[i]] / np.sqrt(k[at, i])[:, None]
+    at = np.arange(0, 10 * flat.shape[0], 10)  # row starts in k, flat
+    kf = k.reshape(-1)
+    q = kf.take(at[:, None] + _K_ROWS[i]) / np.sqrt(kf.take(at + i))[:, None]
     q *= np.where(q[:, 3:4] < 0, -1.0, 1.0)
     return _unit(q)
 
