@@ -366,15 +366,15 @@ class Engine:
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
         ib = None if self._ib != "some" else self.interval_based[oi]
-        x, ya, yb, H = self._timing_inputs(at, ib, tw, f, dt, ki)
+        x, ya, yb, H = self._timing_inputs(at, ib, tw, f, dt, ki)  # x in [0, 1]
         if self._ease_groups is not None:
-            g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O))
+            g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O), clamped=True)
             g, dg = g2.reshape(-1), dg2.reshape(-1)
         else:
             ids = (self.ease_int[ki] if ib is None and self._ib == "all" else
                    at(self.ease_glob) if ib is None else
                    np.where(ib, self.ease_int[ki], at(self.ease_glob)))
-            g, dg = self.eases.apply(ids, x)
+            g, dg = self.eases.apply(ids, x, clamped=True)
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).

@@ -207,16 +207,19 @@ class EaseTable:
             self.linear.append(linear)
         return self._ids[key]
 
-    def _one(self, e: int, x: F64) -> tuple[F64, F64]:
-        xe = clip(x, 0.0, 1.0)
+    def _one(self, e: int, xe: F64) -> tuple[F64, F64]:
+        """Easing e's value and slope at xe, already clamped to [0, 1]."""
         if self.linear[e]:
             return xe, np.ones_like(xe)
         func, deriv = self.funcs[e]
         return (np.asarray(func(xe), dtype=np.float64).reshape(xe.shape),
                 np.asarray(deriv(xe), dtype=np.float64).reshape(xe.shape))
 
-    def apply(self, ids: NDArray[np.intp], x: F64) -> tuple[F64, F64]:
-        """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped), per-sample easing ids."""
+    def apply(self, ids: NDArray[np.intp], x: F64, clamped: bool = False) -> tuple[F64, F64]:
+        """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped here unless `clamped`
+        says the caller did), per-sample easing ids."""
+        if not clamped:
+            x = clip(x, 0.0, 1.0)  # once for every easing (elementwise: the same values)
         if len(self.funcs) == 1:
             return self._one(0, x)
         g = np.empty_like(x)
@@ -227,9 +230,11 @@ class EaseTable:
                 g[mask], dg[mask] = self._one(e, x[mask])
         return g, dg
 
-    def apply_columns(self, groups: Sequence[tuple[int, NDArray[np.intp]]], x: F64
-                      ) -> tuple[F64, F64]:
+    def apply_columns(self, groups: Sequence[tuple[int, NDArray[np.intp]]], x: F64,
+                      clamped: bool = False) -> tuple[F64, F64]:
         """Like `apply` when each column (object) uses one easing: groups of (id, columns)."""
+        if not clamped:
+            x = clip(x, 0.0, 1.0)
         if len(groups) == 1:
             return self._one(groups[0][0], x)
         g = np.empty_like(x)
