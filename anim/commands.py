@@ -135,7 +135,7 @@ def parse_times(text: str) -> NDArray[np.float64]:
 
 def cmd_check(args: argparse.Namespace) -> int:
     """Validate every scene; `ok` per good file, one error line per bad one."""
-    from anim.gltf_io import is_gltf_path
+    from anim.file_read import is_gltf_path
 
     bad = 0
     for path in args.scenes:
@@ -252,7 +252,7 @@ def _write_info(info: dict[str, Any], out: TextIO) -> None:
 
 def cmd_info(args: argparse.Namespace) -> int:
     """Objects, keys and times, per-family length/continuity, duration and frame count."""
-    from anim.gltf_io import is_gltf_path
+    from anim.file_read import is_gltf_path
 
     info = scene_info(load(args.scene, args.animation))
     if is_gltf_path(args.scene):

@@ -11,6 +11,13 @@ from pathlib import Path
 
 from anim.errors import SceneError
 
+GLTF_SUFFIXES = (".gltf", ".glb")
+
+
+def is_gltf_path(path: str | Path) -> bool:
+    """True for names ending in .gltf or .glb (any case): those load as glTF, not as scenes."""
+    return Path(path).suffix.lower() in GLTF_SUFFIXES
+
 
 def read_bytes(path: Path, where: str, limit: int, kind: str) -> bytes:
     """The bytes of `path`; `kind` names the file in messages ("scene file", "glTF file")."""

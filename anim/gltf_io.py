@@ -18,7 +18,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from anim.errors import SceneError
-from anim.file_read import read_bytes
+from anim.file_read import GLTF_SUFFIXES, is_gltf_path, read_bytes
 from anim.gltf_limits import MAX_GLTF_BYTES, MAX_JSON_BYTES
 
 GLB_MAGIC = b"glTF"
@@ -26,14 +26,8 @@ GLB_HEADER = struct.Struct("<4sII")
 CHUNK_HEADER = struct.Struct("<II")
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
-GLTF_SUFFIXES = (".gltf", ".glb")
 
 __all__ = ["GLTF_SUFFIXES", "GltfFile", "is_gltf_path", "read_gltf_file"]
-
-
-def is_gltf_path(path: str | Path) -> bool:
-    """True for names ending in .gltf or .glb (any case)."""
-    return Path(path).suffix.lower() in GLTF_SUFFIXES
 
 
 @dataclass

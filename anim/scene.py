@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from anim.curves import in_place_updates
 from anim.engine import Engine, EngineResult
 from anim.errors import AnimError, SceneError
+from anim.file_read import is_gltf_path
 from anim.hierarchy import Hierarchy, local_matrices
 from anim.scene_schema import CameraSpec, SceneSpec, parse_scene, parse_text, read_file
 from anim.timing import check_times
@@ -356,8 +357,6 @@ def load_scene(path: str | Path, animation: str | int | None = None) -> Scene:
 def load_scene_data(path: str | Path, animation: str | int | None = None
                     ) -> tuple[Scene, dict[str, Any]]:
     """`load_scene`, also returning the scene data it was built from (for export)."""
-    from anim.gltf_io import is_gltf_path
-
     try:
         if is_gltf_path(path):
             from anim.gltf import build_gltf, import_gltf

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from anim.gltf_io import is_gltf_path
+from anim.file_read import is_gltf_path
 from viewer import hud
 from viewer.options import ViewOptions
 from viewer.scene_geometry import (

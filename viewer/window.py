@@ -184,7 +184,7 @@ def _editing_session(path: Path | None, shots: Path, animation: str | None = Non
     (no path) is the one packaged with inbetween: Ctrl+S saves a copy into the current
     folder. A glTF clip is shown, not edited (the editor writes TOML and JSON). A bad file
     raises load_scene's SceneError, as without the editor."""
-    from anim.gltf_io import is_gltf_path
+    from anim.file_read import is_gltf_path
     from anim.scene import DEFAULT_SCENE, load_scene
     from viewer.edit_session import EditSession
     from viewer.editor import Editor
