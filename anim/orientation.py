@@ -220,7 +220,13 @@ def _rmf_chunk(points: F64, tangents: F64, up: F64, steps: F64, phi0: float
     if live.size:
         phi[live + 1] = _transport(points, tangents, ref, side, live,
                                    keep_w[live] ** (0.5 * steps[live]), keep_all[live], phi)
-    return _unit(np.cos(phi)[:, None] * ref + np.sin(phi)[:, None] * side), float(phi[-1])
+    # ref and side are orthonormal: cos φ·ref + sin φ·side is unit (to rounding, which
+    # path_frame's re-orthogonalisation absorbs); where φ = 0 it is ref itself
+    turned = np.flatnonzero(phi)
+    out = ref
+    out[turned] = (np.cos(phi[turned])[:, None] * ref[turned]
+                   + np.sin(phi[turned])[:, None] * side[turned])
+    return out, float(phi[-1])
 
 
 def _transport(points: F64, tangents: F64, ref: F64, side: F64, live: I64, before: F64,
@@ -265,6 +271,8 @@ def fill_tangents(d: F64) -> F64:
     """Unit tangents (G, 3) from derivatives; zero-length ones borrow the nearest valid one."""
     ln = np.sqrt(dot3(d, d))
     ok = ln > 1e-12
+    if ok.all():
+        return d / ln[:, None]
     if not ok.any():
         return np.tile([1.0, 0.0, 0.0], (d.shape[0], 1))
     good = np.flatnonzero(ok)
