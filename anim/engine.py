@@ -161,6 +161,7 @@ class Engine:
         self.pp = Piecewise.stack(pieces)
         self.seg_n = np.array([p.segments for p in pieces], dtype=np.intp)
         self.seg_off = np.concatenate([[0], np.cumsum(self.seg_n)[:-1]]).astype(np.intp)
+        self._seg_last = self.seg_n - 1
         self.breaks = RaggedTable([p.breaks for p in pieces])
         self.u0 = np.array([p.u0 for p in pieces])
         self.u1 = np.array([p.u1 for p in pieces])
@@ -304,11 +305,13 @@ class Engine:
         rows = self._seg_panel_row[gseg] + self._seg_panels.search(gseg, u, "right") - 1
         return self.arc.s_in_rows(rows, u)
 
-    def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
-        """Local segment, global segment and local w of clamped parameters u of objects oi."""
-        seg = clip(self.breaks.search(oi, u, "right") - 1, 0, self.seg_n[oi] - 1)
-        g = self.seg_off[oi] + seg
-        return seg, g, (u - self.pp.breaks[g]) * self.pp.inv_h[g]
+    def _segments(self, oi: I64, at: Callable[[NDArray[Any]], NDArray[Any]], u: F64
+                  ) -> tuple[I64, F64]:
+        """Global segment and local w of clamped parameters u of objects oi (`at` gives the
+        per-object tables at the samples)."""
+        seg = clip(self.breaks.search(oi, u, "right") - 1, 0, at(self._seg_last))
+        g = seg if self.n == 1 else at(self.seg_off) + seg  # one object: its offset is 0
+        return g, (u - self.pp.breaks[g]) * self.pp.inv_h[g]
 
     def bounds(self, objects: I64 | None = None) -> tuple[F64, F64]:
         """Exact (min, max) of every curve (or of `objects`' curves): segment ends plus the
@@ -429,11 +432,11 @@ class Engine:
         """u, s, global segment and local w of samples whose timing gave y (u or s)."""
         if self._arc == "all":
             u = self.arc.u(oi, y)
-            _, gseg, w = self.locate(oi, u)
+            gseg, w = self._segments(oi, at, u)
             return u, y, gseg, w
         if self._arc == "none":
             u = clip(y, at(self.u0), at(self.u1))
-            _, gseg, w = self.locate(oi, u)
+            gseg, w = self._segments(oi, at, u)
             return u, self._s_in_segments(oi, gseg, u), gseg, w
         arc = self.arc_based[oi]
         ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
@@ -441,7 +444,7 @@ class Engine:
         s = y.copy()
         u[ac] = self.arc.u(oi[ac], y[ac])
         u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
-        _, gseg, w = self.locate(oi, u)
+        gseg, w = self._segments(oi, at, u)
         s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
         return u, s, gseg, w
 

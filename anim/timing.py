@@ -123,8 +123,12 @@ def key_interval(keys: RaggedTable, oi: NDArray[np.intp], tw: F64
     `keys` holds every object's key times (anim.ragged): one binary search for all pairs,
     O(log keys) each, whatever the number of objects or keys.
     """
-    k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2)  # intp throughout
-    ki = keys.off[oi] + k
+    if keys.n.shape[0] == 1:  # one row (one object): its offset is 0, its bound one int
+        k = clip(keys.search(oi, tw, "right") - 1, 0, int(keys.n[0]) - 2)
+        ki = k
+    else:
+        k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2)  # intp throughout
+        ki = keys.off[oi] + k
     ta = keys.values[ki]
     dt = keys.values[ki + 1] - ta
     return k, clip((tw - ta) / dt, 0.0, 1.0), dt, ki
