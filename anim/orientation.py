@@ -52,19 +52,20 @@ RMF_COARSE_TURN = 0.05  # radians of tangent turn per coarse table step before r
 
 
 
-_YZX = np.array([1, 2, 0])
-_ZXY = np.array([2, 0, 1])
-
-
 def cross3(a: F64, b: F64) -> F64:
-    """Cross product of (…, 3) arrays (np.cross without its axis bookkeeping: hot path):
-    (a₁b₂ − a₂b₁, a₂b₀ − a₀b₂, a₀b₁ − a₁b₀) as whole-array products of rotated columns."""
-    return a.take(_YZX, axis=-1) * b.take(_ZXY, axis=-1) - a.take(_ZXY, axis=-1) * b.take(
-        _YZX, axis=-1)
+    """Cross product of (…, 3) arrays (np.cross without its axis bookkeeping: hot path)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def dot3(a: F64, b: F64) -> F64:
-    """Row-wise dot product of (…, 3) arrays, summed left to right."""
+    """Row-wise dot product of (…, 3) arrays, summed left to right (one product of the
+    whole rows, then its columns: fewer calls, and faster for long arrays too)."""
     p = a * b
     return p[..., 0] + p[..., 1] + p[..., 2]
 
@@ -72,10 +73,9 @@ def dot3(a: F64, b: F64) -> F64:
 def _unit(v: F64) -> F64:
     """Rows (…, 3) or (…, 4) scaled to length 1 (zero rows stay zero); column sums, not a
     reduction over the short last axis (numpy loops per row there)."""
-    p = v * v
-    sq = p[..., 0] + p[..., 1] + p[..., 2]
+    sq = v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2]
     if v.shape[-1] == 4:
-        sq = sq + p[..., 3]
+        sq = sq + v[..., 3] * v[..., 3]
     n = np.sqrt(sq)[..., None]
     return v / np.where(n > 0, n, 1.0)
 
