@@ -15,8 +15,11 @@ Two methods:
   pass fall back to the 8-point rule on [panel start, u] for s(u) and to safeguarded Newton
   steps on it (a bracket is kept, so it never leaves the panel) for u(s).
 
-The same kernels serve `ArcLengthStack`, which puts many objects' panels side by side for
-the batched per-frame engine (anim.engine): one table per object, one lookup for all.
+A table is built on its first use. `ArcLength.prepare` builds many at once (anim.arc_tables:
+the panels of every curve refined in one pass, each table bit for bit as built alone), which
+is how a scene of many short tracks avoids paying a table's fixed cost per track. The same
+kernels serve `ArcLengthStack`, which puts many objects' panels side by side for the batched
+per-frame engine (anim.engine): one table per object, one lookup for all.
 
 Degenerate geometry never divides by zero: panels that do not move (repeated keys,
 zero-length spans) are kept as flat entries, and where |P'| = 0 (cusps) the fits are
@@ -35,8 +38,9 @@ from typing import Any, Protocol, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from anim.arc_tables import GaussTable, fit_tables, gauss_tables, stackable
 from anim.errors import ArcLengthError
-from anim.panels import W01, X01, PanelTable, checked_lengths, fit_panels
+from anim.panels import PanelTable
 from anim.ragged import RaggedTable, sorted_distinct
 
 F64 = NDArray[np.float64]
@@ -47,10 +51,7 @@ __all__ = ["METHODS", "ArcLength", "ArcLengthStack"]
 METHODS: tuple[str, ...] = ("gauss", "forward")
 
 _FORWARD_PER_SEGMENT = 32  # default table intervals per piece (forward)
-_MAX_ROUNDS = 60  # halvings; 2^-60 of a segment is far below any useful width
 _MAX_TICKS = 10_000_000
-_TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
-_MAX_PENDING = 2_000_000  # safety net: never refine more panels than this in one round
 _NEWTON_SHARPEN = 1.0  # Newton stops at |s(u) − s| <= this × the table's tolerance (then
 # takes one more step)
 
@@ -76,7 +77,8 @@ class ArcLength:
     `samples` is the number of equal-u intervals over the whole domain: the table itself
     for "forward" (default 32 per curve segment), extra starting panels before adaptive
     refinement for "gauss" (default: one per segment). `tolerance` (gauss only) is the
-    relative target for s (of L); u(s) is solved far below it.
+    relative target for s (of L); u(s) is solved far below it. The curve's domain is checked
+    at once; the table is built on first use (or by `prepare`, with others).
     """
 
     def __init__(
@@ -114,8 +116,11 @@ class ArcLength:
         self._u_nodes: F64 = np.zeros(2)
         self._s_nodes: F64 = np.zeros(2)
         self._panels: PanelTable | None = None  # gauss: the fitted panels, on first lookup
-        self._fit_args: tuple[float, float, float] = (0.0, 0.0, 0.0)
-        self._fresh()
+        self._gauss: GaussTable | None = None  # the table's thresholds, for its fits
+        self._linear = method == "forward"
+        self._length = 0.0
+        self._tol_abs = 0.0
+        self._breaks()  # a bad domain is refused now; the table is built on first use
 
     # ------------------------------------------------------------------ building
 
@@ -126,15 +131,33 @@ class ArcLength:
 
     def _fresh(self) -> None:
         """Rebuild if the curve changed since the table was built."""
-        v = self._curve.version
-        if v != self._version:
-            self._linear = self.method == "forward"
-            if self._linear:
-                self._build_forward()
-            else:
-                self._build_gauss()
-            self._version = v
-            self.rebuilds += 1
+        if self._curve.version != self._version:
+            ArcLength.prepare([self])
+
+    @staticmethod
+    def prepare(tables: Sequence[ArcLength], fits: bool = False) -> None:
+        """Bring every table up to date at once: stale gauss tables of curves with a
+        piecewise table are built together (anim.arc_tables: one pass of numpy calls for all
+        their panels, each table's panels, tolerance and fits its own — bit for bit the
+        table it would build alone), others one by one; `fits` also fits every gauss
+        table's panels (what lookups need) in one pass."""
+        stale = [t for t in tables if t._curve.version != t._version]
+        for t in stale:
+            if t.method == "forward":
+                t._build_forward()
+        gauss = [t for t in stale if t.method == "gauss"]
+        for group in _batches(gauss):
+            built = gauss_tables([t._curve for t in group], [t._start_nodes() for t in group],
+                                 [t.tolerance for t in group])
+            for t, g in zip(group, built, strict=True):
+                t._set_gauss(g)
+        for t in stale:
+            t._version = t._curve.version
+            t.rebuilds += 1
+        if fits:
+            unfitted = [t for t in tables if t.method == "gauss" and t._panels is None]
+            for group in _batches(unfitted):
+                ArcLength._fit(group)
 
     def _breaks(self) -> F64:
         b = np.asarray(self._curve.breakpoints(), dtype=np.float64)
@@ -169,67 +192,38 @@ class ArcLength:
         self._linear = True
         self._tol_abs = 0.0
 
-    def _rule(self, a: F64, e: F64) -> F64:
-        """8-point Gauss–Legendre length of each panel [a, e]."""
-        h = e - a
-        nodes = a[:, None] + h[:, None] * X01[None, :]
-        return np.sum(self._speed(nodes.reshape(-1)).reshape(nodes.shape) * W01, axis=1) * h
-
-    def _build_gauss(self) -> None:
-        """Adaptive panels: accept [a, e] when one rule on it matches the rule on its halves."""
+    def _start_nodes(self) -> F64:
+        """The gauss table's first panel ends: the breaks, plus `samples` equal steps."""
         b = self._breaks()
-        width = float(b[-1] - b[0])
-        nodes = b if self.samples is None else sorted_distinct(
-            np.concatenate([b, np.linspace(b[0], b[-1], self.samples + 1)]))[0]
-        a, e = nodes[:-1], nodes[1:]
-        min_width = 1e-13 * width
-        done_a: list[F64] = []
-        done_ds: list[F64] = []
-        tol_s = 0.0
-        scale = float(np.abs(np.asarray(self._curve.evaluate(nodes))).max())
-        noise = 64.0 * np.finfo(np.float64).eps * scale
-        whole = self._rule(a, e)
-        length_est = float(whole.sum())
-        tol_s = max(self.tolerance * length_est, noise)
-        still_speed = max(1e-12 * length_est, noise) / width
-        for _ in range(_MAX_ROUNDS):
-            m = 0.5 * (a + e)
-            left, right = self._rule(a, m), self._rule(m, e)
-            du = e - a
-            ok = np.abs(whole - left - right) <= tol_s * du / width
-            # panels that (all but) stand still, or too narrow / too small to resolve
-            ok |= (whole <= still_speed * du) | (du <= min_width) | (length_est < _TINY_LENGTH)
-            done_a += [a[ok], m[ok]]
-            done_ds += [left[ok], right[ok]]
-            if ok.all() or np.count_nonzero(~ok) > _MAX_PENDING:
-                if not ok.all():  # pragma: no cover - safety net
-                    done_a += [a[~ok], m[~ok]]
-                    done_ds += [left[~ok], right[~ok]]
-                break
-            bad = ~ok
-            a = np.concatenate([a[bad], m[bad]])
-            e = np.concatenate([m[bad], e[bad]])
-            whole = np.concatenate([left[bad], right[bad]])
-        aa = np.concatenate(done_a)
-        lens = np.concatenate(done_ds)
-        order = np.argsort(aa, kind="stable")
-        u = np.concatenate([aa[order], b[-1:]])
-        u, lens = checked_lengths(self._panel_speed, u, lens[order], tol_s, min_width,
-                                  still_speed)
-        self._set_table(u, np.concatenate([[0.0], np.cumsum(lens)]))
-        self._fit_args = (tol_s, min_width, still_speed)
-        self._tol_abs = _NEWTON_SHARPEN * tol_s
+        if self.samples is None:
+            return b
+        return sorted_distinct(np.concatenate([b, np.linspace(b[0], b[-1],
+                                                              self.samples + 1)]))[0]
+
+    def _set_gauss(self, g: GaussTable) -> None:
+        self._set_table(g.u, g.s)
+        self._gauss = g
+        self._linear = False
+        self._tol_abs = _NEWTON_SHARPEN * g.tol_s
+
+    @staticmethod
+    def _fit(tables: Sequence[ArcLength]) -> None:
+        """Fit the panels of gauss tables (built, not yet fitted) in one pass; s at every
+        node and L are the same before and after."""
+        gauss = [t._gauss for t in tables]
+        assert all(g is not None for g in gauss)
+        fitted = fit_tables([t._curve for t in tables], gauss)  # type: ignore[arg-type]
+        for t, table in zip(tables, fitted, strict=True):
+            t._u_nodes, t._s_nodes = table.u_start, table.s_start
+            t._last = t._u_nodes.size - 2
+            t._panels = table
 
     def _fitted(self) -> PanelTable:
         """The panels with their fits, built on the first lookup (a length alone needs
-        none); s at every node and L are the same before and after."""
+        none)."""
         if self._panels is None:
-            tol_s, min_width, still_speed = self._fit_args
-            table = fit_panels(self._panel_speed, self._u_nodes, self._s_nodes, tol_s,
-                               min_width, still_speed)
-            self._u_nodes, self._s_nodes = table.u_start, table.s_start
-            self._last = self._u_nodes.size - 2
-            self._panels = table
+            ArcLength._fit([self])
+        assert self._panels is not None
         return self._panels
 
     def _set_table(self, u: F64, s: F64) -> None:
@@ -345,6 +339,7 @@ class ArcLength:
         return out
 
     def __repr__(self) -> str:
+        self._fresh()
         return (
             f"<ArcLength {self.method}: L={self._length:.12g}, {self._u_nodes.size - 1} intervals>"
         )
@@ -366,6 +361,7 @@ class ArcLengthStack:
                  speed: Callable[[I64, I64, F64], F64]) -> None:
         if any(t.method != "gauss" for t in tables):
             raise ArcLengthError("ArcLengthStack stacks gauss tables only")
+        ArcLength.prepare(tables, fits=True)  # every stale table built and fitted in one pass
         parts = [t.panels for t in tables]
         fits = [p[0] for p in parts]
         self._table = PanelTable.stack(fits)
@@ -424,3 +420,16 @@ def _as_values(x: ArrayLike, what: str) -> F64:
     if arr.size and np.isnan(arr).any():
         raise ArcLengthError(f"{what} contains NaN; give finite values")
     return arr
+
+
+def _batches(tables: Sequence[ArcLength]) -> list[list[ArcLength]]:
+    """Tables that build together: curves with piecewise tables of one dimension; any
+    other curve alone."""
+    groups: dict[int, list[ArcLength]] = {}
+    out: list[list[ArcLength]] = []
+    for t in tables:
+        if stackable(t._curve):
+            groups.setdefault(t._curve.piecewise.dim, []).append(t)  # type: ignore[attr-defined]
+        else:
+            out.append([t])
+    return [*groups.values(), *out]

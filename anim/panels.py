@@ -35,6 +35,7 @@ grid.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,8 +48,8 @@ B = NDArray[np.bool_]
 # |P'| at parameters u (k, M) of the panels `rows` (M,): the one thing a table asks of a curve.
 SpeedFn = Callable[[I64, F64], F64]
 
-__all__ = ["FIT_DEGREE", "PanelTable", "checked_lengths", "fit_panels", "horner_rows",
-           "invert_lengths", "partial_lengths"]
+__all__ = ["FIT_DEGREE", "FittedPanels", "PanelRules", "PanelTable", "checked_lengths",
+           "fit_panels", "horner_rows", "invert_lengths", "partial_lengths"]
 
 GL_ORDER = 8  # Gauss-Legendre points per panel
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GL_ORDER)
@@ -84,6 +85,40 @@ _INTEGRATE, _INTERPOLATE, _SAMPLE_X = _chebyshev_maps()
 _WHERE = np.concatenate([_NODES[1:-1], _CHECKS])  # the x of _INTEGRATE's rows but the last
 
 
+def _apply(m: F64, sp: F64) -> F64:
+    """m @ sp for a map m (I, _SAMPLES) and samples (_SAMPLES, P), each column summed in one
+    fixed order (BLAS's order depends on P: a panel must round the same in any batch)."""
+    return np.einsum("ik,kp->ip", m, sp)
+
+
+@dataclass(frozen=True)
+class PanelRules:
+    """Each table's thresholds, indexed by row key (what the speed function is given for a
+    panel: its segment, or its curve), so the panels of many tables refine in one pass.
+
+    tol: the table's |s| tolerance; tol_per_u: tol over the domain's width (a panel's share
+    is ∝ Δu); min_width: panels are never cut narrower; still_speed: a panel slower than
+    this on average stands still."""
+
+    tol: F64
+    tol_per_u: F64
+    min_width: F64
+    still_speed: F64
+
+
+@dataclass(frozen=True)
+class FittedPanels:
+    """Fitted panels of one or more tables, in order of (row, start): row keys, starts in u
+    and s, fits as fractions of the panel's Δs and Δu (K, P), and which fits passed."""
+
+    rows: I64
+    a: F64
+    sa: F64
+    s_frac: F64
+    u_frac: F64
+    exact: B
+
+
 # ---------------------------------------------------------------------- quadrature
 
 
@@ -91,18 +126,19 @@ def partial_lengths(speed: SpeedFn, rows: I64, a: F64, u: F64) -> tuple[F64, F64
     """∫_a^u |P'| by the 8-point rule (M,), and |P'| at u (M,), for panels `rows`.
 
     Nodes are laid out node-major (k, M), so every step is one contiguous pass over the
-    panels and the weighted sum runs node by node in a fixed order (a numpy reduction's
-    order would depend on M, and one object must round exactly as in a batch)."""
+    panels, and the weighted terms are summed pairwise in a fixed tree (a numpy reduction's
+    order would depend on M, and one object must round exactly as in a batch; the tree is
+    the one numpy uses for 8 terms, so a constant speed sums to exactly its value)."""
     h = u - a
     nodes = np.empty((GL_ORDER + 1, a.shape[0]))
     np.multiply(X01[:, None], h, out=nodes[:GL_ORDER])
     nodes[:GL_ORDER] += a
     nodes[GL_ORDER] = u
     sp = speed(rows, nodes)
-    acc = sp[0] * W01[0]
-    for i in range(1, GL_ORDER):
-        acc += sp[i] * W01[i]
-    return acc * h, sp[GL_ORDER]
+    t = sp[:GL_ORDER] * W01[:, None]
+    while t.shape[0] > 1:  # 8 → 4 → 2 → 1: ((t0 + t1) + (t2 + t3)) + ((t4 + t5) + (t6 + t7))
+        t = t[0::2] + t[1::2]
+    return t[0] * h, sp[GL_ORDER]
 
 
 def invert_lengths(speed: SpeedFn, rows: I64, s: F64, pa: F64, pe: F64, ps: F64,
@@ -200,11 +236,11 @@ def _inverse(x: F64, where: B) -> F64:
     return np.where(where, 1.0 / np.where(where, x, 1.0), 0.0)
 
 
-def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
-               still_speed: float) -> tuple[F64, F64, F64]:
+def _fit_round(speed: SpeedFn, rows: I64, a: F64, e: F64, ds: F64, tol: F64,
+               still_speed: F64) -> tuple[F64, F64, F64]:
     """Fit both polynomials on panels [a, e] of lengths ds; (s_coef, u_coef) as
     (K, P) fractions of the panel's Δs and Δu, and by how much each panel missed its check
-    (error / tol: ≤ 1 passes; inf where no u(s) fit exists).
+    (error / tol, per panel: ≤ 1 passes; inf where no u(s) fit exists).
 
     The reference s inside a panel is the integral of the Chebyshev interpolant of |P'|
     at _SAMPLES points (spectrally accurate where |P'| is smooth), tilted linearly onto the
@@ -213,9 +249,9 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
     noise — gets the straight line from (u_a, s_a) to (u_e, s_e) both ways."""
     p = a.shape[0]
     du = e - a
-    sp = speed(np.zeros(p, dtype=np.intp), a[None, :] + du[None, :] * _SAMPLE_X[:, None])
-    ref = (_INTEGRATE @ sp) * du  # s − s_a at inner nodes, check points, panel end
-    sp_chk = _INTERPOLATE @ sp
+    sp = speed(rows, a[None, :] + du[None, :] * _SAMPLE_X[:, None])
+    ref = _apply(_INTEGRATE, sp) * du  # s − s_a at inner nodes, check points, panel end
+    sp_chk = _apply(_INTERPOLATE, sp)
     inner = FIT_DEGREE - 1
     tilt = ds - ref[-1]
     ref = ref[:-1] + _WHERE[:, None] * tilt
@@ -242,62 +278,66 @@ def _fit_round(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
     line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
     s_frac = np.where(still, line, s_frac)
     u_frac = np.where(still, line, u_frac)
-    miss = np.where(spread, np.maximum(s_err, u_err) / max(tol, 1e-300), np.inf)
+    miss = np.where(spread, np.maximum(s_err, u_err) / np.maximum(tol, 1e-300), np.inf)
     return s_frac, u_frac, np.where(still, 0.0, miss)
 
 
 _CHUNK = 8192  # panels fitted per pass (bounded temporaries: ~30 rows of this many floats)
 
 
-def _reference_lengths(speed: SpeedFn, a: F64, e: F64) -> F64:
+def _reference_lengths(speed: SpeedFn, rows: I64, a: F64, e: F64) -> F64:
     """Panel lengths by the Chebyshev quadrature (the second, independent rule)."""
     du = e - a
     out = np.empty(a.size)
     for i in range(0, a.size, _CHUNK):
         z = slice(i, i + _CHUNK)
-        sp = speed(np.zeros(du[z].size, dtype=np.intp),
-                   a[None, z] + du[None, z] * _SAMPLE_X[:, None])
-        out[z] = (_INTEGRATE[-1] @ sp) * du[z]
+        sp = speed(rows[z], a[None, z] + du[None, z] * _SAMPLE_X[:, None])
+        out[z] = _apply(_INTEGRATE[-1:], sp)[0] * du[z]
     return out
 
 
-def checked_lengths(speed: SpeedFn, u: F64, lengths: F64, tol_s: float, min_width: float,
-                    still_speed: float) -> tuple[F64, F64]:
-    """Panel ends and lengths where the 8-point lengths agree with the Chebyshev quadrature
-    to the panel's share of the tolerance: a panel they dispute (the adaptive rule's error
-    estimate fooled by cancellation) is halved and its halves measured afresh, until they
-    agree or _FIT_ROUNDS halvings are spent. This fixes s and L; the fits come later."""
-    tol = ARC_FIT_SHARE * tol_s
-    tol_per_u = tol_s / float(u[-1] - u[0])  # the table's rule: a panel's share is ∝ Δu
-    a, e, ds = u[:-1], u[1:], lengths
-    keep_a: list[F64] = []
-    keep_ds: list[F64] = []
+def _in_order(rows: I64, a: F64) -> I64:
+    """The order of panels by row key, then start (one table's panels: by start)."""
+    return np.lexsort((a, rows))
+
+
+def checked_lengths(speed: SpeedFn, rows: I64, a: F64, e: F64, ds: F64,
+                    rules: PanelRules) -> tuple[I64, F64, F64]:
+    """Panels [a, e] (row keys `rows`) and lengths where the 8-point lengths ds agree with
+    the Chebyshev quadrature to the panel's share of the tolerance: a panel they dispute (the
+    adaptive rule's error estimate fooled by cancellation) is halved and its halves measured
+    afresh, until they agree or _FIT_ROUNDS halvings are spent. This fixes s and L; the fits
+    come later. Returns (rows, starts, lengths) in order of (row, start)."""
+    keep: list[tuple[I64, F64, F64]] = []
     for r in range(_FIT_ROUNDS + 1):
         du = e - a
-        ok = (np.abs(_reference_lengths(speed, a, e) - ds) <= 2.0 * tol_per_u * du + tol)
-        ok |= (ds <= still_speed * du) | (du <= 2.0 * min_width) | (r == _FIT_ROUNDS)
-        keep_a.append(a[ok])
-        keep_ds.append(ds[ok])
+        tol = ARC_FIT_SHARE * rules.tol[rows]
+        ok = (np.abs(_reference_lengths(speed, rows, a, e) - ds)
+              <= 2.0 * rules.tol_per_u[rows] * du + tol)
+        ok |= ((ds <= rules.still_speed[rows] * du) | (du <= 2.0 * rules.min_width[rows])
+               | (r == _FIT_ROUNDS))
+        keep.append((rows[ok], a[ok], ds[ok]))
         if ok.all():
             break
-        a, e = a[~ok], e[~ok]
+        rows, a, e = rows[~ok], a[~ok], e[~ok]
         m = 0.5 * (a + e)
-        a, e = np.concatenate([a, m]), np.concatenate([m, e])
-        ds = np.maximum(partial_lengths(speed, np.zeros(a.size, dtype=np.intp), a, e)[0], 0.0)
-    if len(keep_a) == 1:
-        return u, lengths
-    aa = np.concatenate(keep_a)
-    order = np.argsort(aa, kind="stable")
-    return np.concatenate([aa[order], u[-1:]]), np.concatenate(keep_ds)[order]
+        rows, a, e = np.concatenate([rows, rows]), np.concatenate([a, m]), np.concatenate([m, e])
+        ds = np.maximum(partial_lengths(speed, rows, a, e)[0], 0.0)
+    if len(keep) == 1:
+        return keep[0]
+    kr = np.concatenate([k[0] for k in keep])
+    ka, kd = np.concatenate([k[1] for k in keep]), np.concatenate([k[2] for k in keep])
+    order = _in_order(kr, ka)
+    return kr[order], ka[order], kd[order]
 
 
-def _fit_chunked(speed: SpeedFn, a: F64, e: F64, ds: F64, tol: float,
-                 still_speed: float) -> tuple[F64, F64, F64]:
+def _fit_chunked(speed: SpeedFn, rows: I64, a: F64, e: F64, ds: F64, tol: F64,
+                 still_speed: F64) -> tuple[F64, F64, F64]:
     """`_fit_round` over panels in chunks of _CHUNK."""
     if a.size <= _CHUNK:
-        return _fit_round(speed, a, e, ds, tol, still_speed)
-    parts = [_fit_round(speed, a[i : i + _CHUNK], e[i : i + _CHUNK], ds[i : i + _CHUNK], tol,
-                        still_speed) for i in range(0, a.size, _CHUNK)]
+        return _fit_round(speed, rows, a, e, ds, tol, still_speed)
+    parts = [_fit_round(speed, rows[z], a[z], e[z], ds[z], tol[z], still_speed[z])
+             for z in (slice(i, i + _CHUNK) for i in range(0, a.size, _CHUNK))]
     return (np.concatenate([q[0] for q in parts], axis=1),
             np.concatenate([q[1] for q in parts], axis=1), np.concatenate([q[2] for q in parts]))
 
@@ -309,58 +349,56 @@ def _pieces(miss: F64) -> I64:
     return np.where(np.isfinite(miss), np.clip(want, 2, _MAX_PIECES), 2).astype(np.intp)
 
 
-def _split(speed: SpeedFn, a: F64, e: F64, sa: F64, se: F64,
-           k: I64) -> tuple[F64, F64, F64, F64]:
-    """Panels [a, e] cut into k equal pieces each; s at each new node is the panel's start
-    plus the 8-point rule up to it (bounded by the panel's ends, so s keeps its order and
-    every existing node its value)."""
+def _split(speed: SpeedFn, rows: I64, a: F64, e: F64, sa: F64, se: F64,
+           k: I64) -> tuple[I64, F64, F64, F64, F64]:
+    """Panels [a, e] cut into k equal pieces each (row keys kept); s at each new node is the
+    panel's start plus the 8-point rule up to it (bounded by the panel's ends, so s keeps
+    its order and every existing node its value)."""
     owner = np.repeat(np.arange(a.size), k)
     first = np.repeat(np.cumsum(k) - k, k)
     frac = (np.arange(owner.size) - first) / k[owner]  # 0, 1/k, … per panel
     starts = a[owner] + (e - a)[owner] * frac
-    s_at = sa[owner] + partial_lengths(speed, np.zeros(owner.size, dtype=np.intp),
-                                       a[owner], starts)[0]
+    s_at = sa[owner] + partial_lengths(speed, rows[owner], a[owner], starts)[0]
     s_at = np.minimum(np.maximum(s_at, sa[owner]), se[owner])
     s_at[frac == 0.0] = sa[owner][frac == 0.0]
     last = np.append(first[1:], owner.size) - 1 == np.arange(owner.size)  # each panel's last
     ends = np.where(last, e[owner], np.append(starts[1:], 0.0))
     s_end = np.where(last, se[owner], np.append(s_at[1:], 0.0))
-    return starts, ends, s_at, np.maximum(s_end, s_at)
+    return rows[owner], starts, ends, s_at, np.maximum(s_end, s_at)
 
 
-def fit_panels(speed: SpeedFn, u: F64, s: F64, tol_s: float, min_width: float,
-               still_speed: float) -> PanelTable:
-    """Fits of s(u) and u(s) on every panel [u_i, u_i+1] of the table (u, s), cutting panels
-    whose fits miss ARC_FIT_SHARE · tol_s — its lengths passed `checked_lengths` first —
-    into as many pieces as the miss predicts (`_pieces`) until they pass, are narrower than
-    `min_width`, or _FIT_ROUNDS rounds are spent (then they are marked inexact). A cut
-    panel keeps its ends: s at a new node is the start's plus the 8-point rule up to it, so
-    s at every existing node, and L, stay exactly as given. Panels slower than
-    `still_speed` on average stand still (straight-line fits)."""
-    tol = ARC_FIT_SHARE * tol_s
-    a, e, sa, se = u[:-1], u[1:], s[:-1], s[1:]
-    parts: list[tuple[F64, F64, F64, F64, B]] = []
+def fit_panels(speed: SpeedFn, rows: I64, a: F64, e: F64, sa: F64, se: F64,
+               rules: PanelRules) -> FittedPanels:
+    """Fits of s(u) and u(s) on every panel [a, e] (s from sa to se; row keys `rows`),
+    cutting panels whose fits miss ARC_FIT_SHARE · tol — their lengths passed
+    `checked_lengths` first — into as many pieces as the miss predicts (`_pieces`) until
+    they pass, are narrower than the table's min_width, or _FIT_ROUNDS rounds are spent
+    (then they are marked inexact). A cut panel keeps its ends: s at a new node is the
+    start's plus the 8-point rule up to it, so s at every existing node, and L, stay
+    exactly as given. Panels slower than the table's still_speed on average stand still
+    (straight-line fits). Every step is per panel: a table's fits do not depend on the
+    other tables fitted with it."""
+    parts: list[tuple[I64, F64, F64, F64, F64, B]] = []
     for r in range(_FIT_ROUNDS + 1):
-        sf, uf, miss = _fit_chunked(speed, a, e, se - sa, tol, still_speed)
+        sf, uf, miss = _fit_chunked(speed, rows, a, e, se - sa, ARC_FIT_SHARE * rules.tol[rows],
+                                    rules.still_speed[rows])
         ok = miss <= 1.0
-        keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * min_width)
+        keep = ok | (r == _FIT_ROUNDS) | (e - a <= 2.0 * rules.min_width[rows])
         if keep.all():
-            parts.append((a, sa, sf, uf, ok))
+            parts.append((rows, a, sa, sf, uf, ok))
             break
-        parts.append((a[keep], sa[keep], sf[:, keep], uf[:, keep], ok[keep]))
-        a, e, sa, se = _split(speed, a[~keep], e[~keep], sa[~keep], se[~keep],
-                              _pieces(miss[~keep]))
+        parts.append((rows[keep], a[keep], sa[keep], sf[:, keep], uf[:, keep], ok[keep]))
+        cut = ~keep
+        rows, a, e, sa, se = _split(speed, rows[cut], a[cut], e[cut], sa[cut], se[cut],
+                                    _pieces(miss[cut]))
     if len(parts) == 1:  # every panel passed at once: already in order
-        pa, psa, psf, puf, pok = parts[0]
-    else:
-        pa = np.concatenate([q[0] for q in parts])
-        order = np.argsort(pa, kind="stable")
-        pa = pa[order]
-        psa = np.concatenate([q[1] for q in parts])[order]
-        psf = np.concatenate([q[2] for q in parts], axis=1).take(order, axis=1)
-        puf = np.concatenate([q[3] for q in parts], axis=1).take(order, axis=1)
-        pok = np.concatenate([q[4] for q in parts])[order]
-    return PanelTable(np.append(pa, u[-1]), np.append(psa, s[-1]), psf, puf, pok)
+        return FittedPanels(*parts[0])
+    pr, pa = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
+    order = _in_order(pr, pa)
+    return FittedPanels(pr[order], pa[order], np.concatenate([q[2] for q in parts])[order],
+                        np.concatenate([q[3] for q in parts], axis=1).take(order, axis=1),
+                        np.concatenate([q[4] for q in parts], axis=1).take(order, axis=1),
+                        np.concatenate([q[5] for q in parts])[order])
 
 
 class PanelTable:

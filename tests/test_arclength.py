@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.integrate import IntegrationWarning, quad
@@ -557,8 +557,72 @@ def test_cutting_a_panel_keeps_its_ends_and_the_order_of_s() -> None:
     c = make_curve("catmull-rom", KEYS)
     un, sn = ArcLength(c).table
     k = np.array([2, 3, 5])
-    a, e, sa, se = _split(lambda rows, x: np.linalg.norm(c.derivative(x.reshape(-1)), axis=-1)
-                          .reshape(x.shape), un[:3], un[1:4], sn[:3], sn[1:4], k)
+    rows, a, e, sa, se = _split(lambda rows, x: np.linalg.norm(
+        c.derivative(x.reshape(-1)), axis=-1).reshape(x.shape), np.array([0, 1, 2]), un[:3],
+        un[1:4], sn[:3], sn[1:4], k)
+    assert rows.tolist() == [0, 0, 1, 1, 1, 2, 2, 2, 2, 2]  # each piece keeps its panel's row
     assert a.size == k.sum() and np.array_equal(e[:-1], a[1:]) and e[-1] == un[3]
     assert np.all(e > a) and np.all(se >= sa) and np.array_equal(se[:-1], sa[1:])
     assert sa[0] == sn[0] and sa[2] == sn[1] and sa[5] == sn[2] and se[-1] == sn[3]
+
+
+# ------------------------------------------------------------------ many tables at once
+
+
+def _table_arrays(a: ArcLength) -> list[np.ndarray]:
+    t = a.panels[0]
+    return [t.u_start, t.s_start, t.s_cols, t.u_cols, t.exact, np.array([a.length])]
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.data())
+def test_tables_built_together_are_each_the_table_built_alone(data: st.DataObject) -> None:
+    """A scene builds its tracks' tables in one pass (ArcLength.prepare); each must come out
+    bit for bit as built alone, whatever it is built with (orders and rational weights of
+    the others included)."""
+    curves = []
+    for _ in range(data.draw(st.integers(1, 5))):
+        n = data.draw(st.integers(4, 8))
+        keys = np.array(data.draw(st.lists(st.tuples(*[st.floats(-5, 5)] * 3), min_size=n,
+                                           max_size=n)))
+        family = data.draw(st.sampled_from(FAMILIES))
+        curves.append(make_curve("nurbs", keys, weights=np.linspace(0.5, 2.0, n))
+                      if family == "nurbs" else make_curve(family, keys))
+    tol = data.draw(st.sampled_from([1e-10, 1e-6]))
+    together = [ArcLength(c, tolerance=tol) for c in curves]
+    ArcLength.prepare(together, fits=True)
+    for c, t in zip(curves, together, strict=True):
+        alone = ArcLength(c, tolerance=tol)
+        for x, y in zip(_table_arrays(t), _table_arrays(alone), strict=True):
+            assert np.array_equal(x, y)
+        assert t.rebuilds == alone.rebuilds == 1
+
+
+def test_prepare_builds_only_stale_tables_and_fits_on_request() -> None:
+    c1, c2 = make_curve("catmull-rom", KEYS), make_curve("bspline", KEYS)
+    a1, a2 = ArcLength(c1), ArcLength(c2)
+    assert a1.rebuilds == a2.rebuilds == 0  # built on first use
+    ArcLength.prepare([a1, a2])
+    assert (a1.rebuilds, a2.rebuilds) == (1, 1) and a1._panels is None  # a length needs no fits
+    c1.update(keys=KEYS * 2.0)
+    ArcLength.prepare([a1, a2], fits=True)
+    assert (a1.rebuilds, a2.rebuilds) == (2, 1)
+    assert a1.length == ArcLength(c1).length  # the updated curve's table
+    assert a1._panels is not None and a2._panels is not None
+
+
+def test_a_bad_domain_is_refused_when_the_table_is_made() -> None:
+    class Flat:
+        domain = (1.0, 1.0)
+        version = 0
+
+        def evaluate(self, u: np.ndarray) -> np.ndarray:
+            return np.zeros((np.size(u), 3))
+
+        derivative = evaluate
+
+        def breakpoints(self) -> np.ndarray:
+            return np.array([1.0, 1.0])
+
+    with pytest.raises(ArcLengthError, match="u1 > u0"):
+        ArcLength(Flat())
