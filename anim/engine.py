@@ -259,10 +259,11 @@ class Engine:
         """Stacked frame tables of path-following objects, per global segment: sample count,
         first row; normals, tangents (built on first use)."""
         if self._frames is None:
+            # other objects' segments keep (1, 0): never read, as they do not follow the path
             count = np.ones(self.pp.segments, dtype=np.intp)
             start = np.zeros(self.pp.segments, dtype=np.intp)
-            nrm, tan = [np.zeros((2, 3))], [np.zeros((2, 3))]
-            at = 2
+            nrm, tan = [], []
+            at = 0
             for o in np.flatnonzero(self.orient == ORIENT_CODES["path"]).tolist():
                 pf = self._tracks[o].path_frames
                 a, b = int(self.seg_off[o]), int(self.seg_off[o] + self.seg_n[o])
@@ -270,7 +271,9 @@ class Engine:
                 nrm.append(pf.normals)
                 tan.append(pf.tangents)
                 at += pf.normals.shape[0]
-            self._frames = (count, start, np.concatenate(nrm), np.concatenate(tan))
+            one = len(nrm) == 1  # one path object: its own table, not a copy
+            self._frames = (count, start, nrm[0] if one else np.concatenate(nrm),
+                            tan[0] if one else np.concatenate(tan))
         return self._frames
 
     # ------------------------------------------------------------------ curve kernels

@@ -15,6 +15,7 @@ vector wherever the tangent is well away from `up`; where the tangent turns para
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,8 +34,10 @@ __all__ = [
     "matrix_to_quat",
     "path_frame",
     "path_normals",
+    "rmf_detail_along",
     "rmf_needs_detail",
     "rmf_normals",
+    "rmf_table",
     "slerp",
     "squad_at",
     "squad_controls",
@@ -188,10 +191,41 @@ def rmf_normals(points: F64, tangents: F64, up: F64, du: F64 | None = None) -> F
              PULL_STEPS_PER_UNIT * np.asarray(du, dtype=np.float64))
     out = np.empty_like(points)
     phi = 0.0
-    for a in range(0, max(g - 1, 1), RMF_CHUNK):  # chunks share one sample: memory O(chunk)
-        b = min(a + RMF_CHUNK, g - 1)
-        out[a : b + 1], phi = _rmf_chunk(points[a : b + 1], tangents[a : b + 1], up,
-                                         steps[a:b], phi)
+    for z in _chunks(g):  # memory O(chunk)
+        out[z], phi = _rmf_chunk(points[z], tangents[z], up, steps[z.start : z.stop - 1], phi)
+    return out
+
+
+CurveFn = Callable[[F64], F64]  # u (G,) → (G, 3): a curve's points or derivatives
+
+
+def _chunks(g: int) -> list[slice]:
+    """Runs of RMF_CHUNK + 1 samples, each sharing its first with the last one's end."""
+    return [slice(a, min(a + RMF_CHUNK, g - 1) + 1) for a in range(0, max(g - 1, 1), RMF_CHUNK)]
+
+
+def rmf_table(position: CurveFn, derivative: CurveFn, u: F64, up: F64) -> tuple[F64, F64]:
+    """`rmf_normals` along a curve at parameters u (G,), and the unit tangents (both (G, 3)):
+    the curve is evaluated a chunk at a time, so memory is the table plus one chunk (a long
+    track's frame table holds millions of samples). Zero-length derivatives borrow the
+    nearest valid tangent in their chunk."""
+    g = u.shape[0]
+    nrm, tan = np.empty((g, 3)), np.empty((g, 3))
+    steps = PULL_STEPS_PER_UNIT * np.diff(u)
+    phi = 0.0
+    for z in _chunks(g):
+        tan[z] = fill_tangents(np.asarray(derivative(u[z]), dtype=np.float64))
+        nrm[z], phi = _rmf_chunk(np.asarray(position(u[z]), dtype=np.float64), tan[z], up,
+                                 steps[z.start : z.stop - 1], phi)
+    return nrm, tan
+
+
+def rmf_detail_along(derivative: CurveFn, u: F64, up: F64) -> NDArray[np.bool_]:
+    """`rmf_needs_detail` of a curve's tangents at u (G,), a chunk at a time."""
+    out = np.empty(max(u.shape[0] - 1, 0), dtype=bool)
+    for z in _chunks(u.shape[0]):
+        tan = fill_tangents(np.asarray(derivative(u[z]), dtype=np.float64))
+        out[z.start : z.stop - 1] = rmf_needs_detail(tan, up)
     return out
 
 

@@ -25,7 +25,7 @@ from anim.curves.cubic import default_tangents, phantom_extended
 from anim.easing import get_easing_kernels
 from anim.engine import Engine, EngineResult, PathFrames
 from anim.errors import TrackError
-from anim.orientation import fill_tangents, rmf_needs_detail, rmf_normals
+from anim.orientation import rmf_detail_along, rmf_table
 from anim.quaternion import from_euler, squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_times, monotone_slopes
@@ -417,17 +417,14 @@ class ObjectTrack:
         up = up / np.linalg.norm(up)
         coarse = np.full(b.size - 1, FRAME_SAMPLES_PER_SEGMENT, dtype=np.intp)
         u, seg = _segment_grid(b, coarse)
-        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
         fine = np.zeros(b.size - 1, dtype=bool)
-        np.logical_or.at(fine, seg[:-1], rmf_needs_detail(tan, up))
+        np.logical_or.at(fine, seg[:-1], rmf_detail_along(self.curve.derivative, u, up))
         budget = FRAME_SAMPLES_PER_SEGMENT * FRAME_BUDGET * (b.size - 1) + 4096
         n_fine = int(np.clip(budget // max(int(fine.sum()), 1), FRAME_SAMPLES_PER_SEGMENT,
                              FRAME_SAMPLES_FINE))
         counts = np.where(fine, n_fine, coarse)
         u, _ = _segment_grid(b, counts)
-        tan = fill_tangents(np.asarray(self.curve.derivative(u), dtype=np.float64))
-        nrm = rmf_normals(np.asarray(self.curve.evaluate(u), dtype=np.float64), tan, up,
-                          np.diff(u))
+        nrm, tan = rmf_table(self.curve.evaluate, self.curve.derivative, u, up)
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
         return PathFrames(counts, starts, nrm, tan)
 
