@@ -273,8 +273,13 @@ def run(a: argparse.Namespace, tmp: Path) -> None:
         add(f"Scene.evaluate(t), 1 object, {k} keys", n, o,
             slope([float(x) for x in keys[: len(per)]], per))
     per_o: list[float | None] = []
+    built_o: list[float | None] = []
     for m in objs:
         f = write_scene(tmp / f"o{m}.json", 8, m, "catmull-rom", "keys")
+        n, o = both({"kind": "build", "file": str(f)})
+        built_o.append(None if n is None else n["seconds"])
+        add(f"build, {m} objects of 8 keys", n, o,
+            slope([float(x) for x in objs[: len(built_o)]], built_o))
         n, o = both({"kind": "frame", "file": str(f)})
         per_o.append(None if n is None else n["seconds"])
         add(f"Scene.evaluate(t), {m} objects of 8 keys", n, o,
