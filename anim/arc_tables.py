@@ -36,7 +36,8 @@ from anim.panels import (
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
 
-__all__ = ["GaussTable", "PanelCurves", "fit_tables", "gauss_tables", "stackable"]
+__all__ = ["GaussTable", "PanelCurves", "fit_tables", "gauss_tables", "norm_of_columns",
+           "stackable"]
 
 MAX_ROUNDS = 60  # halvings; 2^-60 of a segment is far below any useful width
 TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
@@ -56,6 +57,15 @@ class GaussTable:
     still_speed: float
 
 
+def norm_of_columns(columns: Sequence[F64]) -> F64:
+    """|v| of vectors given by their coordinate arrays, squares summed in order (numpy's
+    reduction over a short axis costs several times more, and rounds the same for D ≤ 3)."""
+    sq = columns[0] * columns[0]
+    for c in columns[1:]:
+        sq += c * c
+    return np.sqrt(sq)
+
+
 def stackable(curve: Any) -> bool:
     """True for curves with a piecewise table (anim.curves.Curve): they build together."""
     return isinstance(getattr(curve, "piecewise", None), Piecewise)
@@ -68,18 +78,28 @@ class PanelCurves:
         self.curves = list(curves)
         if all(stackable(c) for c in curves):
             pieces: list[Piecewise] = [c.piecewise for c in curves]
-            self.pp: Piecewise | None = pieces[0] if len(pieces) == 1 else Piecewise.stack(
-                pieces)
-            counts = np.array([p.segments for p in pieces], dtype=np.intp)
-            self.seg_off = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
-            self.owner = np.repeat(np.arange(len(pieces), dtype=np.intp), counts)
-            self._breaks = [p.breaks for p in pieces]
+            self._stacked(pieces[0] if len(pieces) == 1 else Piecewise.stack(pieces), pieces)
         elif len(curves) == 1:
-            self.pp = None
+            self.pp: Piecewise | None = None
             self.seg_off = np.zeros(1, dtype=np.intp)
             self.owner = np.zeros(1, dtype=np.intp)
         else:
             raise ValueError("curves without a piecewise table are built one at a time")
+
+    @classmethod
+    def of_stack(cls, pp: Piecewise, pieces: Sequence[Piecewise]) -> PanelCurves:
+        """Row keys over an existing stack `pp` of `pieces` (the engine's): no second copy."""
+        out = cls.__new__(cls)
+        out.curves = []
+        out._stacked(pp, pieces)
+        return out
+
+    def _stacked(self, pp: Piecewise, pieces: Sequence[Piecewise]) -> None:
+        self.pp = pp
+        counts = np.array([p.segments for p in pieces], dtype=np.intp)
+        self.seg_off = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+        self.owner = np.repeat(np.arange(len(pieces), dtype=np.intp), counts)
+        self._breaks = [p.breaks for p in pieces]
 
     def rows_of(self, c: int, a: F64) -> I64:
         """Row keys of curve c's panels starting at a (the segment holding each start)."""
@@ -94,23 +114,20 @@ class PanelCurves:
         return (u - self.pp.breaks[rows]) * self.pp.inv_h[rows]
 
     def speed(self, rows: I64, u: F64) -> F64:
-        """|P'| at u (k, M) of panels rows (M,); squares summed column by column."""
+        """|P'| at u (k, M) of panels rows (M,)."""
         if self.pp is None:
             d = np.moveaxis(np.asarray(self.curves[0].derivative(u.reshape(-1)),
                                        dtype=np.float64).reshape(*u.shape, -1), -1, 0)
         else:
             d = self.pp.deriv_rows(rows, self._local(rows, u))
-        sq = d[0] * d[0]
-        for i in range(1, d.shape[0]):
-            sq += d[i] * d[i]
-        return np.sqrt(sq)
+        return norm_of_columns(list(d))
 
     def largest(self, rows: I64, u: F64) -> F64:
         """Per curve, the largest |coordinate| at points u (M,) of panels rows."""
         if self.pp is None:
             return np.array([float(np.abs(np.asarray(self.curves[0].evaluate(u))).max())])
         p = self.pp.value_at(rows, np.clip(self._local(rows, u), 0.0, 1.0))
-        out = np.zeros(len(self.curves))
+        out = np.zeros(self.seg_off.size)
         np.maximum.at(out, self.owner[rows], np.abs(p).max(axis=1))
         return out
 
@@ -169,7 +186,7 @@ def _refine(pc: PanelCurves, rows: I64, a: F64, e: F64, whole: F64, rules: Panel
         ok |= ((whole <= rules.still_speed[rows] * du) | (du <= rules.min_width[rows])
                | tiny[rows] | (r == MAX_ROUNDS - 1))
         if not ok.all():  # safety net: a curve with too many pending panels stops here
-            pending = np.bincount(pc.owner[rows[~ok]], minlength=len(pc.curves))
+            pending = np.bincount(pc.owner[rows[~ok]], minlength=pc.seg_off.size)
             ok |= (pending > MAX_PENDING)[pc.owner[rows]]
         done += [(rows[ok], a[ok], left[ok]), (rows[ok], m[ok], right[ok])]
         if ok.all():

@@ -38,7 +38,7 @@ from typing import Any, Protocol, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from anim.arc_tables import GaussTable, fit_tables, gauss_tables, stackable
+from anim.arc_tables import GaussTable, fit_tables, gauss_tables, norm_of_columns, stackable
 from anim.errors import ArcLengthError
 from anim.panels import PanelTable
 from anim.ragged import RaggedTable, sorted_distinct
@@ -168,13 +168,9 @@ class ArcLength:
         return b
 
     def _speed(self, u: F64) -> F64:
-        """|P'(u)|; squares summed column by column, left to right (numpy's reduction over
-        a short last axis costs several times more, and rounds the same for D ≤ 3)."""
+        """|P'(u)|."""
         d = np.asarray(self._curve.derivative(u), dtype=np.float64)
-        sq = d[..., 0] * d[..., 0]
-        for i in range(1, d.shape[-1]):
-            sq += d[..., i] * d[..., i]
-        return np.sqrt(sq)
+        return norm_of_columns([d[..., i] for i in range(d.shape[-1])])
 
     def _panel_speed(self, rows: I64, u: F64) -> F64:
         """SpeedFn of one curve: the curve finds each u's segment itself."""

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anim import orientation as orient
+from anim.arc_tables import PanelCurves
 from anim.arclength import ArcLength, ArcLengthStack
 from anim.curves import Curve
 from anim.curves.piecewise import Piecewise
@@ -154,6 +155,7 @@ class Engine:
     def _build_curves(self, tracks: Sequence[EngineTrack]) -> None:
         pieces = [t.curve.piecewise for t in tracks]
         self.pp = Piecewise.stack(pieces)
+        self._speeds = PanelCurves.of_stack(self.pp, pieces)  # |P'| by global segment
         self.seg_n = np.array([p.segments for p in pieces], dtype=np.intp)
         self.seg_off = np.concatenate([[0], np.cumsum(self.seg_n)[:-1]]).astype(np.intp)
         self.breaks = RaggedTable([p.breaks for p in pieces])
@@ -279,10 +281,7 @@ class Engine:
     # ------------------------------------------------------------------ curve kernels
     def _panel_speed(self, obj: I64, rows: I64, u: F64) -> F64:
         """|P'| at u (k, M) inside the stacked arc-length panels `rows` (M,)."""
-        g = self._panel_seg[rows]
-        w = (u - self.pp.breaks[g]) * self.pp.inv_h[g]
-        d = self.pp.deriv_rows(g, w)
-        return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        return self._speeds.speed(self._panel_seg[rows], u)
 
     def _s_in_segments(self, oi: I64, gseg: I64, u: F64) -> F64:
         """s at clamped u of objects oi whose global segments gseg are known (one object:
