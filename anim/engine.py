@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anim import orientation as orient
+from anim.arc_tables import PanelCurves
 from anim.arclength import ArcLength, ArcLengthStack
 from anim.curves import Curve
 from anim.curves.piecewise import Piecewise
@@ -159,6 +160,7 @@ class Engine:
     def _build_curves(self, tracks: Sequence[EngineTrack]) -> None:
         pieces = [t.curve.piecewise for t in tracks]
         self.pp = Piecewise.stack(pieces)
+        self._speeds = PanelCurves.of_stack(self.pp, pieces)  # |P'| by global segment
         self.seg_n = np.array([p.segments for p in pieces], dtype=np.intp)
         self.seg_off = np.concatenate([[0], np.cumsum(self.seg_n)[:-1]]).astype(np.intp)
         self._seg_last = self.seg_n - 1
@@ -275,10 +277,11 @@ class Engine:
         """Stacked frame tables of path-following objects, per global segment: sample count,
         first row; normals, tangents (built on first use)."""
         if self._frames is None:
+            # other objects' segments keep (1, 0): never read, as they do not follow the path
             count = np.ones(self.pp.segments, dtype=np.intp)
             start = np.zeros(self.pp.segments, dtype=np.intp)
-            nrm, tan = [np.zeros((2, 3))], [np.zeros((2, 3))]
-            at = 2
+            nrm, tan = [], []
+            at = 0
             for o in np.flatnonzero(self.orient == ORIENT_CODES["path"]).tolist():
                 pf = self._tracks[o].path_frames
                 a, b = int(self.seg_off[o]), int(self.seg_off[o] + self.seg_n[o])
@@ -286,16 +289,15 @@ class Engine:
                 nrm.append(pf.normals)
                 tan.append(pf.tangents)
                 at += pf.normals.shape[0]
-            self._frames = (count, start, np.concatenate(nrm), np.concatenate(tan))
+            one = len(nrm) == 1  # one path object: its own table, not a copy
+            self._frames = (count, start, nrm[0] if one else np.concatenate(nrm),
+                            tan[0] if one else np.concatenate(tan))
         return self._frames
 
     # ------------------------------------------------------------------ curve kernels
     def _panel_speed(self, obj: I64, rows: I64, u: F64) -> F64:
         """|P'| at u (k, M) inside the stacked arc-length panels `rows` (M,)."""
-        g = self._panel_seg[rows]
-        w = (u - self.pp.breaks[g]) * self.pp.inv_h[g]
-        d = self.pp.deriv_rows(g, w)
-        return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        return self._speeds.speed(self._panel_seg[rows], u)
 
     def _s_in_segments(self, oi: I64, gseg: I64, u: F64) -> F64:
         """s at clamped u of objects oi whose global segments gseg are known (one object:
