@@ -201,6 +201,8 @@ class Engine:
         # object is of one kind (same values: np.where would pick the same ones).
         self._ib = _presence(self.interval_based)
         self._arc = _presence(self.arc_based)
+        self._arc_objects = np.flatnonzero(self.arc_based)
+        self._plain_objects = np.flatnonzero(~self.arc_based)
         self._any_cubic = bool(self.cubic.any())
         self._cubic_objects = np.flatnonzero(self.cubic)
         # keys-cubic's interval ends per flat key ki: u_k, u_k+1, slope_k, slope_k+1 (one take)
@@ -370,7 +372,7 @@ class Engine:
         at: Callable[[NDArray[Any]], NDArray[Any]] = _same if T == 1 else lambda a: a[oi]
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
-        ib = None if self._ib != "some" else self.interval_based[oi]
+        ib = None if self._ib != "some" else at(self.interval_based)
         x, ya, yb, H = self._timing_inputs(at, ib, tw, f, dt, ki)  # x in [0, 1]
         if self._ease_groups is not None:
             g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O), clamped=True)
@@ -398,7 +400,7 @@ class Engine:
         speed = np.abs(dydt)
         if self._arc != "all":
             along = np.sqrt(orient.dot3(d, d)) * speed
-            speed = along if self._arc == "none" else np.where(self.arc_based[oi], speed, along)
+            speed = along if self._arc == "none" else np.where(at(self.arc_based), speed, along)
         if orientation:
             q = self._orientation(oi, tw, (g, f, ki), ib, gseg, w, p, d)
         else:
@@ -440,14 +442,19 @@ class Engine:
             u = clip(y, at(self.u0), at(self.u1))
             gseg, w = self._segments(oi, at, u)
             return u, self._s_in_segments(oi, gseg, u), gseg, w
-        arc = self.arc_based[oi]
-        ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
+        if at is _same:  # one time: the arc-length and the other samples are fixed at build
+            ac, nc = self._arc_objects, self._plain_objects
+            oa, on = ac, nc
+        else:
+            arc = self.arc_based[oi]
+            ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
+            oa, on = oi[ac], oi[nc]
         u = y.copy()
         s = y.copy()
-        u[ac] = self.arc.u(oi[ac], y[ac])
-        u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
+        u[ac] = self.arc.u(oa, y[ac])
+        u[nc] = clip(y[nc], self.u0[on], self.u1[on])
         gseg, w = self._segments(oi, at, u)
-        s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
+        s[nc] = self._s_in_segments(on, gseg[nc], u[nc])
         return u, s, gseg, w
 
     def _orientation(self, oi: I64, tw: F64, path_iv: tuple[F64, F64, I64],

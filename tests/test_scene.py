@@ -240,6 +240,22 @@ def test_batched_engine_equals_each_track_alone_for_random_scenes(data: st.DataO
         assert np.abs(on_path - tr.arclength.s(a.u)).max() <= 1e-11 * max(length, 1e-300)
 
 
+@settings(max_examples=25, deadline=None)
+@given(st.data())
+def test_one_time_alone_equals_the_same_time_among_others_for_random_scenes(
+        data: st.DataObject) -> None:
+    """At one time the engine reads its per-object tables and groups as built (the samples
+    are the objects); among other times it gathers them per sample: the same bits."""
+    tracks = [data.draw(random_track(i)) for i in range(data.draw(st.integers(1, 5)))]
+    sc = Scene(tracks)
+    t = np.array(data.draw(st.lists(st.floats(-10, 30), min_size=2, max_size=6)))
+    many = sc.evaluate_many(t)
+    for i, ti in enumerate(t.tolist()):
+        one = sc.evaluate(ti)
+        for name in ("positions", "quaternions", "u", "s", "speed", "key_index", "scale"):
+            assert np.array_equal(getattr(one, name), getattr(many, name)[i]), name
+
+
 def test_too_large_for_memory_is_one_clear_line(monkeypatch: pytest.MonkeyPatch) -> None:
     """A MemoryError anywhere in loading or evaluating becomes one SceneError line."""
     from anim import engine as engine_mod
