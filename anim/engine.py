@@ -214,6 +214,10 @@ class Engine:
         self.key_y = np.where(self.arc_based[owner], self.key_s, self.key_u)
         self.y0 = np.where(self.arc_based, 0.0, self.u0)
         self.y1 = np.where(self.arc_based, self.length, self.u1)
+        # what a frame adds to ya: yb − ya of each key interval (flat key k → k + 1; the last
+        # key of an object starts none) and of each whole track, subtracted once
+        self._key_dy = np.append(self.key_y[1:], self.key_y[-1]) - self.key_y
+        self._dy = self.y1 - self.y0
         self.eases = EaseTable()
         self.ease_glob = np.zeros(self.n, dtype=np.intp)
         ints = []
@@ -373,7 +377,7 @@ class Engine:
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
         ib = None if self._ib != "some" else at(self.interval_based)
-        x, ya, yb, H = self._timing_inputs(at, ib, tw, f, dt, ki)  # x in [0, 1]
+        x, ya, dy, H = self._timing_inputs(at, ib, tw, f, dt, ki)  # x in [0, 1]
         if self._ease_groups is not None:
             g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O), clamped=True)
             g, dg = g2.reshape(-1), dg2.reshape(-1)
@@ -385,7 +389,6 @@ class Engine:
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
-        dy = yb - ya
         y = ya + dy * g
         dydt = dy * dg / H * dtw
         if self._any_cubic:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
@@ -418,18 +421,19 @@ class Engine:
     def _timing_inputs(self, at: Callable[[NDArray[Any]], NDArray[Any]],
                        ib: NDArray[np.bool_] | None, tw: F64, f: F64, dt: F64, ki: I64
                        ) -> tuple[F64, F64, F64, F64]:
-        """Per sample: the fraction x to ease, the ends ya, yb of the interpolated quantity
-        and the time H they span: the key interval's (interval timings) or the whole track's.
+        """Per sample: the fraction x to ease, the start ya and change dy = yb − ya of the
+        interpolated quantity and the time H they span: the key interval's (interval
+        timings) or the whole track's.
         `ib` marks interval-timed samples when only some objects are (else None: the kind
         present everywhere was fixed at build)."""
         if self._ib == "all":
-            return f, self.key_y[ki], self.key_y[ki + 1], dt
+            return f, self.key_y[ki], self._key_dy[ki], dt
         span = at(self.span)
         whole = clip((tw - at(self.t0)) / span, 0.0, 1.0)
         if ib is None:
-            return whole, at(self.y0), at(self.y1), span
+            return whole, at(self.y0), at(self._dy), span
         return (np.where(ib, f, whole), np.where(ib, self.key_y[ki], at(self.y0)),
-                np.where(ib, self.key_y[ki + 1], at(self.y1)), np.where(ib, dt, span))
+                np.where(ib, self._key_dy[ki], at(self._dy)), np.where(ib, dt, span))
 
     def _path_parameters(self, oi: I64, at: Callable[[NDArray[Any]], NDArray[Any]], y: F64
                          ) -> tuple[F64, F64, I64, F64]:

@@ -12,6 +12,7 @@ the same bit for bit whichever other objects share the table. When every row is 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -66,6 +67,12 @@ class RaggedTable:
         pad[np.repeat(np.arange(self.n.shape[0]), self.n),
             np.arange(self.values.size) - np.repeat(self.off, self.n)] = self.values
         return pad.reshape(-1), width
+
+    @cached_property
+    def steps(self) -> F64:
+        """values[i + 1] − values[i] of each flat entry (a row's last entry: the step into the
+        next row, or +inf), subtracted once for the per-frame interval lookups."""
+        return np.append(np.diff(self.values), np.inf)
 
     def row(self, o: int) -> F64:
         """Row o (a view)."""

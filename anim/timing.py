@@ -130,7 +130,7 @@ def key_interval(keys: RaggedTable, oi: NDArray[np.intp], tw: F64
         k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2)  # intp throughout
         ki = keys.off[oi] + k
     ta = keys.values[ki]
-    dt = keys.values[ki + 1] - ta
+    dt = keys.steps[ki]  # values[ki + 1] − ta, subtracted at build
     return k, clip((tw - ta) / dt, 0.0, 1.0), dt, ki
 
 

@@ -311,10 +311,14 @@ class Piecewise:
         if idx.shape[0] > _FUSED_GATHER_MAX:  # many samples: the chunked kernels
             return self.value_at(idx, w), self.deriv_at(idx, w)
         c = self._both.cols.take(idx, axis=2)  # (value + derivative coordinates, order, M)
-        blk = c[:, 0].copy()
-        for k in range(1, self.order):
-            blk *= w
-            blk += c[:, k]
+        if self.order == 1:
+            blk = c[:, 0].copy()
+        else:  # c₀·w first (the same product Horner starts with), no copy of c₀
+            blk = c[:, 0] * w
+            for k in range(1, self.order - 1):
+                blk += c[:, k]
+                blk *= w
+            blk += c[:, -1]
         d = self.dim
         if self.rational:
             return (np.ascontiguousarray(self._divide(blk[: d + 1]).T),
