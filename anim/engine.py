@@ -30,11 +30,11 @@ from anim.timing import (
     INTERVAL_TIMINGS,
     TIMING_MODES,
     EaseTable,
+    LoopTable,
     clip,
     hermite_interval,
     key_interval,
     loop_code,
-    wrap_time,
 )
 
 F64 = NDArray[np.float64]
@@ -110,6 +110,11 @@ def _presence(mask: NDArray[np.bool_]) -> str:
     return "all" if mask.all() else ("none" if not mask.any() else "some")
 
 
+def _same(a: NDArray[Any]) -> NDArray[Any]:
+    """A per-object table at the samples of one time (they are the objects, in order)."""
+    return a
+
+
 class _CurveChannels:
     """Rotation or scale curves of the objects that have one, stacked (key k at u = k)."""
 
@@ -158,6 +163,7 @@ class Engine:
         self._speeds = PanelCurves.of_stack(self.pp, pieces)  # |P'| by global segment
         self.seg_n = np.array([p.segments for p in pieces], dtype=np.intp)
         self.seg_off = np.concatenate([[0], np.cumsum(self.seg_n)[:-1]]).astype(np.intp)
+        self._seg_last = self.seg_n - 1
         self.breaks = RaggedTable([p.breaks for p in pieces])
         self.u0 = np.array([p.u0 for p in pieces])
         self.u1 = np.array([p.u1 for p in pieces])
@@ -183,6 +189,8 @@ class Engine:
         self.span1 = np.array([t.span[1] for t in tracks])
         self.rate = np.array([t.rate for t in tracks], dtype=np.float64)
         self.loop = np.array([loop_code(t.loop) for t in tracks], dtype=np.intp)
+        self._loops = LoopTable(self.span0, self.span1, self.rate, self.loop)
+        self._once = LoopTable(self.span0, self.span1, self.rate, np.zeros_like(self.loop))
         self.timing = np.array([TIMING_MODES.index(t.timing) for t in tracks], dtype=np.intp)
         self.interval_based = np.isin(self.timing, [TIMING_MODES.index(m)
                                                     for m in INTERVAL_TIMINGS])
@@ -191,15 +199,25 @@ class Engine:
         self.span = self.t1 - self.t0
         # Which kinds are present, known once: the frame path skips a select where every
         # object is of one kind (same values: np.where would pick the same ones).
-        self._loop_modes = frozenset(self.loop.tolist())
         self._ib = _presence(self.interval_based)
         self._arc = _presence(self.arc_based)
+        self._arc_objects = np.flatnonzero(self.arc_based)
+        self._plain_objects = np.flatnonzero(~self.arc_based)
         self._any_cubic = bool(self.cubic.any())
+        self._cubic_objects = np.flatnonzero(self.cubic)
+        # keys-cubic's interval ends per flat key ki: u_k, u_k+1, slope_k, slope_k+1 (one take)
+        nxt = np.append(np.arange(1, self.key_u.shape[0]), self.key_u.shape[0] - 1)
+        self._cubic_ends = np.stack([self.key_u, self.key_u[nxt], self.slopes,
+                                     self.slopes[nxt]], axis=1)
         self._objects = np.arange(self.n, dtype=np.intp)
         # Per-object tables of the quantity each timing mode interpolates (u or s).
         self.key_y = np.where(self.arc_based[owner], self.key_s, self.key_u)
         self.y0 = np.where(self.arc_based, 0.0, self.u0)
         self.y1 = np.where(self.arc_based, self.length, self.u1)
+        # what a frame adds to ya: yb − ya of each key interval (flat key k → k + 1; the last
+        # key of an object starts none) and of each whole track, subtracted once
+        self._key_dy = np.append(self.key_y[1:], self.key_y[-1]) - self.key_y
+        self._dy = self.y1 - self.y0
         self.eases = EaseTable()
         self.ease_glob = np.zeros(self.n, dtype=np.intp)
         ints = []
@@ -236,6 +254,9 @@ class Engine:
         self.rkeys = self.keys if self.rot_shared else RaggedTable([t.rotation_times
                                                                      for t in tracks])
         self.rot_eased = np.array([t.rotation_eased for t in tracks], dtype=bool)
+        # keys-form rotations follow the eased fraction where the timing is interval-based
+        self._rot_use_g = self.rot_eased & self.interval_based
+        self._rot_g = _presence(self._rot_use_g)
         self.rot_curves = _CurveChannels([t.rotation_times for t in tracks],
                                          [t.rotation_curve for t in tracks],
                                          [t.rotation_step for t in tracks])
@@ -256,6 +277,7 @@ class Engine:
         nxt = np.roll(np.arange(self.rq.shape[0]), -1)
         self.squad_ends = orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt])
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
+        self._mode_objects = [(m, np.flatnonzero(self.orient == m)) for m in self.modes]
 
     def _path_tables(self) -> tuple[I64, I64, F64, F64]:
         """Stacked frame tables of path-following objects, per global segment: sample count,
@@ -286,16 +308,18 @@ class Engine:
     def _s_in_segments(self, oi: I64, gseg: I64, u: F64) -> F64:
         """s at clamped u of objects oi whose global segments gseg are known (one object:
         its single table is one plain binary search, cheaper than any split)."""
-        if self.n == 1:
-            return self.arc.s(oi, u)
+        if self.n == 1:  # u is already clamped: the panel row is one search of the starts
+            return self.arc.s_in_rows(self.arc.starts.searchsorted(u, "right") - 1, u)
         rows = self._seg_panel_row[gseg] + self._seg_panels.search(gseg, u, "right") - 1
         return self.arc.s_in_rows(rows, u)
 
-    def locate(self, oi: I64, u: F64) -> tuple[I64, I64, F64]:
-        """Local segment, global segment and local w of clamped parameters u of objects oi."""
-        seg = clip(self.breaks.search(oi, u, "right") - 1, 0, self.seg_n[oi] - 1)
-        g = self.seg_off[oi] + seg
-        return seg, g, (u - self.pp.breaks[g]) * self.pp.inv_h[g]
+    def _segments(self, oi: I64, at: Callable[[NDArray[Any]], NDArray[Any]], u: F64
+                  ) -> tuple[I64, F64]:
+        """Global segment and local w of clamped parameters u of objects oi (`at` gives the
+        per-object tables at the samples)."""
+        seg = clip(self.breaks.search(oi, u, "right") - 1, 0, at(self._seg_last))
+        g = seg if self.n == 1 else at(self.seg_off) + seg  # one object: its offset is 0
+        return g, (u - self.pp.breaks[g]) * self.pp.inv_h[g]
 
     def bounds(self, objects: I64 | None = None) -> tuple[F64, F64]:
         """Exact (min, max) of every curve (or of `objects`' curves): segment ends plus the
@@ -336,17 +360,6 @@ class Engine:
         """Object index of each of the T·O samples (time-major)."""
         return self._objects if T == 1 else np.tile(self._objects, T)
 
-    def _select(self, kind: str, mask: NDArray[np.bool_], yes: Callable[[], NDArray[Any]],
-                no: Callable[[], NDArray[Any]]) -> NDArray[Any]:
-        """np.where(mask, yes(), no()) for a per-sample `mask` of a kind whose presence
-        (`_ib`, `_arc`: 'all', 'none' or 'some') was fixed at build."""
-        have = getattr(self, kind)
-        if have == "all":
-            return yes()
-        if have == "none":
-            return no()
-        return np.where(mask, yes(), no())
-
     def evaluate(self, times: F64, orientation: bool = True, wrap: bool = True) -> EngineResult:
         """Evaluate clock times (T,) for every object → (T, O, …) arrays.
 
@@ -357,69 +370,47 @@ class Engine:
         """
         t = np.asarray(times, dtype=np.float64)
         T, O = t.shape[0], self.n  # noqa: E741
-        if wrap:
-            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate, self.loop,
-                                  self._loop_modes)
-        else:
-            tw2, dtw2 = wrap_time(t, self.span0, self.span1, self.rate,
-                                  np.zeros_like(self.loop), frozenset((0,)))
+        tw2, dtw2 = (self._loops if wrap else self._once).wrap(t)
         oi = self._samples(T)
+        # per-object tables at each sample: at one time the samples are the objects, in order
+        at: Callable[[NDArray[Any]], NDArray[Any]] = _same if T == 1 else lambda a: a[oi]
         tw, dtw = tw2.reshape(-1), dtw2.reshape(-1)
         k, f, dt, ki = key_interval(self.keys, oi, tw)
-        ib = self.interval_based[oi] if self._ib == "some" else self.interval_based[:1]
-        sel = self._select
-        span = self.span[oi]
-        x = sel("_ib", ib, lambda: f,
-                lambda: clip((tw - self.t0[oi]) / span, 0.0, 1.0))
+        ib = None if self._ib != "some" else at(self.interval_based)
+        x, ya, dy, H = self._timing_inputs(at, ib, tw, f, dt, ki)  # x in [0, 1]
         if self._ease_groups is not None:
-            g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O))
+            g2, dg2 = self.eases.apply_columns(self._ease_groups, x.reshape(T, O), clamped=True)
             g, dg = g2.reshape(-1), dg2.reshape(-1)
         else:
-            ids = sel("_ib", ib, lambda: self.ease_int[ki], lambda: self.ease_glob[oi])
-            g, dg = self.eases.apply(ids, x)
+            ids = (self.ease_int[ki] if ib is None and self._ib == "all" else
+                   at(self.ease_glob) if ib is None else
+                   np.where(ib, self.ease_int[ki], at(self.ease_glob)))
+            g, dg = self.eases.apply(ids, x, clamped=True)
         # One linear form for every mode: y = ya + (yb − ya)·g, dy/dt = (yb − ya)·g'/H·dtw,
         # with y = u (keys, keys-cubic, parametric) or s (arclength modes); interval modes
         # take ya, yb from the key tables, whole-track modes from (u0, u1) or (0, L).
-        ya = sel("_ib", ib, lambda: self.key_y[ki], lambda: self.y0[oi])
-        yb = sel("_ib", ib, lambda: self.key_y[ki + 1], lambda: self.y1[oi])
-        H = sel("_ib", ib, lambda: dt, lambda: span)
-        dy = yb - ya
         y = ya + dy * g
         dydt = dy * dg / H * dtw
         if self._any_cubic:  # keys-cubic: the monotone cubic through (t_k, u_k) at the eased time
-            cc = np.flatnonzero(self.cubic[oi])
-            kc = ki[cc]
-            val, der = hermite_interval(self.key_u[kc], self.key_u[kc + 1], self.slopes[kc],
-                                        self.slopes[kc + 1], dt[cc], g[cc])
+            cc = self._cubic_objects if T == 1 else np.flatnonzero(self.cubic[oi])
+            ends = self._cubic_ends.take(ki[cc], axis=0)
+            val, der = hermite_interval(ends[:, 0], ends[:, 1], ends[:, 2], ends[:, 3],
+                                        dt[cc], g[cc])
             y[cc] = val
             dydt[cc] = der * dg[cc] * dtw[cc]
-        arc = self.arc_based[oi]
-        if self._arc == "all":
-            s, u = y, self.arc.u(oi, y)
-        elif self._arc == "none":
-            u = clip(y, self.u0[oi], self.u1[oi])
-        else:
-            ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
-            u = y.copy()
-            s = y.copy()
-            u[ac] = self.arc.u(oi[ac], y[ac])
-            u[nc] = clip(y[nc], self.u0[oi[nc]], self.u1[oi[nc]])
-        _, gseg, w = self.locate(oi, u)
-        if self._arc == "none":
-            s = self._s_in_segments(oi, gseg, u)
-        elif self._arc == "some":
-            s[nc] = self._s_in_segments(oi[nc], gseg[nc], u[nc])
-        p = self.pp.value_at(gseg, w)
-        d = self.pp.deriv_at(gseg, w)
-        speed = self._select("_arc", arc, lambda: np.abs(dydt),
-                             lambda: np.sqrt(orient.dot3(d, d)) * np.abs(dydt))
+        u, s, gseg, w = self._path_parameters(oi, at, y)
+        p, d = self.pp.value_deriv_at(gseg, w)
+        speed = np.abs(dydt)
+        if self._arc != "all":
+            along = np.sqrt(orient.dot3(d, d)) * speed
+            speed = along if self._arc == "none" else np.where(at(self.arc_based), speed, along)
         if orientation:
-            gi = self._select("_ib", ib, lambda: g, lambda: np.full_like(g, np.nan))
-            q = self._orientation(oi, tw, gi, (f, ki), gseg, w, p, d)
+            q = self._orientation(oi, tw, (g, f, ki), ib, gseg, w, p, d)
         else:
             q = np.zeros((T * O, 4))
             q[:, 3] = 1.0
-        sc = np.ones((T * O, 3))
+        sc = np.empty((T * O, 3))
+        sc.fill(1.0)
         if self.scales.any:
             c = np.flatnonzero(self.scales.has[oi])
             sc[c] = self.scales.value(oi[c], tw[c])
@@ -427,42 +418,96 @@ class Engine:
                             s.reshape(T, O), speed.reshape(T, O), k.reshape(T, O),
                             sc.reshape(T, O, 3))
 
-    def _orientation(self, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64], gseg: I64,
-                     w: F64, p: F64, d: F64) -> F64:
-        """Quaternions per sample; `g` is the path interval's eased fraction (NaN where the
-        timing is whole-track; an overshooting easing takes it outside [0, 1]), which
-        keys-form rotations follow; `path_iv` the path's key interval (fraction, flat key
-        index)."""
+    def _timing_inputs(self, at: Callable[[NDArray[Any]], NDArray[Any]],
+                       ib: NDArray[np.bool_] | None, tw: F64, f: F64, dt: F64, ki: I64
+                       ) -> tuple[F64, F64, F64, F64]:
+        """Per sample: the fraction x to ease, the start ya and change dy = yb − ya of the
+        interpolated quantity and the time H they span: the key interval's (interval
+        timings) or the whole track's.
+        `ib` marks interval-timed samples when only some objects are (else None: the kind
+        present everywhere was fixed at build)."""
+        if self._ib == "all":
+            return f, self.key_y[ki], self._key_dy[ki], dt
+        span = at(self.span)
+        whole = clip((tw - at(self.t0)) / span, 0.0, 1.0)
+        if ib is None:
+            return whole, at(self.y0), at(self._dy), span
+        return (np.where(ib, f, whole), np.where(ib, self.key_y[ki], at(self.y0)),
+                np.where(ib, self._key_dy[ki], at(self._dy)), np.where(ib, dt, span))
+
+    def _path_parameters(self, oi: I64, at: Callable[[NDArray[Any]], NDArray[Any]], y: F64
+                         ) -> tuple[F64, F64, I64, F64]:
+        """u, s, global segment and local w of samples whose timing gave y (u or s)."""
+        if self._arc == "all":
+            u = self.arc.u(oi, y)
+            gseg, w = self._segments(oi, at, u)
+            return u, y, gseg, w
+        if self._arc == "none":
+            u = clip(y, at(self.u0), at(self.u1))
+            gseg, w = self._segments(oi, at, u)
+            return u, self._s_in_segments(oi, gseg, u), gseg, w
+        if at is _same:  # one time: the arc-length and the other samples are fixed at build
+            ac, nc = self._arc_objects, self._plain_objects
+            oa, on = ac, nc
+        else:
+            arc = self.arc_based[oi]
+            ac, nc = np.flatnonzero(arc), np.flatnonzero(~arc)
+            oa, on = oi[ac], oi[nc]
+        u = y.copy()
+        s = y.copy()
+        u[ac] = self.arc.u(oa, y[ac])
+        u[nc] = clip(y[nc], self.u0[on], self.u1[on])
+        gseg, w = self._segments(oi, at, u)
+        s[nc] = self._s_in_segments(on, gseg[nc], u[nc])
+        return u, s, gseg, w
+
+    def _orientation(self, oi: I64, tw: F64, path_iv: tuple[F64, F64, I64],
+                     ib: NDArray[np.bool_] | None, gseg: I64, w: F64, p: F64, d: F64) -> F64:
+        """Quaternions per sample; `path_iv` is the path's key interval (eased fraction g,
+        plain fraction f, flat key index): keys-form rotations follow g where their object's
+        timing is interval-based (an overshooting easing takes it outside [0, 1]), f elsewhere;
+        `ib` marks the interval-timed samples (None when that kind is all or none)."""
+        g, f, ki = path_iv
+        if self._rot_g == "some":
+            use_g = self.rot_eased[oi] if ib is None else self.rot_eased[oi] & ib
+            h = np.where(use_g, g, f)
+        else:
+            h = g if self._rot_g == "all" else f
         if len(self.modes) == 1:  # every object orients one way: no split, no copy
-            return self._orient_mode(self.modes[0], oi, tw, g, path_iv, gseg, w, p, d)
+            return self._orient_mode(self.modes[0], oi, tw, (h, f, ki), gseg, w, p, d)
         q = np.empty((oi.shape[0], 4))
-        om = self.orient[oi]
-        for mode in self.modes:
-            c = np.flatnonzero(om == mode)
-            q[c] = self._orient_mode(mode, oi[c], tw[c], g[c], (path_iv[0][c], path_iv[1][c]),
-                                     gseg[c], w[c], p[c], d[c])
+        T = oi.shape[0] // self.n
+        for mode, objs in self._mode_objects:
+            # the samples of this mode's objects, time-major (at one time: the objects)
+            c = objs if T == 1 else (np.arange(T)[:, None] * self.n + objs).reshape(-1)
+            q[c] = self._orient_mode(mode, oi[c], tw, (h, f, ki), gseg, w, p, d, c)
         return q
 
-    def _orient_mode(self, mode: int, oi: I64, tw: F64, g: F64, path_iv: tuple[F64, I64],
-                     gseg: I64, w: F64, p: F64, d: F64) -> F64:
-        """Quaternions of samples whose objects all orient by `mode`."""
+    def _orient_mode(self, mode: int, oi: I64, tw: F64, rot_iv: tuple[F64, F64, I64],
+                     gseg: I64, w: F64, p: F64, d: F64, c: I64 | None = None) -> F64:
+        """Quaternions of samples `c` (None: all), whose objects oi all orient by `mode`;
+        the other arrays are per sample of all modes, each taken at c only if this mode
+        reads it."""
+        def at(a: NDArray[Any]) -> NDArray[Any]:
+            return a if c is None else a.take(c, axis=0)  # take: rows, not a 2-D fancy index
+
         if mode == ORIENT_CODES["keys"]:
-            return self._key_rotations(oi, tw, g, path_iv[0], path_iv[1])
+            return self._key_rotations(oi, at(tw), *(at(x) for x in rot_iv))
         if mode == ORIENT_CODES["path"]:
-            return self._path_orientation(oi, gseg, w, d)
+            return self._path_orientation(oi, at(gseg), at(w), at(d))
         if mode == ORIENT_CODES["look-at"]:
-            fwd = self.look[oi] - p
+            fwd = self.look.take(oi, axis=0) - at(p)
             ln = np.sqrt(orient.dot3(fwd, fwd))[:, None]
             fwd = np.where(ln > 1e-12, fwd / np.where(ln > 1e-12, ln, 1.0), [1.0, 0.0, 0.0])
-            return orient.look_at_frame(fwd, self.up[oi])
+            return orient.look_at_frame(fwd, self.up.take(oi, axis=0))
         return np.tile([0.0, 0.0, 0.0, 1.0], (oi.shape[0], 1))
 
-    def _key_rotations(self, oi: I64, tw: F64, g: F64, f: F64, ki: I64) -> F64:
+    def _key_rotations(self, oi: I64, tw: F64, h: F64, f: F64, ki: I64) -> F64:
         """Rotation keys on their own times: slerp/squad (keys form: through the eased key
-        interval, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
+        interval `h`, like the position), or a curve normalised (glTF STEP / CUBICSPLINE)."""
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
-        h = np.where(self.rot_eased[oi] & ~np.isnan(g), g, f)
+            h = np.where(self._rot_use_g[oi], h, f)
         start, end, theta, inv = (a.take(ki, axis=1) for a in self.squad_ends)
         q = orient.squad_at(start, end, theta, inv, h)
         if self.rot_curves.any:
@@ -479,13 +524,13 @@ class Engine:
         j = clip(x.astype(np.intp), 0, n - 1)  # w >= 0: truncation is floor
         fr = clip(x - j, 0.0, 1.0)[:, None]
         i0 = start[gseg] + j
-        n0 = nrm_t[i0]
-        nrm = n0 + fr * (nrm_t[i0 + 1] - n0)
+        n0 = nrm_t.take(i0, axis=0)  # rows by take (numpy's 2-D fancy index costs more)
+        nrm = n0 + fr * (nrm_t.take(i0 + 1, axis=0) - n0)
         ln = np.sqrt(orient.dot3(d, d))[:, None]
         ok = ln > 1e-12
         tan = d / np.where(ok, ln, 1.0)
         if not ok.all():
-            t0 = tan_t[i0]
-            tt = t0 + fr * (tan_t[i0 + 1] - t0)
+            t0 = tan_t.take(i0, axis=0)
+            tt = t0 + fr * (tan_t.take(i0 + 1, axis=0) - t0)
             tan = np.where(ok, tan, tt / np.sqrt(orient.dot3(tt, tt))[:, None])
-        return orient.path_frame(tan, nrm, self.up[oi])
+        return orient.path_frame(tan, nrm, self.up.take(oi, axis=0))

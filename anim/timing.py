@@ -7,6 +7,7 @@ One track is simply the case O = 1, so a single track and a 100-object scene sha
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -53,37 +54,65 @@ def check_times(times: ArrayLike, what: str = "times") -> F64:
     return t
 
 
-def wrap_time(
-    t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_],
-    modes: frozenset[int] | None = None,
-) -> tuple[F64, F64]:
+def check_time(t: ArrayLike, what: str = "t") -> F64:
+    """`check_times` of one clock time, as shape (1,): a plain float (the per-frame call) is
+    checked without numpy's array machinery, anything else by `check_times`."""
+    if type(t) is float:
+        if not math.isfinite(t):
+            raise TrackError(f"{what} must be finite, found NaN or inf")
+        return np.array([t], dtype=np.float64)
+    return check_times(t, what)
+
+
+def wrap_time(t: F64, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_]) -> tuple[F64, F64]:
     """Map clock times (T,) to each object's track time (T, O) and d(track time)/d(clock).
 
     Track time is `t · rate`; `once` holds the first/last pose outside [t0, t1], `loop` wraps
     with period t1 − t0, `ping-pong` runs forward then backward (period 2·(t1 − t0)).
-    `modes`, the loop codes present in `loop` (known when the objects are built), saves
-    testing for them on every call.
+    A caller mapping times every frame builds the `LoopTable` once instead.
     """
-    if modes is None:
-        modes = frozenset(np.asarray(loop).reshape(-1).tolist())
-    x = t[:, None] * rate
-    rel = x - t0
-    period = t1 - t0
-    parts: list[tuple[int, F64, F64]] = []  # (loop code, track time, its clock rate)
-    if 0 in modes:
-        parts.append((0, clip(x, t0, t1), np.where((x >= t0) & (x < t1), rate, 0.0)))
-    if 1 in modes:
-        parts.append((1, t0 + np.mod(rel, period), np.broadcast_to(rate, x.shape)))
-    if 2 in modes:
-        m = np.mod(rel, 2.0 * period)
-        back = m > period
-        parts.append((2, t0 + np.where(back, 2.0 * period - m, m),
-                      np.where(back, -rate, rate)))
-    _, tw, dtw = parts[0]
-    for code, tw_c, dtw_c in parts[1:]:  # mixed loop modes: pick per object
-        tw = np.where(loop == code, tw_c, tw)
-        dtw = np.where(loop == code, dtw_c, dtw)
-    return tw, dtw
+    return LoopTable(t0, t1, rate, loop).wrap(t)
+
+
+class LoopTable:
+    """The objects' periods, rates and loop modes, with what `wrap` needs of them computed
+    once (periods, the loop codes present, each code's objects): built per scene change,
+    applied per frame."""
+
+    def __init__(self, t0: F64, t1: F64, rate: F64, loop: NDArray[np.int_]) -> None:
+        self.t0 = np.asarray(t0, dtype=np.float64)
+        self.t1 = np.asarray(t1, dtype=np.float64)
+        self.rate = np.asarray(rate, dtype=np.float64)
+        code = np.asarray(loop)
+        self.period = self.t1 - self.t0
+        self.period2 = 2.0 * self.period
+        self.neg_rate = -self.rate
+        present = sorted(set(code.reshape(-1).tolist()))
+        self.first = present[0]
+        self.others = [(c, code == c) for c in present[1:]]  # mixed modes: picked per object
+
+    def wrap(self, t: F64) -> tuple[F64, F64]:
+        """Track time (T, O) and its clock rate at clock times (T,) (see `wrap_time`)."""
+        x = t[:, None] * self.rate
+        tw, dtw = self._mode(self.first, x)
+        for code, mask in self.others:
+            tw_c, dtw_c = self._mode(code, x)
+            tw = np.where(mask, tw_c, tw)
+            dtw = np.where(mask, dtw_c, dtw)
+        return tw, dtw
+
+    def _mode(self, code: int, x: F64) -> tuple[F64, F64]:
+        """Every object's track time and rate as if all had loop code `code`."""
+        if code == 0:  # held outside [t0, t1]: rate · (inside) is rate or +0, as np.where
+            return clip(x, self.t0, self.t1), self.rate * ((x >= self.t0) & (x < self.t1))
+        if code == 1:
+            dtw = np.empty_like(x)
+            dtw[...] = self.rate
+            return self.t0 + np.mod(x - self.t0, self.period), dtw
+        m = np.mod(x - self.t0, self.period2)
+        back = m > self.period
+        return (self.t0 + np.where(back, self.period2 - m, m),
+                np.where(back, self.neg_rate, self.rate))
 
 
 def key_interval(keys: RaggedTable, oi: NDArray[np.intp], tw: F64
@@ -94,10 +123,14 @@ def key_interval(keys: RaggedTable, oi: NDArray[np.intp], tw: F64
     `keys` holds every object's key times (anim.ragged): one binary search for all pairs,
     O(log keys) each, whatever the number of objects or keys.
     """
-    k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2).astype(np.intp)
-    ki = keys.off[oi] + k
+    if keys.n.shape[0] == 1:  # one row (one object): its offset is 0, its bound one int
+        k = clip(keys.search(oi, tw, "right") - 1, 0, int(keys.n[0]) - 2)
+        ki = k
+    else:
+        k = clip(keys.search(oi, tw, "right") - 1, 0, keys.n[oi] - 2)  # intp throughout
+        ki = keys.off[oi] + k
     ta = keys.values[ki]
-    dt = keys.values[ki + 1] - ta
+    dt = keys.steps[ki]  # values[ki + 1] − ta, subtracted at build
     return k, clip((tw - ta) / dt, 0.0, 1.0), dt, ki
 
 
@@ -178,16 +211,19 @@ class EaseTable:
             self.linear.append(linear)
         return self._ids[key]
 
-    def _one(self, e: int, x: F64) -> tuple[F64, F64]:
-        xe = clip(x, 0.0, 1.0)
+    def _one(self, e: int, xe: F64) -> tuple[F64, F64]:
+        """Easing e's value and slope at xe, already clamped to [0, 1]."""
         if self.linear[e]:
             return xe, np.ones_like(xe)
         func, deriv = self.funcs[e]
         return (np.asarray(func(xe), dtype=np.float64).reshape(xe.shape),
                 np.asarray(deriv(xe), dtype=np.float64).reshape(xe.shape))
 
-    def apply(self, ids: NDArray[np.intp], x: F64) -> tuple[F64, F64]:
-        """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped), per-sample easing ids."""
+    def apply(self, ids: NDArray[np.intp], x: F64, clamped: bool = False) -> tuple[F64, F64]:
+        """Eased value g(x) and slope g'(x) for x in [0, 1] (clamped here unless `clamped`
+        says the caller did), per-sample easing ids."""
+        if not clamped:
+            x = clip(x, 0.0, 1.0)  # once for every easing (elementwise: the same values)
         if len(self.funcs) == 1:
             return self._one(0, x)
         g = np.empty_like(x)
@@ -198,13 +234,19 @@ class EaseTable:
                 g[mask], dg[mask] = self._one(e, x[mask])
         return g, dg
 
-    def apply_columns(self, groups: Sequence[tuple[int, NDArray[np.intp]]], x: F64
-                      ) -> tuple[F64, F64]:
+    def apply_columns(self, groups: Sequence[tuple[int, NDArray[np.intp]]], x: F64,
+                      clamped: bool = False) -> tuple[F64, F64]:
         """Like `apply` when each column (object) uses one easing: groups of (id, columns)."""
+        if not clamped:
+            x = clip(x, 0.0, 1.0)
         if len(groups) == 1:
             return self._one(groups[0][0], x)
         g = np.empty_like(x)
         dg = np.empty_like(x)
         for e, cols in groups:
-            g[:, cols], dg[:, cols] = self._one(e, x[:, cols])
+            ge, de = self._one(e, x.take(cols, axis=1))
+            if x.shape[0] == 1:  # one time: a 1-D scatter (numpy's 2-D one costs far more)
+                g[0][cols], dg[0][cols] = ge[0], de[0]
+            else:
+                g[:, cols], dg[:, cols] = ge, de
         return g, dg
