@@ -276,6 +276,10 @@ class Engine:
         # (2, K, …): a frame takes column ki of each (one call, contiguous result)
         nxt = np.roll(np.arange(self.rq.shape[0]), -1)
         self.squad_ends = orient.squad_ends(self.rq, self.rq[nxt], self.ra, self.ra[nxt])
+        # slerp objects (and those without rotation keys) take only the outer slerp's ends
+        self._slerp_ends = tuple(np.ascontiguousarray(a[0]) for a in self.squad_ends)
+        self._is_slerp = np.array([t.rotation != "squad" for t in tracks], dtype=bool)
+        self._slerp = _presence(self._is_slerp)
         self.modes = [m for m in ORIENT_CODES.values() if np.any(self.orient == m)]
         self._mode_objects = [(m, np.flatnonzero(self.orient == m)) for m in self.modes]
 
@@ -508,13 +512,35 @@ class Engine:
         if not self.rot_shared:
             _, f, _, ki = key_interval(self.rkeys, oi, tw)
             h = np.where(self._rot_use_g[oi], h, f)
-        start, end, theta, inv = (a.take(ki, axis=1) for a in self.squad_ends)
-        q = orient.squad_at(start, end, theta, inv, h)
+        q = self._interval_rotations(oi, ki, h)
         if self.rot_curves.any:
             c = np.flatnonzero(self.rot_curves.has[oi])
             v = self.rot_curves.value(oi[c], tw[c])
             q[c] = v / np.sqrt(np.sum(v * v, axis=1))[:, None]
         return q
+
+    def _interval_rotations(self, oi: I64, ki: I64, h: F64) -> F64:
+        """slerp or squad (each object's own, fixed at build) through flat key intervals ki
+        at fractions h: a slerp object never pays for squad's inner curve."""
+        if self._slerp == "none":
+            return self._squad(ki, h)
+        if self._slerp == "all":
+            return self._slerp_at(ki, h)
+        m = self._is_slerp[oi]
+        sl, sq = np.flatnonzero(m), np.flatnonzero(~m)
+        q = np.empty((oi.shape[0], 4))
+        q[sl] = self._slerp_at(ki[sl], h[sl])
+        q[sq] = self._squad(ki[sq], h[sq])
+        return q
+
+    def _slerp_at(self, ki: I64, h: F64) -> F64:
+        start, end, theta, inv = self._slerp_ends
+        return orient.slerp_along(start.take(ki, axis=0), end.take(ki, axis=0), h,
+                                  theta.take(ki), inv.take(ki))
+
+    def _squad(self, ki: I64, h: F64) -> F64:
+        start, end, theta, inv = (a.take(ki, axis=1) for a in self.squad_ends)
+        return orient.squad_at(start, end, theta, inv, h)
 
     def _path_orientation(self, oi: I64, gseg: I64, w: F64, d: F64) -> F64:
         """Frame-table normal at (segment, w), re-orthogonalised against the exact tangent."""

@@ -21,7 +21,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from anim.errors import QuaternionError
-from anim.quaternion import slerp, squad_at, squad_controls, squad_ends, squad_eval
+from anim.quaternion import (
+    slerp,
+    slerp_along,
+    squad_at,
+    squad_controls,
+    squad_ends,
+    squad_eval,
+)
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
@@ -39,6 +46,7 @@ __all__ = [
     "rmf_normals",
     "rmf_table",
     "slerp",
+    "slerp_along",
     "squad_at",
     "squad_controls",
     "squad_ends",

@@ -38,6 +38,7 @@ __all__ = [
     "normalize",
     "rotate",
     "slerp",
+    "slerp_along",
     "slerp_arc",
     "slerp_keys",
     "squad",
@@ -310,7 +311,7 @@ def _slerp(q0: F64, q1: F64, u: F64, shortest: bool) -> F64:
     if shortest:
         flip = _dot(q0, q1) < 0.0
         q1 = np.where(flip[..., None], -q1, q1)
-    return _slerp_arc(q0, q1, u, *slerp_arc(q0, q1))
+    return slerp_along(q0, q1, u, *slerp_arc(q0, q1))
 
 
 def slerp_arc(q0: F64, q1: F64) -> tuple[F64, F64]:
@@ -323,8 +324,9 @@ def slerp_arc(q0: F64, q1: F64) -> tuple[F64, F64]:
     return theta, 1.0 / np.sin(theta)
 
 
-def _slerp_arc(q0: F64, q1: F64, u: F64, theta: F64, inv: F64) -> F64:
-    """slerp at u along the arc (θ, 1/sin θ) from q0 to q1."""
+def slerp_along(q0: F64, q1: F64, u: F64, theta: F64, inv: F64) -> F64:
+    """slerp at u along the arc (θ, 1/sin θ) from q0 to q1 (`slerp_arc`): the per-frame
+    form, for ends that do not move (key intervals), unit output."""
     w0 = np.sin((1.0 - u) * theta) * inv
     w1 = np.sin(u * theta) * inv
     out = w0[..., None] * q0 + w1[..., None] * q1
