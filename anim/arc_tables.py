@@ -43,17 +43,18 @@ MAX_ROUNDS = 60  # halvings; 2^-60 of a segment is far below any useful width
 TINY_LENGTH = 1e-200  # below this a length has too few significant bits to refine on
 MAX_PENDING = 2_000_000  # safety net: never refine more of one curve's panels in a round
 _NOISE_ULPS = 64.0  # a table's floor: this many ulps of the curve's largest coordinate
+_MIN_WIDTH_SHARE = 1e-13  # panels are never cut narrower than this share of the domain
+_STILL_SHARE = 1e-12  # a panel slower than this share of L per domain width stands still
 
 
 @dataclass(frozen=True)
 class GaussTable:
     """One curve's table: panel ends u and s at them (P + 1,), and the thresholds its fits
-    are held to (tol_s: |s| tolerance; min_width; still_speed)."""
+    are held to (tol_s: |s| tolerance; still_speed; the minimum width follows from u)."""
 
     u: F64
     s: F64
     tol_s: float
-    min_width: float
     still_speed: float
 
 
@@ -156,8 +157,8 @@ def gauss_tables(curves: Sequence[Any], start_nodes: Sequence[F64],
     whole = partial_lengths(pc.speed, rows, a, e)[0]
     estimate = _sums(pc.owner[rows], whole, n)
     tol_s = np.maximum(np.asarray(tolerances) * estimate, noise)
-    still = np.maximum(1e-12 * estimate, noise) / width
-    rules = PanelRules(*(x[pc.owner] for x in (tol_s, tol_s / width, 1e-13 * width, still)))
+    still = np.maximum(_STILL_SHARE * estimate, noise) / width
+    rules = _rules(pc, tol_s, width, still)
     tiny = (estimate < TINY_LENGTH)[pc.owner]
     rows, a, ds = _refine(pc, rows, a, e, whole, rules, tiny)
     e = _panel_ends(pc.owner[rows], a, np.array([b[-1] for b in start_nodes]))
@@ -168,8 +169,14 @@ def gauss_tables(curves: Sequence[Any], start_nodes: Sequence[F64],
     for c, (ac, dc) in enumerate(zip(np.split(a, cut), np.split(ds, cut), strict=True)):
         out.append(GaussTable(np.append(ac, start_nodes[c][-1]),
                               np.concatenate([[0.0], np.cumsum(dc)]), float(tol_s[c]),
-                              1e-13 * float(width[c]), float(still[c])))
+                              float(still[c])))
     return out
+
+
+def _rules(pc: PanelCurves, tol_s: F64, width: F64, still: F64) -> PanelRules:
+    """Per-curve thresholds (tolerance, domain width, still speed) as rules by row key."""
+    return PanelRules(*(x[pc.owner] for x in (tol_s, tol_s / width, _MIN_WIDTH_SHARE * width,
+                                              still)))
 
 
 def _refine(pc: PanelCurves, rows: I64, a: F64, e: F64, whole: F64, rules: PanelRules,
@@ -215,10 +222,9 @@ def fit_tables(curves: Sequence[Any], tables: Sequence[GaussTable]) -> list[Pane
     rows = np.concatenate([pc.rows_of(c, t.u[:-1]) for c, t in enumerate(tables)])
     a, e = np.concatenate([t.u[:-1] for t in tables]), np.concatenate([t.u[1:] for t in tables])
     sa, se = np.concatenate([t.s[:-1] for t in tables]), np.concatenate([t.s[1:] for t in tables])
-    tol, min_width, still = (np.array([getattr(t, k) for t in tables])
-                             for k in ("tol_s", "min_width", "still_speed"))
-    width = np.array([float(t.u[-1] - t.u[0]) for t in tables])
-    rules = PanelRules(*(x[pc.owner] for x in (tol, tol / width, min_width, still)))
+    rules = _rules(pc, np.array([t.tol_s for t in tables]),
+                   np.array([float(t.u[-1] - t.u[0]) for t in tables]),
+                   np.array([t.still_speed for t in tables]))
     fitted = fit_panels(pc.speed, rows, a, e, sa, se, rules)
     return _split_tables(fitted, pc.owner[fitted.rows], tables)
 
