@@ -120,6 +120,7 @@ class ArcLength:
         self._linear = method == "forward"
         self._length = 0.0
         self._tol_abs = 0.0
+        self._checked: tuple[int, F64] | None = None  # (curve version, its checked breaks)
         self._breaks()  # a bad domain is refused now; the table is built on first use
 
     # ------------------------------------------------------------------ building
@@ -160,11 +161,17 @@ class ArcLength:
                 ArcLength._fit(group)
 
     def _breaks(self) -> F64:
+        """The checked domain ends and joins (u0, …, u1) of the curve's current version
+        (the constructor's check serves the first build)."""
+        v = self._curve.version
+        if self._checked is not None and self._checked[0] == v:
+            return self._checked[1]
         b = np.asarray(self._curve.breakpoints(), dtype=np.float64)
         u0, u1 = (float(x) for x in self._curve.domain)
         if not (math.isfinite(u0) and math.isfinite(u1) and u1 > u0):
             raise ArcLengthError(f"curve domain must be finite with u1 > u0, got ({u0}, {u1})")
         b = sorted_distinct(np.clip(np.concatenate([[u0, u1], b]), u0, u1))[0]
+        self._checked = (v, b)
         return b
 
     def _speed(self, u: F64) -> F64:
