@@ -208,11 +208,7 @@ def rmf_normals(points: F64, tangents: F64, up: F64, du: F64 | None = None) -> F
     g = points.shape[0]
     steps = (np.ones(max(g - 1, 0)) if du is None else
              PULL_STEPS_PER_UNIT * np.asarray(du, dtype=np.float64))
-    out = np.empty_like(points)
-    phi = 0.0
-    for z in _chunks(g):  # memory O(chunk)
-        out[z], phi = _rmf_chunk(points[z], tangents[z], up, steps[z.start : z.stop - 1], phi)
-    return out
+    return _rmf_over(lambda z: points[z], lambda z: tangents[z], g, steps, up)
 
 
 CurveFn = Callable[[F64], F64]  # u (G,) → (G, 3): a curve's points or derivatives
@@ -229,14 +225,27 @@ def rmf_table(position: CurveFn, derivative: CurveFn, u: F64, up: F64) -> tuple[
     track's frame table holds millions of samples). Zero-length derivatives borrow the
     nearest valid tangent in their chunk."""
     g = u.shape[0]
-    nrm, tan = np.empty((g, 3)), np.empty((g, 3))
-    steps = PULL_STEPS_PER_UNIT * np.diff(u)
+    tan = np.empty((g, 3))
+
+    def tangents_at(z: slice) -> F64:
+        tan[z] = fill_tangents(np.asarray(derivative(u[z]), dtype=np.float64))
+        return tan[z]
+
+    nrm = _rmf_over(lambda z: np.asarray(position(u[z]), dtype=np.float64), tangents_at, g,
+                    PULL_STEPS_PER_UNIT * np.diff(u), up)
+    return nrm, tan
+
+
+def _rmf_over(points_at: Callable[[slice], F64], tangents_at: Callable[[slice], F64], g: int,
+              steps: F64, up: F64) -> F64:
+    """The rotation-minimising pass over g samples in chunks (memory O(chunk)), each
+    chunk's points and unit tangents given by the callables; the angle carries across."""
+    out = np.empty((g, 3))
     phi = 0.0
     for z in _chunks(g):
-        tan[z] = fill_tangents(np.asarray(derivative(u[z]), dtype=np.float64))
-        nrm[z], phi = _rmf_chunk(np.asarray(position(u[z]), dtype=np.float64), tan[z], up,
-                                 steps[z.start : z.stop - 1], phi)
-    return nrm, tan
+        out[z], phi = _rmf_chunk(points_at(z), tangents_at(z), up, steps[z.start : z.stop - 1],
+                                 phi)
+    return out
 
 
 def rmf_detail_along(derivative: CurveFn, u: F64, up: F64) -> NDArray[np.bool_]:
