@@ -28,7 +28,7 @@ from anim.errors import TrackError
 from anim.orientation import rmf_detail_along, rmf_table
 from anim.quaternion import from_euler, squad_controls
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
-from anim.timing import check_times, monotone_slopes
+from anim.timing import check_time, check_times, monotone_slopes
 
 F64 = NDArray[np.float64]
 EaseFns = tuple[object, Callable[[F64], Any], Callable[[F64], Any]]
@@ -487,11 +487,14 @@ class ObjectTrack:
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, t: float) -> Pose:
         """The pose at clock time t (seconds)."""
-        return self.evaluate_many(check_times(t, "t"))[0]
+        return self._poses(check_time(t, "t"))[0]
 
     def evaluate_many(self, times: ArrayLike) -> Poses:
         """Poses at many clock times, vectorised (leading axis T)."""
-        t = check_times(times)
+        return self._poses(check_times(times))
+
+    def _poses(self, t: F64) -> Poses:
+        """Poses at checked clock times."""
         self.check_current()
         r = self._engine.evaluate(t)
         return Poses(t, r.position[:, 0], r.quaternion[:, 0], r.u[:, 0], r.s[:, 0],
