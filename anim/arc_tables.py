@@ -30,6 +30,7 @@ from anim.panels import (
     PanelTable,
     checked_lengths,
     fit_panels,
+    panel_order,
     partial_lengths,
 )
 
@@ -185,8 +186,10 @@ def _refine(pc: PanelCurves, rows: I64, a: F64, e: F64, whole: F64, rules: Panel
     done: list[tuple[I64, F64, F64]] = []
     for r in range(MAX_ROUNDS):
         m = 0.5 * (a + e)
-        left = partial_lengths(pc.speed, rows, a, m)[0]
-        right = partial_lengths(pc.speed, rows, m, e)[0]
+        n = a.shape[0]  # both halves in one pass (each panel's own arithmetic)
+        halves = partial_lengths(pc.speed, np.concatenate([rows, rows]),
+                                 np.concatenate([a, m]), np.concatenate([m, e]))[0]
+        left, right = halves[:n], halves[n:]
         du = e - a
         ok = np.abs(whole - left - right) <= rules.tol_per_u[rows] * du
         # panels that (all but) stand still, or too narrow / too small to resolve
@@ -204,7 +207,7 @@ def _refine(pc: PanelCurves, rows: I64, a: F64, e: F64, whole: F64, rules: Panel
         whole = np.concatenate([left[bad], right[bad]])
     dr = np.concatenate([d[0] for d in done])
     da, dl = np.concatenate([d[1] for d in done]), np.concatenate([d[2] for d in done])
-    order = np.lexsort((da, dr))
+    order = panel_order(dr, da)
     return dr[order], da[order], dl[order]
 
 

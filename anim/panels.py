@@ -49,7 +49,7 @@ B = NDArray[np.bool_]
 SpeedFn = Callable[[I64, F64], F64]
 
 __all__ = ["FIT_DEGREE", "FittedPanels", "PanelRules", "PanelTable", "checked_lengths",
-           "fit_panels", "horner_rows", "invert_lengths", "partial_lengths"]
+           "fit_panels", "horner_rows", "invert_lengths", "panel_order", "partial_lengths"]
 
 GL_ORDER = 8  # Gauss-Legendre points per panel
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(GL_ORDER)
@@ -296,7 +296,7 @@ def _reference_lengths(speed: SpeedFn, rows: I64, a: F64, e: F64) -> F64:
     return out
 
 
-def _in_order(rows: I64, a: F64) -> I64:
+def panel_order(rows: I64, a: F64) -> I64:
     """The order of panels by row key, then start (one table's panels: by start)."""
     return np.lexsort((a, rows))
 
@@ -327,7 +327,7 @@ def checked_lengths(speed: SpeedFn, rows: I64, a: F64, e: F64, ds: F64,
         return keep[0]
     kr = np.concatenate([k[0] for k in keep])
     ka, kd = np.concatenate([k[1] for k in keep]), np.concatenate([k[2] for k in keep])
-    order = _in_order(kr, ka)
+    order = panel_order(kr, ka)
     return kr[order], ka[order], kd[order]
 
 
@@ -394,7 +394,7 @@ def fit_panels(speed: SpeedFn, rows: I64, a: F64, e: F64, sa: F64, se: F64,
     if len(parts) == 1:  # every panel passed at once: already in order
         return FittedPanels(*parts[0])
     pr, pa = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
-    order = _in_order(pr, pa)
+    order = panel_order(pr, pa)
     return FittedPanels(pr[order], pa[order], np.concatenate([q[2] for q in parts])[order],
                         np.concatenate([q[3] for q in parts], axis=1).take(order, axis=1),
                         np.concatenate([q[4] for q in parts], axis=1).take(order, axis=1),
