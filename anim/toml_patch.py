@@ -4,7 +4,8 @@ The original text is parsed with tomlkit (which keeps comments, order and format
 difference between the data it was loaded as and the edited data is applied to that document
 item by item, and the document is dumped again. Lists of tables (keys, objects) are aligned by
 their identity (a key's `t`, an object's `name`) so an inserted or deleted key does not shift
-the comments of its neighbours onto other keys.
+the comments of its neighbours onto other keys. A field the edit removes goes with its line,
+trailing comment included (it described the removed value).
 """
 
 from __future__ import annotations

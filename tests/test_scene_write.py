@@ -474,10 +474,12 @@ def test_any_edit_sequence_round_trips_through_the_file(tmp_path_factory: Any, f
     if fmt == "toml":
         kept = comments(f.text)
         gone = [c for c in kept if c not in loaded.text]
-        # only deleted keys' comments go: a key's header and its lines may carry several
+        # only deleted keys' comments go (a key's header and its lines may carry several),
+        # and the trailing comment of a field an edit removes (clearing a key's ease)
         blocks = re.split(r"(?m)^(?=\[\[)", f.text)  # one block per [[table]] header
         per_key = max(len(comments(b)) for b in blocks if b.startswith("[[objects.keys]]"))
-        assert len(gone) <= per_key * sum(op[0] == "delete" for op in ops)
+        cleared = sum(op[0] == "ease" and op[3] <= 0 for op in ops)
+        assert len(gone) <= per_key * sum(op[0] == "delete" for op in ops) + cleared
 
 
 def test_a_new_table_value_is_written_inline_where_it_belongs(tmp_path: Path) -> None:
