@@ -155,14 +155,19 @@ def log(q: ArrayLike) -> F64:
 def _log(q: F64) -> F64:
     v = q[..., :3]
     w = q[..., 3]
-    s = _norm(v)
-    half = np.arctan2(s, w)
-    # half/s: as 1/sinc(half/π) near half = 0 (s = sin(half) for unit q), directly near π
-    safe = np.where(s > 0.0, s, 1.0)
-    scale = np.where(w >= 0.0, 1.0 / np.sinc(half / np.pi), half / safe)
-    out = v * scale[..., None]
+    # |v| as m·|v/m| (m the largest |component|): squaring a component below ~1e-154 would
+    # underflow and lose the direction that matters near a full turn (w ≈ −1)
+    m = np.max(np.abs(v), axis=-1)
+    vm = v / np.where(m > 0.0, m, 1.0)[..., None]
+    sm = _norm(vm)  # in [1, √3] where v ≠ 0
+    half = np.arctan2(m * sm, w)
+    # axis·half: as v/sinc(half/π) near half = 0 (|v| = sin(half) for unit q), as the unit
+    # direction times half near π
+    near_zero = v / np.sinc(half / np.pi)[..., None]
+    near_pi = vm * (half / np.where(sm > 0.0, sm, 1.0))[..., None]
+    out = np.where((w >= 0.0)[..., None], near_zero, near_pi)
     # q = −1 (a full turn): log is π·n for any unit n; pick n = x so exp(log(q)) == q
-    minus_one = (s == 0.0) & (w < 0.0)
+    minus_one = (m == 0.0) & (w < 0.0)
     return np.where(minus_one[..., None], np.array([np.pi, 0.0, 0.0]), out)
 
 

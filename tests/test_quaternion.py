@@ -77,6 +77,15 @@ def test_log_exp_round_trip_and_rotvec(q: np.ndarray) -> None:
         np.testing.assert_allclose(2 * v, Rotation.from_quat(u).as_rotvec(), atol=1e-12)
 
 
+def test_log_keeps_the_axis_of_a_near_full_turn_with_tiny_components() -> None:
+    """Near w = −1 log divides by |v|; squared components below ~1e-154 underflow, and the
+    random profile found a 1e-160 component coming back as 8e-6."""
+    for x in (6.779761e-160, 1e-300, 3e-170):
+        q = np.array([x, 0.0, 0.0, -1.0])
+        np.testing.assert_allclose(Q.exp(Q.log(q)), q, atol=1e-15)
+        np.testing.assert_allclose(Q.log(q), [np.pi, 0.0, 0.0], rtol=1e-15)
+
+
 def test_log_exp_tiny_angles_are_exact() -> None:
     v = np.array([[1e-20, 0, 0], [0, 3e-9, -4e-9], [0, 0, 0]])
     q = Q.exp(v)
