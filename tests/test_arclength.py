@@ -198,7 +198,11 @@ def test_round_trip_and_monotone(family: str, keys: np.ndarray, fr: list[float])
     scale = max(1.0, float(np.abs(keys).max()))
     assert np.abs(p - c.evaluate(u)).max() <= 2e-9 * scale
     if a.length > 1e-9 * scale:  # not a point whose "length" is rounding noise
-        moving = a.speed(u) > 1e-3 * a.length / (u1 - u0)
+        # where it moves on both sides: at the right end of a plateau u(s) is the plateau's
+        # start (the first u reaching s), as documented
+        thr = 1e-3 * a.length / (u1 - u0)
+        left = a.speed(np.maximum(u - 1e-7 * (u1 - u0), u0))
+        moving = (a.speed(u) > thr) & (left > thr)
         assert np.all(np.abs(back - u)[moving] <= 2e-9 * (u1 - u0))
     # a curve whose keys all coincide has a "length" of rounding noise: allow that floor
     noise = 1e-13 * float(np.abs(keys).max())
@@ -260,6 +264,16 @@ def test_stops_at_keys_with_zero_tangents() -> None:
     s_keys = np.array([oracle.s(float(k)) for k in range(6)])
     np.testing.assert_allclose(c.evaluate(a.u(s_keys)), KEYS, atol=1e-9)
     assert ticks.size == 8 and np.all(np.diff(ticks) > 0)
+
+
+def test_u_at_the_end_of_a_plateau_is_its_start() -> None:
+    """Found by the random profile: four coincident keys, then one that moves. s(4) = 0,
+    and the first u reaching s = 0 is 0, not 4."""
+    keys = np.array([[1.0, 1.0, 1.0]] * 5 + [[0.0, 1.0, 1.0]])
+    a = ArcLength(make_curve("linear", keys))
+    s = a.s(np.array([0.0, 4.0, 4.5, 5.0]))
+    np.testing.assert_allclose(s, [0.0, 0.0, 0.5, 1.0], atol=1e-15)
+    np.testing.assert_allclose(a.u(s), [0.0, 0.0, 4.5, 5.0], atol=1e-12)
 
 
 def test_repeated_keys_and_zero_length_spans() -> None:
