@@ -201,8 +201,10 @@ class Scene:
                 r = EngineResult(*(np.concatenate([getattr(p, f.name) for p in parts])
                                    for f in dataclasses.fields(EngineResult)))
         except MemoryError:
-            raise SceneError(f"{self.source}: {t.shape[0]} times × {len(self.objects)} objects "
-                             "do not fit in memory; evaluate fewer times at once") from None
+            n, m = t.shape[0], len(self.objects)
+            raise SceneError(f"{self.source}: {n} time{'s' * (n != 1)} × {m} "
+                             f"object{'s' * (m != 1)} do not fit in memory; evaluate fewer "
+                             "times at once") from None
         if self.hierarchy.has_parents:
             return r, *self.hierarchy.world(r.position, r.quaternion, r.scale)
         return r, r.position, r.quaternion, r.scale, None

@@ -10,6 +10,10 @@ temporary folder and imported there (PYTHONPATH); cases it cannot finish within 
 limit print "—". The three.js peer runs when `node` and an `npm install three` (into a
 temporary folder) work, and is skipped otherwise. Prints one table; the slope column is the
 log-log slope of the cost against the key or object count (1 = linear).
+
+Each cost is a best of repeats (FRAME_REPEAT, BUILD_REPEAT below), for every column: on a
+shared machine other processes only add time, so the best is the estimate of the code's own
+cost that varies least from run to run.
 """
 
 from __future__ import annotations
@@ -24,14 +28,23 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from benchtools import best
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 LIMIT_S = 120.0  # per worker
+# Neighbours on a shared machine only ever add time, so each cost is the best of repeats
+# (as timeit advises), for today's code and the old code alike: a frame is the best of
+# FRAME_REPEAT calls per time (median over the times), a build or command the best of
+# BUILD_REPEAT fresh processes where one takes under REPEAT_BELOW_S.
+FRAME_REPEAT = 5
+BUILD_REPEAT = 3
+REPEAT_BELOW_S = 2.0
 LIMIT_BYTES = 8 << 30  # address space per worker: the old code needs GBs at 20k keys
 
 
@@ -80,13 +93,10 @@ def worker(case: dict[str, Any]) -> dict[str, Any]:
         sc = load_scene(case["file"])
         times = np.linspace(0.0, sc.duration, 97)
         sc.evaluate(float(times[1]))
-        runs = []
-        for _ in range(3):
-            a = time.perf_counter()
-            for t in times:
-                sc.evaluate(float(t))
-            runs.append((time.perf_counter() - a) / times.size)
-        out["seconds"] = float(np.median(runs))
+        def at(t: float) -> Callable[[], object]:
+            return lambda: sc.evaluate(t)
+
+        out["seconds"] = float(np.median([best(at(float(t)), FRAME_REPEAT) for t in times]))
     elif kind == "cli":
         try:  # the old code kept the console script in anim (and the new `inbetween`
             # package, installed editable, would import the new code's names from it)
@@ -114,6 +124,22 @@ def _limit_memory() -> None:
 
 
 def run_worker(case: dict[str, Any], pythonpath: str) -> dict[str, Any] | None:
+    """The case's best time over fresh processes (one if it is slow; see BUILD_REPEAT) and
+    the largest peak memory of them; None if a process failed or timed out."""
+    first = _run_once(case, pythonpath)
+    if first is None or case["kind"] == "frame" or first["seconds"] >= REPEAT_BELOW_S:
+        return first
+    runs = [first]
+    for _ in range(BUILD_REPEAT - 1):
+        r = _run_once(case, pythonpath)
+        if r is None:
+            return None
+        runs.append(r)
+    return {"seconds": min(r["seconds"] for r in runs),
+            "peak_mb": max(r["peak_mb"] for r in runs)}
+
+
+def _run_once(case: dict[str, Any], pythonpath: str) -> dict[str, Any] | None:
     env = dict(os.environ, PYTHONPATH=pythonpath)
     try:
         r = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--worker",
@@ -163,12 +189,12 @@ const mixer = new THREE.AnimationMixer(root);
 mixer.clipAction(new THREE.AnimationClip('all', 7, clips)).play();
 for (let i = 0; i < 2000; i++) mixer.update(1 / 60);
 const runs = [];
-for (let r = 0; r < 3; r++) {
+for (let r = 0; r < 5; r++) {
   const m = 2000, a = process.hrtime.bigint();
   for (let i = 0; i < m; i++) mixer.update(1 / 61);
   runs.push(Number(process.hrtime.bigint() - a) / 1e9 / m);
 }
-runs.sort(); console.log(runs[1]);
+console.log(Math.min(...runs));  // best, as for ours
 """
 
 

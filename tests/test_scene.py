@@ -269,7 +269,7 @@ def test_too_large_for_memory_is_one_clear_line(monkeypatch: pytest.MonkeyPatch)
         raise MemoryError
 
     monkeypatch.setattr(engine_mod.Engine, "evaluate", boom)
-    with pytest.raises(SceneError, match=r"lecture\.toml: 5 times × 1 objects do not fit in "
+    with pytest.raises(SceneError, match=r"lecture\.toml: 5 times × 1 object do not fit in "
                                          r"memory; evaluate fewer times at once$"):
         sc.evaluate_many(t)
     monkeypatch.undo()
