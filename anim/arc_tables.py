@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -33,6 +34,7 @@ from anim.panels import (
     panel_order,
     partial_lengths,
 )
+from anim.ragged import RaggedTable
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.intp]
@@ -103,13 +105,21 @@ class PanelCurves:
         self.owner = np.repeat(np.arange(len(pieces), dtype=np.intp), counts)
         self._breaks = [p.breaks for p in pieces]
 
-    def rows_of(self, c: int, a: F64) -> I64:
-        """Row keys of curve c's panels starting at a (the segment holding each start)."""
+    def rows_of(self, starts: Sequence[F64]) -> I64:
+        """Row keys of panels starting at starts[c] in curve c, for every curve at once
+        (the segment holding each start), flat in curve order."""
+        a = np.concatenate(starts)
         if self.pp is None:
             return np.zeros(a.shape[0], dtype=np.intp)
-        b = self._breaks[c]
-        local = np.clip(np.searchsorted(b, a, side="right") - 1, 0, b.size - 2)
-        return self.seg_off[c] + local
+        owner = np.repeat(np.arange(len(starts), dtype=np.intp), [x.size for x in starts])
+        local = np.minimum(np.maximum(self._break_table.search(owner, a, "right") - 1, 0),
+                           self._break_table.n[owner] - 2)
+        return self.seg_off[owner] + local
+
+    @cached_property
+    def _break_table(self) -> RaggedTable:
+        """Every curve's breaks, searched exactly per curve (anim.ragged)."""
+        return RaggedTable(self._breaks)
 
     def _local(self, rows: I64, u: F64) -> F64:
         assert self.pp is not None
@@ -147,10 +157,10 @@ def gauss_tables(curves: Sequence[Any], start_nodes: Sequence[F64],
     (anim.panels.checked_lengths)."""
     pc = PanelCurves(curves)
     n = len(curves)
-    rows = np.concatenate([pc.rows_of(c, b[:-1]) for c, b in enumerate(start_nodes)])
+    rows = pc.rows_of([b[:-1] for b in start_nodes])
     a = np.concatenate([b[:-1] for b in start_nodes])
     e = np.concatenate([b[1:] for b in start_nodes])
-    ends = np.concatenate([pc.rows_of(c, b[-1:]) for c, b in enumerate(start_nodes)])
+    ends = pc.rows_of([b[-1:] for b in start_nodes])
     scale = pc.largest(np.concatenate([rows, ends]),
                        np.concatenate([a, [b[-1] for b in start_nodes]]))
     width = np.array([float(b[-1] - b[0]) for b in start_nodes])
@@ -222,7 +232,7 @@ def _panel_ends(owner: I64, a: F64, table_end: F64) -> F64:
 def fit_tables(curves: Sequence[Any], tables: Sequence[GaussTable]) -> list[PanelTable]:
     """Fitted panels (anim.panels.fit_panels) of the tables of curves, all in one pass."""
     pc = PanelCurves(curves)
-    rows = np.concatenate([pc.rows_of(c, t.u[:-1]) for c, t in enumerate(tables)])
+    rows = pc.rows_of([t.u[:-1] for t in tables])
     a, e = np.concatenate([t.u[:-1] for t in tables]), np.concatenate([t.u[1:] for t in tables])
     sa, se = np.concatenate([t.s[:-1] for t in tables]), np.concatenate([t.s[1:] for t in tables])
     rules = _rules(pc, np.array([t.tol_s for t in tables]),
@@ -234,13 +244,8 @@ def fit_tables(curves: Sequence[Any], tables: Sequence[GaussTable]) -> list[Pane
 
 def _split_tables(f: FittedPanels, owner: I64, tables: Sequence[GaussTable]
                   ) -> list[PanelTable]:
-    """Each table's own PanelTable out of fitted panels of several (in table order)."""
-    cut = np.cumsum(np.bincount(owner, minlength=len(tables)))
-    out = []
-    lo = 0
-    for t, hi in zip(tables, cut.tolist(), strict=True):
-        z = slice(lo, hi)
-        out.append(PanelTable(np.append(f.a[z], t.u[-1]), np.append(f.sa[z], t.s[-1]),
-                              f.s_frac[:, z], f.u_frac[:, z], f.exact[z]))
-        lo = hi
-    return out
+    """Each table's own PanelTable out of fitted panels of several (in table order): views
+    of one stack built in one pass."""
+    counts = np.bincount(owner, minlength=len(tables))
+    ends = np.array([(float(t.u[-1]), float(t.s[-1])) for t in tables])
+    return PanelTable.of_tables(f, counts, ends[:, 0], ends[:, 1]).parts(counts)

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -409,27 +410,23 @@ class PanelTable:
     with side='left' for u(s): the first u reaching s); the lookups are the same for one
     curve and for many objects."""
 
-    def __init__(self, u: F64, s: F64, s_frac: F64, u_frac: F64, exact: B) -> None:
-        """One table from its panel ends u, s (P + 1,) and fits as fractions (K, P)."""
-        du, ds = np.diff(u), np.diff(s)
-        p = du.size
-        self.s_cols = np.zeros((FIT_DEGREE + 1, p + 1))
-        np.multiply(s_frac, ds, out=self.s_cols[:, :p])
-        self.s_cols[0] = s  # c₀: the panel's start (the sentinel's: L)
-        self.u_cols = np.zeros((FIT_DEGREE + 1, p + 1))
-        np.multiply(u_frac, du, out=self.u_cols[:, :p])
-        self.u_cols[0] = u
-        self.u_start, self.s_start = u, s
-        self.u_end = np.append(u[1:], u[-1])
-        s_end = np.append(s[1:], s[-1])
-        self.s_end = s_end
-        # where u(s) snaps to the panel's end: s at its end, never on a flat panel (there
-        # the first u reaching s is the start)
-        self.s_snap = np.where(s_end > s, s_end, np.inf)
-        self.inv_du = np.append(_inverse(du, du > 0.0), 0.0)
-        self.inv_ds = np.append(_inverse(ds, ds > 0.0), 0.0)
-        self.exact: B = np.append(exact, True).astype(bool)
+    _ROWS = ("u_start", "s_start", "u_end", "s_end", "s_snap", "inv_du", "inv_ds", "exact")
+
+    def __init__(self, rows: dict[str, NDArray[Any]], s_cols: F64, u_cols: F64,
+                 whole: tuple[PanelTable, int, int] | None = None) -> None:
+        """A table from its per-row arrays (the names in _ROWS) and coefficient columns;
+        `whole`: the stack this table is rows a:b of (see `parts`)."""
+        self.u_start: F64 = rows["u_start"]
+        self.s_start: F64 = rows["s_start"]
+        self.u_end: F64 = rows["u_end"]
+        self.s_end: F64 = rows["s_end"]
+        self.s_snap: F64 = rows["s_snap"]
+        self.inv_du: F64 = rows["inv_du"]
+        self.inv_ds: F64 = rows["inv_ds"]
+        self.exact: B = rows["exact"]
+        self.s_cols, self.u_cols = s_cols, u_cols
         self.any_inexact = not bool(self.exact.all())
+        self._whole = whole
 
     @property
     def length(self) -> float:
@@ -437,18 +434,55 @@ class PanelTable:
         return float(self.s_start[-1])
 
     @classmethod
+    def of_tables(cls, f: FittedPanels, counts: I64, u1: F64, s1: F64) -> PanelTable:
+        """Tables from their fitted panels `f` (table after table; table i has counts[i]
+        panels and ends at u1[i], s1[i]), stacked, each followed by a sentinel row at its
+        end; every step is per row, so a table's rows do not depend on the others."""
+        n = f.a.size + counts.size
+        last = np.cumsum(counts + 1) - 1  # each table's sentinel row
+        panel = np.ones(n, dtype=bool)
+        panel[last] = False
+        r: dict[str, NDArray[Any]] = {name: np.zeros(n) for name in ("u_start", "s_start",
+                                                                      "inv_du", "inv_ds")}
+        u, s = r["u_start"], r["s_start"]
+        u[panel], u[last] = f.a, u1
+        s[panel], s[last] = f.sa, s1
+        r["u_end"], r["s_end"] = np.append(u[1:], 0.0), np.append(s[1:], 0.0)
+        r["u_end"][last], r["s_end"][last] = u1, s1
+        du, ds = (r["u_end"] - u)[panel], (r["s_end"] - s)[panel]
+        # where u(s) snaps to the panel's end: s at its end, never on a flat panel (there
+        # the first u reaching s is the start)
+        r["s_snap"] = np.where(r["s_end"] > s, r["s_end"], np.inf)
+        r["inv_du"][panel], r["inv_ds"][panel] = _inverse(du, du > 0.0), _inverse(ds, ds > 0.0)
+        r["exact"] = np.ones(n, dtype=bool)
+        r["exact"][panel] = f.exact
+        s_cols, u_cols = np.zeros((FIT_DEGREE + 1, n)), np.zeros((FIT_DEGREE + 1, n))
+        s_cols[:, panel], u_cols[:, panel] = f.s_frac * ds, f.u_frac * du
+        s_cols[0], u_cols[0] = s, u  # c₀: the panel's start (the sentinel's: L and u₁)
+        return cls(r, s_cols, u_cols)
+
+    def parts(self, counts: I64) -> list[PanelTable]:
+        """The tables of a stack from `of_tables` (counts: their panels), each a view of
+        its rows; `stack` of all of them, in order, is this table again (no copy)."""
+        if counts.size == 1:
+            return [self]
+        ends = np.cumsum(counts + 1).tolist()
+        return [PanelTable({name: getattr(self, name)[a:b] for name in self._ROWS},
+                           self.s_cols[:, a:b], self.u_cols[:, a:b], (self, a, b))
+                for a, b in zip([0, *ends[:-1]], ends, strict=True)]
+
+    @classmethod
     def stack(cls, tables: list[PanelTable]) -> PanelTable:
-        """Several tables' rows one after another (one table: itself, no copy)."""
+        """Several tables' rows one after another (one table: itself; all the `parts` of
+        one stack, in order: that stack; neither is a copy)."""
         if len(tables) == 1:
             return tables[0]
-        out = cls.__new__(cls)
-        for name in ("u_start", "s_start", "u_end", "s_end", "s_snap", "inv_du", "inv_ds",
-                     "exact"):
-            setattr(out, name, np.concatenate([getattr(t, name) for t in tables]))
-        out.s_cols = np.hstack([t.s_cols for t in tables])
-        out.u_cols = np.hstack([t.u_cols for t in tables])
-        out.any_inexact = any(t.any_inexact for t in tables)
-        return out
+        whole = tables[0]._whole
+        if whole is not None and _covers(whole[0], tables):
+            return whole[0]
+        return cls({name: np.concatenate([getattr(t, name) for t in tables])
+                    for name in cls._ROWS},
+                   np.hstack([t.s_cols for t in tables]), np.hstack([t.u_cols for t in tables]))
 
     def s(self, speed: SpeedFn, rows: I64, u: F64) -> F64:
         """s at u inside panels `rows` (the panel's fit; the quadrature where it is inexact)."""
@@ -477,3 +511,14 @@ class PanelTable:
                 out[bad] = invert_lengths(speed, r, s[bad], self.u_start[r], self.u_end[r],
                                           self.s_start[r], out[bad], tol[bad])
         return out
+
+
+def _covers(whole: PanelTable, tables: list[PanelTable]) -> bool:
+    """Whether `tables` are the parts of `whole`, in order, end to end."""
+    at = 0
+    for t in tables:
+        w = t._whole
+        if w is None or w[0] is not whole or w[1] != at:
+            return False
+        at = w[2]
+    return at == whole.u_start.size

@@ -16,6 +16,7 @@ from anim.arclength import ArcLength
 from anim.curves import FAMILIES, Curve, make_curve
 from anim.curves.cubic import BezierCurve
 from anim.errors import AnimError, ArcLengthError
+from anim.panels import PanelTable
 
 # the lecture scene's six keys, lifted to 3-D
 KEYS = np.array(
@@ -585,7 +586,8 @@ def test_cutting_a_panel_keeps_its_ends_and_the_order_of_s() -> None:
 
 def _table_arrays(a: ArcLength) -> list[np.ndarray]:
     t = a.panels[0]
-    return [t.u_start, t.s_start, t.s_cols, t.u_cols, t.exact, np.array([a.length])]
+    return [*(getattr(t, name) for name in PanelTable._ROWS), t.s_cols, t.u_cols,
+            np.array([a.length, t.any_inexact])]
 
 
 @settings(max_examples=30, deadline=None)
@@ -610,6 +612,15 @@ def test_tables_built_together_are_each_the_table_built_alone(data: st.DataObjec
         for x, y in zip(_table_arrays(t), _table_arrays(alone), strict=True):
             assert np.array_equal(x, y)
         assert t.rebuilds == alone.rebuilds == 1
+    # the stack of tables built together is theirs, row for row, and no copy of them
+    stacked = PanelTable.stack([t.panels[0] for t in together])
+    for name in PanelTable._ROWS:
+        assert np.array_equal(getattr(stacked, name),
+                              np.concatenate([getattr(t.panels[0], name) for t in together]))
+    assert np.array_equal(stacked.s_cols, np.hstack([t.panels[0].s_cols for t in together]))
+    if len(together) > 1:
+        assert stacked is PanelTable.stack([t.panels[0] for t in together])
+        assert stacked is not PanelTable.stack([t.panels[0] for t in together[::-1]])
 
 
 def test_prepare_builds_only_stale_tables_and_fits_on_request() -> None:
