@@ -149,14 +149,13 @@ def _sums(owner: I64, x: F64, n: int) -> F64:
     return np.asarray(np.bincount(owner, weights=x, minlength=n), dtype=np.float64)
 
 
-def gauss_tables(curves: Sequence[Any], start_nodes: Sequence[F64],
+def gauss_tables(pc: PanelCurves, start_nodes: Sequence[F64],
                  tolerances: Sequence[float]) -> list[GaussTable]:
     """Adaptive tables of curves (starting panels between `start_nodes`, the breaks at
     least): accept a panel when the 8-point rule on it matches the rule on its halves to
     its share (∝ Δu) of tolerance · L, then check every length by a second quadrature
     (anim.panels.checked_lengths)."""
-    pc = PanelCurves(curves)
-    n = len(curves)
+    n = len(pc.curves)
     rows = pc.rows_of([b[:-1] for b in start_nodes])
     a = np.concatenate([b[:-1] for b in start_nodes])
     e = np.concatenate([b[1:] for b in start_nodes])
@@ -229,9 +228,8 @@ def _panel_ends(owner: I64, a: F64, table_end: F64) -> F64:
     return e
 
 
-def fit_tables(curves: Sequence[Any], tables: Sequence[GaussTable]) -> list[PanelTable]:
-    """Fitted panels (anim.panels.fit_panels) of the tables of curves, all in one pass."""
-    pc = PanelCurves(curves)
+def fit_tables(pc: PanelCurves, tables: Sequence[GaussTable]) -> list[PanelTable]:
+    """Fitted panels (anim.panels.fit_panels) of the tables of curves pc, all in one pass."""
     rows = pc.rows_of([t.u[:-1] for t in tables])
     a, e = np.concatenate([t.u[:-1] for t in tables]), np.concatenate([t.u[1:] for t in tables])
     sa, se = np.concatenate([t.s[:-1] for t in tables]), np.concatenate([t.s[1:] for t in tables])

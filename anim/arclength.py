@@ -38,7 +38,14 @@ from typing import Any, Protocol, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from anim.arc_tables import GaussTable, fit_tables, gauss_tables, norm_of_columns, stackable
+from anim.arc_tables import (
+    GaussTable,
+    PanelCurves,
+    fit_tables,
+    gauss_tables,
+    norm_of_columns,
+    stackable,
+)
 from anim.errors import ArcLengthError
 from anim.panels import PanelTable
 from anim.ragged import RaggedTable, sorted_distinct
@@ -147,8 +154,10 @@ class ArcLength:
             if t.method == "forward":
                 t._build_forward()
         gauss = [t for t in stale if t.method == "gauss"]
+        curves: dict[tuple[int, ...], PanelCurves] = {}  # a group's curves, stacked once
         for group in _batches(gauss):
-            built = gauss_tables([t._curve for t in group], [t._start_nodes() for t in group],
+            pc = curves[_key(group)] = PanelCurves([t._curve for t in group])
+            built = gauss_tables(pc, [t._start_nodes() for t in group],
                                  [t.tolerance for t in group])
             for t, g in zip(group, built, strict=True):
                 t._set_gauss(g)
@@ -158,7 +167,7 @@ class ArcLength:
         if fits:
             unfitted = [t for t in tables if t.method == "gauss" and t._panels is None]
             for group in _batches(unfitted):
-                ArcLength._fit(group)
+                ArcLength._fit(group, curves.get(_key(group)))
 
     def _breaks(self) -> F64:
         """The checked domain ends and joins (u0, …, u1) of the curve's current version
@@ -210,12 +219,13 @@ class ArcLength:
         self._tol_abs = _NEWTON_SHARPEN * g.tol_s
 
     @staticmethod
-    def _fit(tables: Sequence[ArcLength]) -> None:
-        """Fit the panels of gauss tables (built, not yet fitted) in one pass; s at every
-        node and L are the same before and after."""
+    def _fit(tables: Sequence[ArcLength], pc: PanelCurves | None = None) -> None:
+        """Fit the panels of gauss tables (built, not yet fitted) in one pass (pc: their
+        curves, if already stacked); s at every node and L are the same before and after."""
         gauss = [t._gauss for t in tables]
         assert all(g is not None for g in gauss)
-        fitted = fit_tables([t._curve for t in tables], gauss)  # type: ignore[arg-type]
+        pc = PanelCurves([t._curve for t in tables]) if pc is None else pc
+        fitted = fit_tables(pc, gauss)  # type: ignore[arg-type]
         for t, table in zip(tables, fitted, strict=True):
             t._u_nodes, t._s_nodes = table.u_start, table.s_start
             t._last = t._u_nodes.size - 2
@@ -423,6 +433,11 @@ def _as_values(x: ArrayLike, what: str) -> F64:
     if arr.size and np.isnan(arr).any():
         raise ArcLengthError(f"{what} contains NaN; give finite values")
     return arr
+
+
+def _key(group: Sequence[ArcLength]) -> tuple[int, ...]:
+    """A group of tables by the identity of its curves, in order."""
+    return tuple(id(t._curve) for t in group)
 
 
 def _batches(tables: Sequence[ArcLength]) -> list[list[ArcLength]]:
