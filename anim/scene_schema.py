@@ -307,7 +307,15 @@ def _check_fields(ctx: _Ctx, table: Mapping[str, Any], allowed: Sequence[str], w
         raise ctx.fail(problem)
 
 
+def _plain(v: Any) -> bool:
+    """A float within the scene's magnitude (so finite): taken as it is, with no message
+    to prepare (the common case of a scene's many numbers)."""
+    return type(v) is float and -MAX_MAGNITUDE <= v <= MAX_MAGNITUDE
+
+
 def _number(ctx: _Ctx, v: Any, name: str) -> float:
+    if _plain(v):
+        return float(v)
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ctx.fail(f"{name} must be a number, not {_kind(v)}")
     f = float(v) if abs(v) < 1e300 else math.inf
@@ -330,6 +338,8 @@ def _vector(ctx: _Ctx, v: Any, name: str, n: int) -> tuple[float, ...]:
         raise ctx.fail(f"{name} must be a list of {n} numbers, not {_kind(v)}")
     if len(v) != n:
         raise ctx.fail(f"{name} must have {n} numbers, got {len(v)}")
+    if all(_plain(x) for x in v):
+        return tuple(v)
     return tuple(_number(ctx, x, f"{name}[{i}]") for i, x in enumerate(v))
 
 
