@@ -74,7 +74,6 @@ class EngineTrack(Protocol):
     rotation: str
     up: tuple[float, float, float]
     look_at: tuple[float, float, float] | None
-    rotation_controls: tuple[F64, F64] | None
     rotation_times: F64
     rotation_curve: Curve | None
     rotation_step: bool
@@ -86,6 +85,8 @@ class EngineTrack(Protocol):
     ease_funcs: EaseFns
     interval_ease_funcs: list[EaseFns]
 
+    @property
+    def rotation_controls(self) -> tuple[F64, F64] | None: ...
     @property
     def arclength(self) -> ArcLength: ...
     @property

@@ -14,6 +14,7 @@ serves the batched per-frame path (anim.engine), so there is one slerp in the pr
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -44,6 +45,7 @@ __all__ = [
     "squad",
     "squad_at",
     "squad_controls",
+    "squad_controls_many",
     "squad_derivative",
     "squad_ends",
     "squad_eval",
@@ -415,6 +417,94 @@ def squad_controls(keys: ArrayLike, closed: bool = False) -> tuple[F64, F64]:
     if q.shape[0] > 2:
         a[1:-1] = _inner_points(q)
     return q, a
+
+
+def squad_controls_many(keys: Sequence[ArrayLike], closed: Sequence[bool]
+                        ) -> list[tuple[F64, F64]]:
+    """`squad_controls` of many key sequences (keys[i], closed[i]) in one pass of numpy
+    calls: each pair is bit for bit the one of its keys alone, as every step is per key or
+    per key and its neighbours. Bad keys get the error `squad_controls` gives them."""
+    def one_by_one() -> list[tuple[F64, F64]]:
+        return [squad_controls(k, c) for k, c in zip(keys, closed, strict=True)]
+
+    if len(keys) == 1 or not all(_plain_keys(k) for k in keys):
+        return one_by_one()  # one run, or a shape `squad_controls` refuses (its message)
+    runs: list[F64] = [np.asarray(k, dtype=np.float64) for k in keys]
+    flat = np.concatenate(runs)
+    if not np.isfinite(flat).all() or np.any(_norm(flat) <= _ZERO_NORM):
+        return one_by_one()  # its message names the key
+    n = np.array([r.shape[0] for r in runs], dtype=np.intp)
+    return _KeyRuns(flat / _norm(flat)[:, None], n, np.asarray(closed, dtype=bool)).controls()
+
+
+def _align_runs(q: F64, n: NDArray[np.intp]) -> F64:
+    """`_align` of each run of n[i] keys of q: flipped into the hemisphere of the one
+    before, within its run."""
+    d = np.sum(q[1:] * q[:-1], axis=-1)
+    flips = np.concatenate([[0], np.cumsum(d < 0.0)])  # over all runs, then per run
+    start = np.concatenate([[0], np.cumsum(n)[:-1]])
+    odd = (flips - np.repeat(flips[start], n)) % 2 == 1
+    return q * np.where(odd, -1.0, 1.0)[:, None]
+
+
+def _plain_keys(k: ArrayLike) -> bool:
+    """(N, 4) float keys, N ≥ 1: what the batch takes (anything else goes one by one)."""
+    return isinstance(k, np.ndarray) and k.dtype == np.float64 and k.ndim == 2 \
+        and k.shape[0] >= 1 and k.shape[1] == 4
+
+
+class _KeyRuns:
+    """Unit keys of several sequences end to end (run i has n[i] keys), hemisphere-aligned
+    run by run, a closed run followed by its closing key ±q_0; with Shoemake's inner
+    points (`controls`)."""
+
+    def __init__(self, unit: F64, n: NDArray[np.intp], closed: NDArray[np.bool_]) -> None:
+        q = _align_runs(unit, n)
+        self.closed = closed
+        self.n = n + closed
+        if closed.any():  # as `_wrap`: q_0 appended, flipped into q_{N−1}'s hemisphere
+            first = np.concatenate([[0], np.cumsum(n)[:-1]])[closed]
+            last = np.cumsum(n)[closed] - 1
+            flip = np.sum(q[first] * q[last], axis=-1) < 0.0
+            closing = q[first] * np.where(flip, -1.0, 1.0)[:, None]
+            q = np.insert(q, last + 1, closing, axis=0)
+        self.q = q
+        self.start = np.concatenate([[0], np.cumsum(self.n)[:-1]])
+
+    def controls(self) -> list[tuple[F64, F64]]:
+        """(q, a) per run, as `squad_controls` gives them."""
+        q = self.q
+        a = q.copy()
+        rows, prev, nxt = self._neighbours()
+        if rows.size:
+            inv = q[rows] * _CONJ
+            l_next = _log(_mul(inv, nxt))
+            l_prev = _log(_mul(inv, prev))
+            a[rows] = _mul(q[rows], _exp(-(l_next + l_prev) / 4.0))
+        cut = self.start[1:]
+        return list(zip(np.split(q, cut), np.split(a, cut), strict=True))
+
+    def _neighbours(self) -> tuple[NDArray[np.intp], F64, F64]:
+        """Rows with inner points and their neighbours: an open run's interior rows, every
+        row of a closed run of 2 or more keys (across the seam: ±q_{N−1} before row 0,
+        ±q_1 after row N, the sign that puts them in q_0's hemisphere)."""
+        q, n, start = self.q, self.n, self.start
+        run = np.repeat(np.arange(n.size), n)
+        at = np.arange(q.shape[0]) - start[run]  # index within the run
+        last = n[run] - 1
+        closed = self.closed[run] & (n[run] >= 3)
+        inner = np.where(closed, True, (at > 0) & (at < last))
+        rows = np.flatnonzero(inner)
+        first, end = start[run], start[run] + last
+        sign = np.where(np.sum(q[end] * q[first], axis=-1) >= 0.0, 1.0, -1.0)[:, None]
+        # a closed run's row 0 (after its last key N − 1) and row N (before key 1)
+        prev_row = np.where(at == 0, end - 1, np.arange(q.shape[0]) - 1)
+        next_row = np.where(at == last, first + 1, np.arange(q.shape[0]) + 1)
+        prev = np.where((at == 0)[:, None], sign * q[np.maximum(prev_row, 0)],
+                        q[np.maximum(prev_row, 0)])
+        nxt = np.where((at == last)[:, None], sign * q[np.minimum(next_row, q.shape[0] - 1)],
+                       q[np.minimum(next_row, q.shape[0] - 1)])
+        return rows, prev[rows], nxt[rows]
 
 
 def squad_eval(q0: F64, q1: F64, a0: F64, a1: F64, h: F64) -> F64:

@@ -161,6 +161,7 @@ class Scene:
     @cached_property
     def _engine(self) -> Engine:
         """The batched engine over every object (built on first use)."""
+        ObjectTrack.prepare(self.objects)
         return Engine(self.objects)
 
     def _current_engine(self) -> Engine:

@@ -9,7 +9,7 @@ nothing can go stale. Evaluation runs through the batched `Engine` with O = 1.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -26,7 +26,7 @@ from anim.easing import get_easing_kernels
 from anim.engine import Engine, EngineResult, PathFrames
 from anim.errors import TrackError
 from anim.orientation import rmf_detail_along, rmf_table
-from anim.quaternion import from_euler, squad_controls
+from anim.quaternion import from_euler, squad_controls, squad_controls_many
 from anim.scene_schema import EaseSpec, KeySpec, ObjectSpec
 from anim.timing import check_time, check_times, monotone_slopes
 
@@ -357,23 +357,44 @@ class ObjectTrack:
         self.rotation_times = self.timing_times
         self.rotation_eased = not spec.channels  # keys form: the interval's easing applies
         rc = spec.rotation_channel
+        self._rotation_keys: F64 | None = None  # unit keys for slerp/squad (checked upstream)
+        self._controls: tuple[F64, F64] | None = None
         if rc is not None and rc.interpolation in ("step", "cubicspline"):
             self.rotation_times, self.rotation_curve, self.rotation_step = _channel_curve(rc)
-            self.rotation_controls: tuple[F64, F64] | None = None
+        elif rc is not None:
+            self.rotation_times, self._rotation_keys = _two_keys(rc.times, rc.values)
+            self.rotation = rc.interpolation
         else:
-            rotations: F64 | None
-            if rc is not None:
-                self.rotation_times, rotations = _two_keys(rc.times, rc.values)
-                self.rotation = rc.interpolation
-            else:
-                rotations = _rotations(spec)
-            # Aligned keys and squad inner points, built once; a closed track wraps both (the
-            # closing key ±q_0 last, inner points from neighbours across the seam: C¹ there).
-            self.rotation_controls = (None if rotations is None
-                                      else squad_controls(rotations, closed=self.closed))
-        self.rotations = None if self.rotation_controls is None else self.rotation_controls[0]
-        if spec.orientation == "keys" and self.rotations is None and self.rotation_curve is None:
+            self._rotation_keys = _rotations(spec)
+        if (spec.orientation == "keys" and self._rotation_keys is None
+                and self.rotation_curve is None):
             raise TrackError(f"object {spec.name!r}: orientation 'keys' needs a rotation channel")
+
+    @property
+    def rotation_controls(self) -> tuple[F64, F64] | None:
+        """Aligned rotation keys and squad inner points (None without slerp/squad keys),
+        built on first use or by `prepare`; a closed track wraps both (the closing key ±q_0
+        last, inner points from neighbours across the seam: C¹ there)."""
+        if self._rotation_keys is not None and self._controls is None:
+            self._controls = squad_controls(self._rotation_keys, closed=self.closed)
+        return self._controls
+
+    @property
+    def rotations(self) -> F64 | None:
+        """The hemisphere-aligned rotation keys (None without slerp/squad keys)."""
+        c = self.rotation_controls
+        return None if c is None else c[0]
+
+    @staticmethod
+    def prepare(tracks: Sequence[ObjectTrack]) -> None:
+        """Build the squad controls of every track that has not built them yet, in one pass
+        (anim.quaternion.squad_controls_many): the values each track would build alone."""
+        todo = [t for t in tracks if t._rotation_keys is not None and t._controls is None]
+        keys = [k for k in (t._rotation_keys for t in todo) if k is not None]
+        if todo:
+            controls = squad_controls_many(keys, [t.closed for t in todo])
+            for t, c in zip(todo, controls, strict=True):
+                t._controls = c
 
     def _build_scale(self, spec: ObjectSpec) -> None:
         """Scale channel as a 3-D curve on its own times (None: scale 1)."""

@@ -357,6 +357,47 @@ def test_closed_squad_of_one_key_stays_put() -> None:
                    np.repeat(key, 3, axis=0), atol=1e-15)
 
 
+_key_run = st.tuples(
+    st.integers(1, 7), st.booleans(), st.integers(0, 2**32 - 1),
+    st.sampled_from(["random", "antipodal", "orthogonal", "repeated"]))
+
+
+def _run_keys(n: int, seed: int, kind: str) -> np.ndarray:
+    """Keys of one run: random with random signs and lengths, or edge cases of alignment
+    (each key the negative of the one before; dot products of exactly 0; equal keys)."""
+    rng = np.random.default_rng(seed)
+    keys = _random_quats(n, seed=seed % 1000) * rng.choice([-2.0, -1.0, 0.5, 3.0], (n, 1))
+    if kind == "antipodal":
+        keys = np.array([keys[0] * (-1.0) ** i for i in range(n)])
+    elif kind == "orthogonal":
+        keys = np.eye(4)[np.arange(n) % 4] * rng.choice([-1.0, 1.0], (n, 1))
+    elif kind == "repeated":
+        keys = np.repeat(keys[:1], n, axis=0)
+    return keys
+
+
+@given(st.lists(_key_run, min_size=1, max_size=6))
+def test_squad_controls_of_many_runs_are_each_run_alone(runs: list) -> None:
+    """A scene's rotation keys get their squad controls in one pass; each run's (q, a) must
+    be bit for bit those of its keys alone, open or closed, whatever runs it is with."""
+    keys = [_run_keys(n, seed, kind) for n, _, seed, kind in runs]
+    closed = [c for _, c, _, _ in runs]
+    many = Q.squad_controls_many(keys, closed)
+    for k, c, (q, a) in zip(keys, closed, many, strict=True):
+        q1, a1 = Q.squad_controls(k, closed=c)
+        assert q.shape == q1.shape and np.array_equal(q, q1) and np.array_equal(a, a1)
+
+
+def test_squad_controls_of_many_refuse_bad_keys_as_one_run_does() -> None:
+    good = _random_quats(3, seed=1)
+    for bad in (np.zeros((2, 4)), np.array([[0.0, 0.0, np.nan, 1.0]]), np.ones((2, 3))):
+        with pytest.raises(QuaternionError) as many:
+            Q.squad_controls_many([good, bad], [False, True])
+        with pytest.raises(QuaternionError) as one:
+            Q.squad_controls(bad, closed=True)
+        assert str(many.value) == str(one.value)
+
+
 # ------------------------------------------------------------------ errors
 
 
