@@ -378,8 +378,9 @@ class ArcLengthStack:
         parts = [t.panels for t in tables]
         fits = [p[0] for p in parts]
         self._table = PanelTable.stack(fits)
-        self._u = RaggedTable([f.u_start for f in fits])  # panel starts in u, then u1
-        self._s = RaggedTable([f.s_start for f in fits])  # panel starts in s, then L
+        rows = [f.u_start.size for f in fits]
+        self._u = RaggedTable.from_flat(self._table.u_start, rows)  # panel starts, then u1
+        self._s = RaggedTable.from_flat(self._table.s_start, rows)  # panel starts in s, then L
         self._tol = np.array([p[1] for p in parts])
         self.length = np.array([f.length for f in fits])
         self.u0 = np.array([float(f.u_start[0]) for f in fits])

@@ -176,7 +176,7 @@ class Engine:
         # rows run object by object, segment by segment: _panel_seg is already sorted
         cut = np.searchsorted(self._panel_seg, np.arange(self.pp.segments + 1))
         self._seg_panel_row = cut[:-1].astype(np.intp)
-        self._seg_panels = RaggedTable(np.split(self.arc.starts, cut[1:-1]))
+        self._seg_panels = RaggedTable.from_flat(self.arc.starts, np.diff(cut))
 
     def _build_timing(self, tracks: Sequence[EngineTrack]) -> None:
         self.keys = RaggedTable([t.timing_times for t in tracks])

@@ -43,13 +43,25 @@ class RaggedTable:
 
     def __init__(self, rows: Sequence[ArrayLike]) -> None:
         arrs = [np.asarray(r, dtype=np.float64).reshape(-1) for r in rows]
-        if not arrs or any(a.size == 0 for a in arrs):
+        self._setup(np.concatenate(arrs) if arrs else np.zeros(0),
+                    np.array([a.size for a in arrs], dtype=np.intp))
+
+    @classmethod
+    def from_flat(cls, values: F64, n: ArrayLike) -> RaggedTable:
+        """The table whose rows are values cut into runs of n[o] entries (no copy of the rows
+        one by one: for tables of many short rows)."""
+        out = cls.__new__(cls)
+        out._setup(np.asarray(values, dtype=np.float64), np.asarray(n, dtype=np.intp))
+        return out
+
+    def _setup(self, values: F64, n: I64) -> None:
+        if n.size == 0 or np.any(n <= 0) or int(n.sum()) != values.size:
             raise ValueError("RaggedTable needs at least one non-empty row")
-        self.n = np.array([a.size for a in arrs], dtype=np.intp)
+        self.n = n
         self.off = np.concatenate([[0], np.cumsum(self.n)[:-1]]).astype(np.intp)
-        self.values = np.concatenate(arrs)
-        self.lo = np.array([a[0] for a in arrs])
-        self.hi = np.array([a[-1] for a in arrs])
+        self.values = values
+        self.lo = values[self.off]
+        self.hi = values[self.off + self.n - 1]
         # Row o is shifted to start where row o − 1 ended, plus one, so shifted rows increase.
         width = self.hi - self.lo
         start = np.concatenate([[0.0], np.cumsum(width + 1.0)[:-1]])

@@ -218,3 +218,13 @@ def test_ragged_search_is_searchsorted_per_row_for_few_pairs_and_many(
     want = np.concatenate([np.searchsorted(r, vals, side=side) for r in sorted_rows] * reps)
     got = table.search(oi, x, side)
     assert got.dtype == np.intp and np.array_equal(got, want)
+    flat = RaggedTable.from_flat(np.concatenate(sorted_rows), [r.size for r in sorted_rows])
+    assert np.array_equal(flat.search(oi, x, side), want)
+
+
+def test_ragged_table_refuses_empty_rows_however_it_is_given() -> None:
+    for make in (lambda: RaggedTable([[0.0], []]), lambda: RaggedTable([]),
+                 lambda: RaggedTable.from_flat(np.array([0.0, 1.0]), [2, 0]),
+                 lambda: RaggedTable.from_flat(np.array([0.0, 1.0]), [1])):
+        with pytest.raises(ValueError, match="non-empty row"):
+            make()
