@@ -186,12 +186,13 @@ def _rotations(spec: ObjectSpec) -> F64 | None:
     if not spec.keys or not all(k.q is not None or k.euler is not None for k in spec.keys):
         return None
     out = np.empty((len(spec.keys), 4))
+    euler = [i for i, k in enumerate(spec.keys) if k.q is None]
     for i, k in enumerate(spec.keys):
         if k.q is not None:
             out[i] = k.q
-        else:
-            assert k.euler is not None
-            out[i] = np.asarray(from_euler(k.euler, order=spec.euler_order), dtype=np.float64)
+    if euler:  # every Euler key in one call (elementwise: each as if alone)
+        out[euler] = from_euler(np.array([spec.keys[i].euler for i in euler]),
+                                order=spec.euler_order)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
