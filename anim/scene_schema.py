@@ -308,9 +308,9 @@ def _check_fields(ctx: _Ctx, table: Mapping[str, Any], allowed: Sequence[str], w
 
 
 def _plain(v: Any) -> bool:
-    """A float within the scene's magnitude (so finite): taken as it is, with no message
-    to prepare (the common case of a scene's many numbers)."""
-    return type(v) is float and -MAX_MAGNITUDE <= v <= MAX_MAGNITUDE
+    """A float (tomlkit's included) within the scene's magnitude, so finite: taken as a
+    plain float with no message to prepare (the common case of a scene's many numbers)."""
+    return isinstance(v, float) and -MAX_MAGNITUDE <= v <= MAX_MAGNITUDE
 
 
 def _number(ctx: _Ctx, v: Any, name: str) -> float:
@@ -339,7 +339,7 @@ def _vector(ctx: _Ctx, v: Any, name: str, n: int) -> tuple[float, ...]:
     if len(v) != n:
         raise ctx.fail(f"{name} must have {n} numbers, got {len(v)}")
     if all(_plain(x) for x in v):
-        return tuple(v)
+        return tuple(map(float, v))
     return tuple(_number(ctx, x, f"{name}[{i}]") for i, x in enumerate(v))
 
 

@@ -169,12 +169,13 @@ def nearest_parameters(curve: Curve, greville: F64) -> F64:
     # A key whose nearest point is the curve's own end (an open B-spline's second key) would
     # share its parameter with the first key and freeze the object in between: keep every
     # key at least a quarter of its window after the previous one (and before the next).
-    gap = 0.125 * (hi - lo)
-    for k in range(1, out.shape[0] - 1):
-        out[k] = max(out[k], out[k - 1] + gap[k])
-    for k in range(out.shape[0] - 2, 0, -1):
-        out[k] = min(out[k], out[k + 1] - gap[k])
-    return out
+    gap = (0.125 * (hi - lo)).tolist()
+    v = out.tolist()  # a scalar recurrence: Python floats (the same IEEE arithmetic)
+    for k in range(1, len(v) - 1):
+        v[k] = max(v[k], v[k - 1] + gap[k])
+    for k in range(len(v) - 2, 0, -1):
+        v[k] = min(v[k], v[k + 1] - gap[k])
+    return np.array(v)
 
 
 def is_closed(spec: ObjectSpec) -> bool:
