@@ -369,9 +369,7 @@ def _as_keys(keys: ArrayLike) -> F64:
 
 def _align(q: F64) -> F64:
     """Flip signs so every key is in the hemisphere of the one before (same rotations)."""
-    d = np.sum(q[1:] * q[:-1], axis=-1)
-    sign = np.concatenate([[1.0], np.cumprod(np.where(d < 0.0, -1.0, 1.0))])
-    return q * sign[:, None]
+    return _align_runs(q, np.array([q.shape[0]], dtype=np.intp))
 
 
 def _locate(n: int, u: ArrayLike) -> tuple[NDArray[np.intp], F64, bool]:
@@ -383,17 +381,9 @@ def _locate(n: int, u: ArrayLike) -> tuple[NDArray[np.intp], F64, bool]:
     return i, uu - i, scalar
 
 
-def _inner_points(q: F64) -> F64:
-    """Shoemake's a_i for the interior rows 1..n−2 of aligned unit keys q (n, 4) → (n − 2, 4)."""
-    inv = q[1:-1] * _CONJ
-    l_next = _log(_mul(inv, q[2:]))
-    l_prev = _log(_mul(inv, q[:-2]))
-    return _mul(q[1:-1], _exp(-(l_next + l_prev) / 4.0))
-
-
 def _wrap(q: F64) -> F64:
     """Aligned keys (N, 4) of a closed loop → (N + 1, 4): the closing key ±q_0 appended."""
-    return _align(np.vstack([q, q[:1]]))
+    return _close_runs(q, np.array([q.shape[0]], dtype=np.intp), np.array([True]))
 
 
 def squad_controls(keys: ArrayLike, closed: bool = False) -> tuple[F64, F64]:
@@ -404,19 +394,9 @@ def squad_controls(keys: ArrayLike, closed: bool = False) -> tuple[F64, F64]:
     with the closing key ±q_0 last, and a_0, a_N come from the neighbours across the seam
     (a_N = ±a_0): squad is C¹ there too, not only C⁰.
     """
-    q = _align(_as_keys(keys))
-    if closed:
-        q = _wrap(q)
-        n = q.shape[0]
-        if n < 3:  # one key: a loop that stays put
-            return q, q.copy()
-        s = 1.0 if float(np.dot(q[-1], q[0])) >= 0.0 else -1.0  # q_N = s·q_0
-        ext = np.vstack([s * q[-2], q, s * q[1]])  # neighbours across the seam, same hemisphere
-        return q, _inner_points(ext)
-    a = q.copy()
-    if q.shape[0] > 2:
-        a[1:-1] = _inner_points(q)
-    return q, a
+    q = _as_keys(keys)
+    runs = _KeyRuns(q, np.array([q.shape[0]], dtype=np.intp), np.array([bool(closed)]))
+    return runs.controls()[0]
 
 
 def squad_controls_many(keys: Sequence[ArrayLike], closed: Sequence[bool]
@@ -427,8 +407,10 @@ def squad_controls_many(keys: Sequence[ArrayLike], closed: Sequence[bool]
     def one_by_one() -> list[tuple[F64, F64]]:
         return [squad_controls(k, c) for k, c in zip(keys, closed, strict=True)]
 
-    if len(keys) == 1 or not all(_plain_keys(k) for k in keys):
-        return one_by_one()  # one run, or a shape `squad_controls` refuses (its message)
+    if not keys:
+        return []
+    if not all(_plain_keys(k) for k in keys):
+        return one_by_one()  # a shape or type `squad_controls` refuses: its message
     runs: list[F64] = [np.asarray(k, dtype=np.float64) for k in keys]
     flat = np.concatenate(runs)
     if not np.isfinite(flat).all() or np.any(_norm(flat) <= _ZERO_NORM):
@@ -447,6 +429,17 @@ def _align_runs(q: F64, n: NDArray[np.intp]) -> F64:
     return q * np.where(odd, -1.0, 1.0)[:, None]
 
 
+def _close_runs(q: F64, n: NDArray[np.intp], closed: NDArray[np.bool_]) -> F64:
+    """Aligned runs of n[i] keys with each closed run's closing key ±q_0 inserted after its
+    last, flipped into that key's hemisphere."""
+    if not closed.any():
+        return q
+    first = np.concatenate([[0], np.cumsum(n)[:-1]])[closed]
+    last = np.cumsum(n)[closed] - 1
+    flip = np.sum(q[first] * q[last], axis=-1) < 0.0
+    return np.insert(q, last + 1, q[first] * np.where(flip, -1.0, 1.0)[:, None], axis=0)
+
+
 def _plain_keys(k: ArrayLike) -> bool:
     """(N, 4) float keys, N ≥ 1: what the batch takes (anything else goes one by one)."""
     return isinstance(k, np.ndarray) and k.dtype == np.float64 and k.ndim == 2 \
@@ -459,16 +452,9 @@ class _KeyRuns:
     points (`controls`)."""
 
     def __init__(self, unit: F64, n: NDArray[np.intp], closed: NDArray[np.bool_]) -> None:
-        q = _align_runs(unit, n)
+        self.q = _close_runs(_align_runs(unit, n), n, closed)
         self.closed = closed
         self.n = n + closed
-        if closed.any():  # as `_wrap`: q_0 appended, flipped into q_{N−1}'s hemisphere
-            first = np.concatenate([[0], np.cumsum(n)[:-1]])[closed]
-            last = np.cumsum(n)[closed] - 1
-            flip = np.sum(q[first] * q[last], axis=-1) < 0.0
-            closing = q[first] * np.where(flip, -1.0, 1.0)[:, None]
-            q = np.insert(q, last + 1, closing, axis=0)
-        self.q = q
         self.start = np.concatenate([[0], np.cumsum(self.n)[:-1]])
 
     def controls(self) -> list[tuple[F64, F64]]:
