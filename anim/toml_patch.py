@@ -4,8 +4,10 @@ The original text is parsed with tomlkit (which keeps comments, order and format
 difference between the data it was loaded as and the edited data is applied to that document
 item by item, and the document is dumped again. Lists of tables (keys, objects) are aligned by
 their identity (a key's `t`, an object's `name`) so an inserted or deleted key does not shift
-the comments of its neighbours onto other keys. A field the edit removes goes with its line,
-trailing comment included (it described the removed value).
+the comments of its neighbours onto other keys; an entry whose identity changed too (a key
+moved and retimed) keeps its place, and its comments, when as many entries stand there
+before and after. A field the edit removes goes with its line, trailing comment included (it
+described the removed value).
 """
 
 from __future__ import annotations
@@ -64,11 +66,13 @@ def _similar(a: Mapping[str, Any], b: Mapping[str, Any]) -> bool:
 
 def _align_block(i1: int, i2: int, j1: int, j2: int, old: Sequence[Any], new: Sequence[Any]
                  ) -> list[tuple[str, int, int]]:
-    """Actions for a changed run: pair an entry with its edited self, else delete/insert."""
+    """Actions for a changed run: pair an entry with its edited self (similar, or where as
+    many entries are left on both sides: edited in place, e.g. a key moved and retimed),
+    else delete/insert."""
     out: list[tuple[str, int, int]] = []
     a, b = i1, j1
     while a < i2 or b < j2:
-        if a < i2 and b < j2 and _similar(old[a], new[b]):
+        if a < i2 and b < j2 and (_similar(old[a], new[b]) or i2 - a == j2 - b):
             out.append(("pair", a, b))
             a, b = a + 1, b + 1
         elif b < j2 and (j2 - b >= i2 - a):

@@ -435,6 +435,18 @@ def test_diff_of_an_insert_touches_only_neighbours(tmp_path: Path) -> None:
     assert sum("tangent" in line for line in diff) == 2  # K1 frozen + the new key's own
 
 
+def test_a_key_moved_and_retimed_keeps_its_comment_and_layout(tmp_path: Path) -> None:
+    """Every field of the key changed (its identity t too), but it is the same key in the
+    same place: its trailing comment and spacing stay (the random profile found this)."""
+    path = write_fixture(tmp_path, "toml")
+    f = SceneFile.load(path)
+    data = move_key(f.data, 0, 0, np.array([1.0, 1.0, 1.0]))
+    data = retime_key(data, 0, 0, 0.125)
+    f.save(data)
+    assert "  { t = 0.125, p = [1.0, 1.0, 1.0] },   # start\n" in path.read_text()
+    assert spec_of(SceneFile.load(path).data) == spec_of(data)
+
+
 edit_ops = st.lists(st.tuples(st.sampled_from(["move", "retime", "insert", "delete", "ease"]),
                               st.integers(0, 6), st.integers(0, 40),
                               st.floats(-4, 4, allow_nan=False)), min_size=1, max_size=5)
