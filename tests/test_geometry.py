@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
@@ -165,6 +165,7 @@ def test_graph_points_fill_the_unit_square() -> None:
 
 
 @given(st.floats(0.1, 100.0), st.floats(1e-5, 1e-2))
+@example(1.0, 1.6011620919830383e-05)  # a sample past each whole count: 5.5 % over (random profile)
 def test_thin_polyline_keeps_circle_chords_within_tolerance(radius, rel_tol) -> None:
     a = np.linspace(0, 2 * np.pi, 20001)
     circle = radius * np.column_stack([np.cos(a), np.sin(a), np.zeros_like(a)])

@@ -96,7 +96,8 @@ def thin_polyline(points: ArrayLike, tol: float, max_chord: float) -> NDArray[np
 
     A chord c across an arc of curvature k bulges by about c^2 k / 8, so the allowed step
     is sqrt(8 tol / k); points are kept where the running count of allowed steps
-    (integral of ds / step, also at least ds / max_chord) passes a whole number. Ends are
+    (integral of ds / step, also at least ds / max_chord, each sample's segment counted
+    with its own share as a margin) passes a whole number. Ends are
     always kept. Vectorised; this is what keeps triangle counts low on a software
     rasteriser without letting facets show.
     """
@@ -116,7 +117,11 @@ def thin_polyline(points: ArrayLike, tol: float, max_chord: float) -> NDArray[np
     k_seg[:-1] = kappa
     k_seg[1:] = np.maximum(k_seg[1:], kappa)
     rate = np.maximum(np.sqrt(k_seg / (8.0 * tol)), 1.0 / max_chord)
-    count = np.concatenate([[0.0], np.cumsum(rate * seg)])
+    # a chord ends at the first sample past a whole count, so it spans up to one step plus
+    # that sample's segment: counting each segment's own share on top keeps it within one
+    # step (to second order), and its bulge within tol, however dense the input
+    share = rate * seg
+    count = np.concatenate([[0.0], np.cumsum(share * (1.0 + share))])
     keep = np.zeros(len(p), dtype=bool)
     keep[1:] = np.floor(count[1:]) > np.floor(count[:-1])
     keep[0] = keep[-1] = True
