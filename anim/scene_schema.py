@@ -591,8 +591,8 @@ def check_object(ctx: _Ctx, spec: ObjectSpec) -> None:
     keys, spline, degree = spec.keys, spec.spline, spec.degree
     if spec.orientation == "look-at" and spec.look_at is None:
         raise ctx.fail("orientation 'look-at' needs look_at = [x, y, z]")
-    if not keys:
-        return
+    if not keys and (spec.translation or spec.rotation_channel or spec.scale):
+        return  # a channel object: its channels were checked as they were parsed
     need = degree + 1 if spline == "nurbs" else MIN_KEYS[spline]
     if len(keys) < need:
         extra = f" of degree {degree}" if spline == "nurbs" else ""

@@ -187,6 +187,15 @@ def test_json_nan_and_deep_nesting_are_scene_errors() -> None:
         loads_scene("a = " + "[" * 100_000 + "]" * 100_000, "toml")
 
 
+def test_an_empty_key_list_is_refused_like_too_few_keys() -> None:
+    """`keys = []` is a key object with no keys, not a channel object (the random profile
+    found it slipping through to a ValueError)."""
+    with pytest.raises(SceneError, match=r'^fuzz\.json: object "arc": nurbs of degree 2 needs '
+                                         r"at least 3 keys, got 0$"):
+        loads_scene('{"objects": [{"name": "arc", "spline": "nurbs", "degree": 2, '
+                    '"keys": []}]}', "json", "fuzz.json")
+
+
 # --------------------------------------------------------------------------- fuzzing
 
 
