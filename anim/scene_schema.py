@@ -144,7 +144,7 @@ class ObjectSpec:
     @property
     def channels(self) -> bool:
         """True for an object given as channels instead of keys."""
-        return not self.keys
+        return bool(self.translation or self.rotation_channel or self.scale)
 
     @property
     def span(self) -> tuple[float, float]:
@@ -591,7 +591,7 @@ def check_object(ctx: _Ctx, spec: ObjectSpec) -> None:
     keys, spline, degree = spec.keys, spec.spline, spec.degree
     if spec.orientation == "look-at" and spec.look_at is None:
         raise ctx.fail("orientation 'look-at' needs look_at = [x, y, z]")
-    if not keys and (spec.translation or spec.rotation_channel or spec.scale):
+    if spec.channels:
         return  # a channel object: its channels were checked as they were parsed
     need = degree + 1 if spline == "nurbs" else MIN_KEYS[spline]
     if len(keys) < need:
