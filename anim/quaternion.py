@@ -411,12 +411,12 @@ def squad_controls_many(keys: Sequence[ArrayLike], closed: Sequence[bool]
         return []
     if not all(_plain_keys(k) for k in keys):
         return one_by_one()  # a shape or type `squad_controls` refuses: its message
-    runs: list[F64] = [np.asarray(k, dtype=np.float64) for k in keys]
-    flat = np.concatenate(runs)
-    if not np.isfinite(flat).all() or np.any(_norm(flat) <= _ZERO_NORM):
-        return one_by_one()  # its message names the key
-    n = np.array([r.shape[0] for r in runs], dtype=np.intp)
-    return _KeyRuns(flat / _norm(flat)[:, None], n, np.asarray(closed, dtype=bool)).controls()
+    try:
+        unit = _as_keys(np.concatenate(keys))  # the checks and unit scaling of one run
+    except QuaternionError:
+        return one_by_one()  # the message names the run's own key
+    n = np.array([np.shape(k)[0] for k in keys], dtype=np.intp)
+    return _KeyRuns(unit, n, np.asarray(closed, dtype=bool)).controls()
 
 
 def _align_runs(q: F64, n: NDArray[np.intp]) -> F64:
