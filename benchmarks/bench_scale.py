@@ -9,7 +9,9 @@ case alone (ru_maxrss, interpreter included). The old code is exported from git 
 temporary folder and imported there (PYTHONPATH); cases it cannot finish within the time
 limit print "—". The three.js peer runs when `node` and an `npm install three` (into a
 temporary folder) work, and is skipped otherwise. Prints one table; the slope column is the
-log-log slope of the cost against the key or object count (1 = linear).
+log-log slope of the cost against the key or object count (1 = linear). Under it, numpy's
+cost of one call on small arrays in the same run, and the shipped scenes' frames counted in
+such calls: the floor a frame made of numpy calls cannot go below.
 
 Each cost is a best of repeats (FRAME_REPEAT, BUILD_REPEAT below), for every column: on a
 shared machine other processes only add time, so the best is the estimate of the code's own
@@ -28,6 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import timeit
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -97,6 +100,9 @@ def worker(case: dict[str, Any]) -> dict[str, Any]:
             return lambda: sc.evaluate(t)
 
         out["seconds"] = float(np.median([best(at(float(t)), FRAME_REPEAT) for t in times]))
+    elif kind == "floor":
+        out.update(numpy_floor())
+        out["seconds"] = out["same"]
     elif kind == "cli":
         try:  # the old code kept the console script in anim (and the new `inbetween`
             # package, installed editable, would import the new code's names from it)
@@ -119,15 +125,29 @@ def worker(case: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def numpy_floor() -> dict[str, float]:
+    """Seconds of one numpy multiply on small arrays, the unit a frame's cost is made of:
+    same shape (1,), a column view of (100, 3), and (100, 1) broadcast against (100, 3)."""
+    one = np.ones(1)
+    rows = np.ones((100, 3))
+    col = rows[:, 0]
+    wide = np.ones((100, 1))
+    cases = {"same": lambda: one * one, "column": lambda: col * col,
+             "broadcast": lambda: wide * rows}
+    return {k: min(timeit.repeat(f, number=10_000, repeat=5)) / 10_000
+            for k, f in cases.items()}
+
+
 def _limit_memory() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (LIMIT_BYTES, LIMIT_BYTES))
 
 
 def run_worker(case: dict[str, Any], pythonpath: str) -> dict[str, Any] | None:
     """The case's best time over fresh processes (one if it is slow; see BUILD_REPEAT) and
-    the largest peak memory of them; None if a process failed or timed out."""
+    the largest peak memory of them; None if a process failed or timed out. A frame or the
+    numpy floor repeats inside its one process."""
     first = _run_once(case, pythonpath)
-    if first is None or case["kind"] == "frame" or first["seconds"] >= REPEAT_BELOW_S:
+    if first is None or case["kind"] in ("frame", "floor") or first["seconds"] >= REPEAT_BELOW_S:
         return first
     runs = [first]
     for _ in range(BUILD_REPEAT - 1):
@@ -317,6 +337,7 @@ def run(a: argparse.Namespace, tmp: Path) -> None:
     for cmd, args in (("check", []), ("info", []), ("sample", ["--frames", "0:300"])):
         add(f"inbetween {cmd} {' '.join(args)} ({'2k' if a.quick else '20k'} keys)".replace(
             "  ", " "), *both({"kind": "cli", "command": cmd, "file": str(big), "args": args}))
+    floor = run_worker({"kind": "floor"}, new_path)
     three = None if a.no_three else three_peer(objs, tmp)
     header = ["case", "now", f"before ({a.old})", "speed-up", "slope", "MB now", "MB before"]
     print_table(header, rows)
@@ -327,8 +348,29 @@ def run(a: argparse.Namespace, tmp: Path) -> None:
             print(f"  {m:5d} objects: {fmt(sec)}")
     else:
         print("\nthree.js peer skipped (no node, or `npm install three` failed)")
+    if floor:
+        print_floor(floor, rows)
     print(f"load average: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} "
           f"{os.getloadavg()[2]:.2f}")
+
+
+def print_floor(floor: dict[str, Any], rows: list[list[str]]) -> None:
+    """numpy's cost per call in this run, and the per-frame rows counted in such calls."""
+    us = {k: f"{floor[k] * 1e6:.2f} µs" for k in ("same", "column", "broadcast")}
+    print(f"\nnumpy, one multiply (the unit a frame is made of): {us['same']} on (1,) arrays, "
+          f"{us['column']} on a column view, {us['broadcast']} broadcast")
+    for r in rows:
+        if r[0].startswith("Scene.evaluate(t), ") and r[0].endswith((".toml", ".json")):
+            sec = parse_time(r[1])
+            if sec is not None:
+                print(f"  {r[0]}: {sec / floor['same']:.0f} calls on (1,) arrays")
+
+
+def parse_time(cell: str) -> float | None:
+    """Seconds of a `fmt` cell ("12.3 µs", "4.5 ms", "1.2 s"), None for "—"."""
+    parts = cell.split()
+    scale = {"µs": 1e-6, "ms": 1e-3, "s": 1.0}
+    return float(parts[0]) * scale[parts[1]] if len(parts) == 2 and parts[1] in scale else None
 
 
 def print_table(header: list[str], rows: list[list[str]]) -> None:
