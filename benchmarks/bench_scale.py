@@ -324,11 +324,12 @@ def run(a: argparse.Namespace, tmp: Path) -> None:
         f = write_scene(tmp / f"o{m}.json", 8, m, "catmull-rom", "keys")
         n, o = both({"kind": "build", "file": str(f)})
         built_o.append(None if n is None else n["seconds"])
-        add(f"build, {m} objects of 8 keys", n, o,
+        what = f"{m} object{'s' * (m != 1)} of 8 keys"
+        add(f"build, {what}", n, o,
             slope([float(x) for x in objs[: len(built_o)]], built_o))
         n, o = both({"kind": "frame", "file": str(f)})
         per_o.append(None if n is None else n["seconds"])
-        add(f"Scene.evaluate(t), {m} objects of 8 keys", n, o,
+        add(f"Scene.evaluate(t), {what}", n, o,
             slope([float(x) for x in objs[: len(per_o)]], per_o))
     for name in ("lecture.toml", "crowd.json"):
         f = ROOT / "scenes" / name
