@@ -247,7 +247,10 @@ def _fit_round(speed: SpeedFn, rows: I64, a: F64, e: F64, ds: F64, tol: F64,
     at _SAMPLES points (spectrally accurate where |P'| is smooth), tilted linearly onto the
     table's ends (that difference is the table's own error, which `checked_lengths` has
     bounded). A panel that (all but) stands still — Δs at most still_speed · Δu, rounding
-    noise — gets the straight line from (u_a, s_a) to (u_e, s_e) both ways."""
+    noise — or is no longer than `tol` itself gets the straight line from (u_a, s_a) to
+    (u_e, s_e) both ways: the line misses s, and u(s) measured in s, by at most Δs, so it
+    passes the check by construction, and its u(s) keeps the order of s where a fit of
+    u(s) ~ √s (a stop at the panel's start) could not."""
     p = a.shape[0]
     du = e - a
     sp = speed(rows, a[None, :] + du[None, :] * _SAMPLE_X[:, None])
@@ -274,7 +277,7 @@ def _fit_round(speed: SpeedFn, rows: I64, a: F64, e: F64, ds: F64, tol: F64,
     fit = _horner_cols(np.hstack([s_frac, u_frac]), at)
     s_err = np.abs(fit[:, :p] * ds - s_chk).max(axis=0)
     u_err = (np.abs(fit[:, p:] - _CHECKS[:, None]) * du * np.abs(sp_chk)).max(axis=0)
-    still = ds <= still_speed * du
+    still = (ds <= still_speed * du) | (ds <= tol)
     line = np.zeros((FIT_DEGREE + 1, p))
     line[1] = np.where(moving, 1.0, 0.0)  # a flat panel: every s is s_a, u(s) is u_a
     s_frac = np.where(still, line, s_frac)

@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.integrate import IntegrationWarning, quad
@@ -217,6 +217,10 @@ def test_round_trip_and_monotone(family: str, keys: np.ndarray, fr: list[float])
     times=st.integers(1, 3),
     fr=st.lists(st.floats(0, 1), min_size=1, max_size=20),
 )
+# a stop at the start (repeated first key): the first panel's u(s) ~ √s has no fit, and
+# its Newton stopped within tol at once from a fit that ran backwards (random profile)
+@example(family="hermite", keys=np.array([[0.0, 1.0, 1.0]] + [[1.0, 1.0, 1.0]] * 5), dup=0,
+         times=1, fr=[1e-13, 1.175494351e-38])
 def test_repeated_keys_property(
     family: str, keys: np.ndarray, dup: int, times: int, fr: list[float]
 ) -> None:
