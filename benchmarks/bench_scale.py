@@ -102,7 +102,6 @@ def worker(case: dict[str, Any]) -> dict[str, Any]:
         out["seconds"] = float(np.median([best(at(float(t)), FRAME_REPEAT) for t in times]))
     elif kind == "floor":
         out.update(numpy_floor())
-        out["seconds"] = out["same"]
     elif kind == "cli":
         try:  # the old code kept the console script in anim (and the new `inbetween`
             # package, installed editable, would import the new code's names from it)
@@ -331,9 +330,13 @@ def run(a: argparse.Namespace, tmp: Path) -> None:
         per_o.append(None if n is None else n["seconds"])
         add(f"Scene.evaluate(t), {what}", n, o,
             slope([float(x) for x in objs[: len(per_o)]], per_o))
+    shipped: dict[str, float] = {}  # the shipped scenes' frame times, for the floor's count
     for name in ("lecture.toml", "crowd.json"):
         f = ROOT / "scenes" / name
-        add(f"Scene.evaluate(t), {name}", *both({"kind": "frame", "file": str(f)}))
+        n, o = both({"kind": "frame", "file": str(f)})
+        add(f"Scene.evaluate(t), {name}", n, o)
+        if n is not None:
+            shipped[name] = n["seconds"]
     big = write_scene(tmp / "big.json", 2000 if a.quick else 20_000, 1, "catmull-rom", "path")
     for cmd, args in (("check", []), ("info", []), ("sample", ["--frames", "0:300"])):
         add(f"inbetween {cmd} {' '.join(args)} ({'2k' if a.quick else '20k'} keys)".replace(
@@ -350,28 +353,18 @@ def run(a: argparse.Namespace, tmp: Path) -> None:
     else:
         print("\nthree.js peer skipped (no node, or `npm install three` failed)")
     if floor:
-        print_floor(floor, rows)
+        print_floor(floor, shipped)
     print(f"load average: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} "
           f"{os.getloadavg()[2]:.2f}")
 
 
-def print_floor(floor: dict[str, Any], rows: list[list[str]]) -> None:
-    """numpy's cost per call in this run, and the per-frame rows counted in such calls."""
+def print_floor(floor: dict[str, float], frames: dict[str, float]) -> None:
+    """numpy's cost per call in this run, and the shipped scenes' frames counted in such calls."""
     us = {k: f"{floor[k] * 1e6:.2f} µs" for k in ("same", "column", "broadcast")}
     print(f"\nnumpy, one multiply (the unit a frame is made of): {us['same']} on (1,) arrays, "
           f"{us['column']} on a column view, {us['broadcast']} broadcast")
-    for r in rows:
-        if r[0].startswith("Scene.evaluate(t), ") and r[0].endswith((".toml", ".json")):
-            sec = parse_time(r[1])
-            if sec is not None:
-                print(f"  {r[0]}: {sec / floor['same']:.0f} calls on (1,) arrays")
-
-
-def parse_time(cell: str) -> float | None:
-    """Seconds of a `fmt` cell ("12.3 µs", "4.5 ms", "1.2 s"), None for "—"."""
-    parts = cell.split()
-    scale = {"µs": 1e-6, "ms": 1e-3, "s": 1.0}
-    return float(parts[0]) * scale[parts[1]] if len(parts) == 2 and parts[1] in scale else None
+    for name, sec in frames.items():
+        print(f"  Scene.evaluate(t), {name}: {sec / floor['same']:.0f} calls on (1,) arrays")
 
 
 def print_table(header: list[str], rows: list[list[str]]) -> None:
