@@ -381,8 +381,8 @@ def fit_panels(speed: SpeedFn, rows: I64, a: F64, e: F64, sa: F64, se: F64,
     start's plus the 8-point rule up to it, so s at every existing node, and L, stay
     exactly as given. Panels slower than the table's still_speed on average stand still,
     and panels no longer than the fit tolerance need no more: both get straight-line fits.
-    Every step is per panel: a table's fits do not depend on the
-    other tables fitted with it."""
+    Every step is per panel: a table's fits do not depend on the other tables fitted with
+    it."""
     parts: list[tuple[I64, F64, F64, F64, F64, B]] = []
     for r in range(_FIT_ROUNDS + 1):
         sf, uf, miss = _fit_chunked(speed, rows, a, e, se - sa, ARC_FIT_SHARE * rules.tol[rows],
